@@ -1,0 +1,1 @@
+"""cimp: contact-implicit trajectory optimization for legged robots."""

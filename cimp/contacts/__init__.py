@@ -1,0 +1,1 @@
+"""Terrains, the complementarity contact model and its relaxations."""

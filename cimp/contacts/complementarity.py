@@ -1,0 +1,169 @@
+"""The complementarity contact model of the paper (eq. 3-4, 11-13)."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+from pydantic import Field
+
+from cimp.core.contact import ContactModel
+
+EY = np.array([0.0, 1.0, 0.0])
+
+
+def _tangents(n, axes):
+    """Unit tangents of a surface with normal ``n`` within the plane of the motion ``axes``."""
+    t1 = ca.cross(ca.DM(EY), n)
+    t1 = t1 / ca.norm_2(t1)
+    if "y" not in axes:
+        return [t1]
+    return [t1, ca.cross(n, t1)]
+
+
+class ComplementarityContact(ContactModel):
+    """Point contacts with complementarity, no-slip and a friction pyramid.
+
+    For every contact frame ``j``, terrain surface ``s`` and knot ``k`` the force is
+    ``m g (lambda_n n + sum_i lambda_t,i t_i)`` with NLP variables in body weights, and
+
+    * ``0 <= lambda_n <= max_normal_force``; ``gap_s(x_j) >= 0`` where the surface
+      demands it (the ground);
+    * ``complementarity``: ``0 <= lambda_n ⟂ gap_s(x_j) >= 0`` (relaxed);
+    * ``no_slip``: ``lambda_n (t_i . (x_j[k] - x_j[k-1])) = 0`` (relaxed);
+    * ``friction``: ``|lambda_t,i| <= mu lambda_n`` (a pyramid);
+    * ``region``: ``lambda_n r(x_j) >= 0`` for each region row of a bounded surface
+      (a box top carries force only over the box);
+    * ``clearance``: for every solid, weights ``alpha >= 0`` summing to 1 with
+      ``sum_i alpha_i d_i(x_j) >= 0`` over its face distances ``d_i``: exactly "at
+      least one face distance is non-negative", i.e. the point is outside the solid.
+
+    ``max_normal_force`` bounds the push-off: with backward Euler the unbounded optimum
+    is a one-knot impulse of many body weights.
+    """
+
+    class Config(ContactModel.Config):
+        max_normal_force: float = Field(default=4.0, gt=0.0)
+        """Upper bound of each normal force, in body weights."""
+
+    def _surfaces(self, robot, terrain):
+        return terrain.surfaces(robot.meta.contact_axes)
+
+    def add_to(self, nlp, robot, terrain, relaxation, knots, points, eps):
+        axes = robot.meta.contact_axes
+        surfaces = self._surfaces(robot, terrain)
+        solids = terrain.solids(axes)
+        mu = robot.friction
+        mg = robot.weight
+        forces = [{f: ca.SX.zeros(3) for f in robot.contact_frames} for _ in knots]
+        for frame in robot.contact_frames:
+            for s in surfaces:
+                nt = len(axes) - 1
+                lam = nlp.variable(f"force[{frame}@{s.name}]", 1 + nt, knots=knots,
+                                   lb=[0.0] + [-np.inf] * nt,
+                                   ub=[self.config.max_normal_force] + [np.inf] * nt,
+                                   labels=["n"] + [f"t{i}" for i in range(nt)])
+                for i, k in enumerate(knots):
+                    p = points[i][frame]
+                    n = s.normal(p)
+                    ts = _tangents(n, axes)
+                    ln, lt = lam[0, i], [lam[1 + j, i] for j in range(nt)]
+                    forces[i][frame] += mg * (ln * n + sum(l * t for l, t in zip(lt, ts)))
+                    gap = s.gap(p)
+                    tag = f"{frame}@{s.name}"
+                    if s.nonnegative_gap:
+                        nlp.constraint(f"gap[{tag}]", gap, lb=0.0, ub=np.inf, knot=k)
+                    self._relaxed(nlp, f"complementarity[{tag}]", relaxation.pair(ln, gap, eps), k)
+                    if i > 0:
+                        dp = p - points[i - 1][frame]
+                        for j, t in enumerate(ts):
+                            self._relaxed(nlp, f"no_slip[{tag}].t{j}",
+                                          relaxation.product(ln, ca.dot(t, dp), eps), k)
+                    for j, l in enumerate(lt):
+                        nlp.constraint(f"friction[{tag}].t{j}", ca.vertcat(mu * ln - l, mu * ln + l),
+                                       lb=0.0, ub=np.inf, knot=k)
+                    if s.region is not None:
+                        nlp.constraint(f"region[{tag}]", ca.vertcat(*[ln * r for r in s.region(p)]),
+                                       lb=0.0, ub=np.inf, knot=k)
+            for solid in solids:
+                nfaces = len(solid.faces(ca.SX.zeros(3)))
+                alpha = nlp.variable(f"clearance[{frame}@{solid.name}]", nfaces, knots=knots, lb=0.0, ub=1.0,
+                                     init=1.0 / nfaces)
+                for i, k in enumerate(knots):
+                    d = solid.faces(points[i][frame])
+                    nlp.constraint(f"clearance[{frame}@{solid.name}]",
+                                   ca.vertcat(sum(alpha[j, i] * d[j] for j in range(nfaces)),
+                                              ca.sum1(alpha[:, i]) - 1.0),
+                                   lb=[0.0, 0.0], ub=[np.inf, 0.0], knot=k, labels=["outside", "weights"])
+        return forces
+
+    @staticmethod
+    def _relaxed(nlp, name, relaxed, k):
+        if relaxed.rows:
+            nlp.constraint(name, ca.vertcat(*relaxed.rows), lb=relaxed.lb, ub=relaxed.ub, knot=k)
+        if not (isinstance(relaxed.cost, float) and relaxed.cost == 0.0):
+            nlp.cost(name.split("[")[0], relaxed.cost)
+
+    # -- guesses and extraction -----------------------------------------------------------
+    def _numeric_frames(self, robot, terrain):
+        """Numeric (gap, normal) evaluators per surface and face evaluators per solid."""
+        p = ca.SX.sym("p", 3)
+        axes = robot.meta.contact_axes
+        surf = []
+        for s in self._surfaces(robot, terrain):
+            n = s.normal(p)
+            ts = _tangents(n, axes)
+            reg = s.region(p) if s.region is not None else []
+            fn = ca.Function("surface", [p], [s.gap(p), n, ca.horzcat(*ts), ca.vertcat(*reg, 1.0)])
+            surf.append((s, fn))
+        sol = [(so, ca.Function("faces", [p], [ca.vertcat(*so.faces(p))])) for so in terrain.solids(axes)]
+        return surf, sol
+
+    def guess(self, nlp, robot, terrain, forces, positions):
+        surf, sol = self._numeric_frames(robot, terrain)
+        mg = robot.weight
+        out = {}
+        for frame in robot.contact_frames:
+            P, F = np.asarray(positions[frame]), np.asarray(forces[frame])
+            nk = P.shape[0]
+            gaps = np.array([[float(fn(P[k])[0]) for k in range(nk)] for _, fn in surf])
+            inside = np.array([[float(np.min(np.array(fn(P[k])[3]))) >= 0 for k in range(nk)] for _, fn in surf])
+            # Each knot's force goes to the nearest surface whose region contains the point.
+            score = np.where(inside, np.abs(gaps), np.inf)
+            owner = np.argmin(score, axis=0)
+            for si, (s, fn) in enumerate(surf):
+                dims = 1 + (len(robot.meta.contact_axes) - 1)
+                lam = np.zeros((nk, dims))
+                for k in range(nk):
+                    if owner[k] == si and np.isfinite(score[si, k]):
+                        _, n, T, _ = fn(P[k])
+                        n, T = np.array(n).reshape(-1), np.array(T)
+                        lam[k, 0] = max(F[k] @ n / mg, 0.0)
+                        lam[k, 1:] = T.T @ F[k] / mg
+                out[f"force[{frame}@{s.name}]"] = lam
+            for so, fn in sol:
+                d = np.array([np.array(fn(P[k])).reshape(-1) for k in range(nk)])
+                alpha = np.zeros_like(d)
+                alpha[np.arange(nk), np.argmax(d, axis=1)] = 1.0
+                out[f"clearance[{frame}@{so.name}]"] = alpha
+        return out
+
+    def extract(self, values, robot, terrain, positions):
+        surf, _ = self._numeric_frames(robot, terrain)
+        mg = robot.weight
+        out = {}
+        for frame in robot.contact_frames:
+            P = np.asarray(positions[frame])
+            nk = P.shape[0]
+            F = np.zeros((nk, 3))
+            best = np.zeros(nk)
+            names = [""] * nk
+            for s, fn in surf:
+                lam = values[f"force[{frame}@{s.name}]"]
+                for k in range(nk):
+                    _, n, T, _ = fn(P[k])
+                    f = mg * (lam[k, 0] * np.array(n).reshape(-1) + np.array(T) @ lam[k, 1:])
+                    F[k] += f
+                    if lam[k, 0] * mg > max(best[k], 1e-3):
+                        best[k], names[k] = lam[k, 0] * mg, s.name
+            out[frame] = (F, names)
+        return out

@@ -1,0 +1,159 @@
+"""Built-in terrains: ``flat``, ``step``, ``boxes`` (exact) and ``smooth_step`` (relaxed)."""
+
+from __future__ import annotations
+
+import casadi as ca
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from cimp.core.terrain import AXIS, Solid, Surface, Terrain, vertical
+
+
+class Box(BaseModel):
+    """An axis-aligned box, corners ``min`` and ``max`` (m, world frame)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    min: tuple[float, float, float]
+    max: tuple[float, float, float]
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if any(a >= b for a, b in zip(self.min, self.max)):
+            raise ValueError(f"box min {self.min} must be below max {self.max} on every axis")
+        return self
+
+
+class BoxesTerrain(Terrain):
+    """Flat ground at ``ground_height`` plus axis-aligned boxes, posed exactly.
+
+    NLP form: the ground (``z - ground_height >= 0``) and each box top are surfaces; a
+    box top carries force only at least ``edge_margin`` inside its edges (so a plan
+    cannot stand on the corner from just outside the box); each box is a solid whose
+    faces keep the point outside.
+    """
+
+    class Config(Terrain.Config):
+        ground_height: float = 0.0
+        """Height of the ground plane (m)."""
+        boxes: list[Box] = Field(default_factory=list)
+        """The boxes standing on the ground."""
+        edge_margin: float = Field(default=0.005, ge=0.0)
+        """How far inside a box top's edges its force may act (m)."""
+
+    def _boxes(self) -> list[Box]:
+        return list(self.config.boxes)
+
+    def geometry(self):
+        return {"ground_height": self.config.ground_height,
+                "boxes": [{"min": list(b.min), "max": list(b.max)} for b in self._boxes()]}
+
+    def surfaces(self, axes):
+        g0 = self.config.ground_height
+        out = [Surface("ground", lambda p: p[2] - g0, vertical())]
+        m = getattr(self.config, "edge_margin", 0.0)
+        for i, b in enumerate(self._boxes()):
+            top = b.max[2]
+            hor = [AXIS[a] for a in axes if a in ("x", "y")]
+
+            def region(p, b=b, hor=hor):
+                rows = []
+                for j in hor:
+                    rows += [p[j] - (b.min[j] + m), (b.max[j] - m) - p[j]]
+                return rows
+
+            out.append(Surface(f"box{i}.top", lambda p, top=top: p[2] - top, vertical(), region,
+                               nonnegative_gap=False))
+        return out
+
+    def solids(self, axes):
+        out = []
+        for i, b in enumerate(self._boxes()):
+            hor = [AXIS[a] for a in axes if a in ("x", "y")]
+
+            def faces(p, b=b, hor=hor):
+                rows = [p[2] - b.max[2]]
+                for j in hor:
+                    rows += [b.min[j] - p[j], p[j] - b.max[j]]
+                return rows
+
+            out.append(Solid(f"box{i}", faces))
+        return out
+
+
+class FlatTerrain(BoxesTerrain):
+    """Flat ground at ``ground_height`` (m)."""
+
+    class Config(Terrain.Config):
+        ground_height: float = 0.0
+        """Height of the ground plane (m)."""
+
+    def _boxes(self):
+        return []
+
+    def geometry(self):
+        return {"ground_height": self.config.ground_height, "boxes": []}
+
+
+class StepTerrain(BoxesTerrain):
+    """A box step of ``height`` whose front edge is at ``x = edge_x``, extending forward.
+
+    The box spans ``x`` in ``[edge_x, edge_x + length]`` and ``y`` in ``[-width/2, width/2]``.
+    """
+
+    class Config(Terrain.Config):
+        height: float = Field(default=0.10, gt=0.0)
+        """Step height above the ground (m)."""
+        edge_x: float = 0.125
+        """x of the step's front edge (m)."""
+        length: float = Field(default=1.0, gt=0.0)
+        """Extent of the step along x (m)."""
+        width: float = Field(default=1.0, gt=0.0)
+        """Extent of the step along y (m)."""
+        ground_height: float = 0.0
+        """Height of the ground plane (m)."""
+        edge_margin: float = Field(default=0.005, ge=0.0)
+        """How far inside the step top's edges its force may act (m)."""
+
+    def _boxes(self):
+        c = self.config
+        g = c.ground_height
+        return [Box(min=(c.edge_x, -c.width / 2, g), max=(c.edge_x + c.length, c.width / 2, g + c.height))]
+
+
+class SmoothStepTerrain(StepTerrain):
+    """The step of :class:`StepTerrain`, relaxed: one smooth surface for exploration.
+
+    NLP form: a single surface of height ``ground + height * s(x)`` where ``s`` rises
+    from 0 to 1 over about ``smoothing`` metres centred on the edge (and falls back at
+    the far end), ``s(x) = (1 + tanh(2 (x - edge_x) / smoothing)) / 2``; its gap is the
+    vertical distance and its normal the profile's. The foot can then slide up the
+    ramp, which gives the solver a gradient towards the step top that the exact box
+    (where the top is unreachable from the ground without leaving it) does not. The
+    exact geometry (for checks, plots, the next phase) remains the box.
+    """
+
+    relaxed = True
+
+    class Config(StepTerrain.Config):
+        smoothing: float = Field(default=0.02, gt=0.0)
+        """Width of the tanh ramp (m)."""
+
+    def _profile(self, x):
+        c = self.config
+        rise = 0.5 * (1 + ca.tanh(2 * (x - c.edge_x) / c.smoothing))
+        fall = 0.5 * (1 + ca.tanh(2 * (x - c.edge_x - c.length) / c.smoothing))
+        return c.ground_height + c.height * (rise - fall)
+
+    def surfaces(self, axes):
+        def gap(p):
+            return p[2] - self._profile(p[0])
+
+        def normal(p):
+            x = ca.SX.sym("x")
+            slope = ca.Function("slope", [x], [ca.jacobian(self._profile(x), x)])(p[0])
+            n = ca.vertcat(-slope, 0, 1)
+            return n / ca.norm_2(n)
+
+        return [Surface("step", gap, normal)]
+
+    def solids(self, axes):
+        return []

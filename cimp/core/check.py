@@ -1,0 +1,355 @@
+"""Independent physics check of a plan against pinocchio and the exact terrain.
+
+:func:`check_plan` re-evaluates an exported backward-Euler :class:`~cimp.core.plan.Plan`
+with pinocchio's own algorithms (``rnea`` with external forces,
+``framesForwardKinematics``, ``difference``) and a numpy evaluation of the exact terrain
+(:func:`terrain_distance`). It shares no code with the casadi models that produced the
+plan, so a plan that passes is physically consistent whatever the planner did.
+
+The terrain solid is the half-space ``z < ground_height`` united with axis-aligned boxes;
+its faces are named ``"ground"`` and ``"box<i>.<face>"`` with ``<face>`` one of ``top``
+(+z), ``bottom`` (-z), ``front`` (-x), ``back`` (+x), ``left`` (-y), ``right`` (+y).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cimp.core.plan import Plan
+
+#: (name, axis, sign of the outward normal); ties between faces go to the first listed
+FACES = (("top", 2, 1), ("bottom", 2, -1), ("front", 0, -1), ("back", 0, 1), ("left", 1, -1), ("right", 1, 1))
+_UNBOUNDED = 1e10
+
+
+def _axis(axis: int, sign: float) -> np.ndarray:
+    n = np.zeros(3)
+    n[axis] = sign
+    return n
+
+
+def _terrain(terrain: dict) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
+    boxes = [(np.asarray(b["min"], float), np.asarray(b["max"], float)) for b in terrain.get("boxes", [])]
+    return float(terrain.get("ground_height", 0.0)), boxes
+
+
+def _free_cells(g: float, boxes) -> tuple[np.ndarray, np.ndarray]:
+    """Cells (lower, upper corners, each (M, 3)) of the grid spanned by every face plane
+    that lie outside the solid; their union is the free space."""
+    coords = [sorted({-np.inf, np.inf, *(c for lo, hi in boxes for c in (lo[a], hi[a])), *([g] if a == 2 else [])})
+              for a in range(3)]
+    lows, highs = [], []
+    for cell in itertools.product(*(range(len(c) - 1) for c in coords)):
+        lo = np.array([coords[a][i] for a, i in enumerate(cell)])
+        hi = np.array([coords[a][i + 1] for a, i in enumerate(cell)])
+        mid = np.where(np.isinf(lo) & np.isinf(hi), 0.0,
+                       np.where(np.isinf(lo), hi - 1.0, np.where(np.isinf(hi), lo + 1.0, 0.5 * (lo + hi))))
+        if mid[2] >= g and not any(np.all((b_lo < mid) & (mid < b_hi)) for b_lo, b_hi in boxes):
+            lows.append(lo)
+            highs.append(hi)
+    return np.array(lows).reshape(-1, 3), np.array(highs).reshape(-1, 3)
+
+
+def _face_at(point, axis: int, sign: float, g: float, boxes, tol: float = 1e-12):
+    """Name and normal of the solid's face through ``point`` with outward normal ``sign * e_axis``."""
+    if axis == 2 and sign > 0 and abs(point[2] - g) <= tol:
+        return "ground", _axis(2, 1)
+    for i, (lo, hi) in enumerate(boxes):
+        for name, a, s in FACES:
+            plane = hi[a] if s > 0 else lo[a]
+            others = [b for b in range(3) if b != a]
+            if (a, s) == (axis, sign) and abs(point[a] - plane) <= tol and \
+                    np.all(point[others] >= lo[others] - tol) and np.all(point[others] <= hi[others] + tol):
+                return f"box{i}.{name}", _axis(a, s)
+    return None
+
+
+def terrain_distance(terrain: dict, p) -> tuple[float, str, np.ndarray]:
+    """Exact signed distance of a point to the terrain solid, and the nearest surface.
+
+    Parameters
+    ----------
+    terrain : dict
+        ``{ground_height: float, boxes: [{min: [x, y, z], max: [x, y, z]}]}`` in m, world
+        frame. The solid is ``{z < ground_height}`` united with the boxes.
+    p : array_like (3,)
+        Point in m, world frame.
+
+    Returns
+    -------
+    distance : float
+        Euclidean distance in m to the solid when ``p`` is outside (positive), minus the
+        distance to the free space when inside (negative), 0 on the boundary.
+    surface : str
+        Name of the nearest face (``"ground"``, ``"box0.top"``, ``"box0.front"``, ...).
+        Outside a box, the face whose plane is farthest from ``p`` (so ``top`` above the
+        top face and at its edges, ``front`` beside the -x face); on a tie with the ground,
+        the ground.
+    normal : ndarray (3,)
+        Outward unit normal of that face, world frame.
+    """
+    p = np.asarray(p, float)
+    g, boxes = _terrain(terrain)
+    best = (p[2] - g, "ground", _axis(2, 1))
+    for i, (lo, hi) in enumerate(boxes):
+        planes = [p[a] - hi[a] if s > 0 else lo[a] - p[a] for _, a, s in FACES]
+        j = int(np.argmax(planes))
+        outside = float(np.linalg.norm(np.maximum(np.maximum(lo - p, p - hi), 0.0)))
+        d = outside if outside > 0 else planes[j]
+        if d < best[0]:
+            best = (d, f"box{i}.{FACES[j][0]}", _axis(FACES[j][1], FACES[j][2]))
+    if best[0] > 0:
+        return float(best[0]), best[1], best[2]
+    lows, highs = _free_cells(g, boxes)
+    nearest = np.clip(p, lows, highs)
+    dist = np.linalg.norm(nearest - p, axis=1)
+    m = int(np.argmin(dist))
+    if dist[m] == 0.0:
+        return 0.0, best[1], best[2]
+    step = nearest[m] - p
+    axis = int(np.argmax(np.abs(step)))
+    face = _face_at(nearest[m], axis, float(np.sign(step[axis])), g, boxes)
+    name, normal = face if face is not None else best[1:]
+    return -float(dist[m]), name, normal
+
+
+def terrain_height(terrain: dict, x: float, y: float = 0.0) -> float:
+    """Height in m of the terrain's highest top surface at world ``(x, y)`` (a height map:
+    the ground, or the top of a box whose closed footprint contains the point)."""
+    g, boxes = _terrain(terrain)
+    tops = [hi[2] for lo, hi in boxes if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]]
+    return max([g, *tops])
+
+
+@dataclass
+class Tolerances:
+    """Limits of :func:`check_plan`; all overridable by keyword.
+
+    ``complementarity`` and ``slip`` are added to the plan's own ``eps`` (N m);
+    ``limits`` is relative to ``max(|limit|, 1)`` of each joint limit.
+    """
+
+    dynamics: float = 1e-6  #: N or N m, generalized force residual
+    kinematics: float = 1e-8  #: m or rad
+    contact_position: float = 1e-6  #: m
+    penetration: float = 1e-6  #: m
+    complementarity: float = 1e-6  #: N m, on top of plan.eps
+    slip: float = 1e-6  #: N m, on top of plan.eps
+    friction: float = 1e-6  #: N
+    negative_normal_force: float = 1e-6  #: N
+    limits: float = 1e-6  #: relative
+
+
+@dataclass
+class CheckItem:
+    """One checked quantity: its worst ``value`` over the knots, the ``limit`` it must not
+    exceed, the ``knot`` (index into ``plan.t``, None when nothing was evaluated) and
+    ``where`` it occurs (joint or contact frame)."""
+
+    name: str
+    value: float
+    limit: float
+    unit: str
+    knot: int | None = None
+    where: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return bool(np.isfinite(self.value) and self.value <= self.limit)
+
+
+@dataclass
+class CheckReport:
+    """Result of :func:`check_plan`: one :class:`CheckItem` per quantity, plus notes."""
+
+    items: dict[str, CheckItem]
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        """True when every quantity is within its limit."""
+        return all(item.passed for item in self.items.values())
+
+    def __getitem__(self, name: str) -> CheckItem:
+        return self.items[name]
+
+    def failed(self) -> list[str]:
+        """Names of the quantities over their limit."""
+        return [name for name, item in self.items.items() if not item.passed]
+
+    def to_dict(self) -> dict:
+        """JSON-friendly dictionary (non-finite numbers become None)."""
+        num = lambda x: float(x) if x is not None and np.isfinite(x) else None  # noqa: E731
+        return {"passed": self.passed, "notes": list(self.notes),
+                "quantities": {name: {**asdict(item), "value": num(item.value), "limit": num(item.limit),
+                                      "passed": item.passed} for name, item in self.items.items()}}
+
+    def table(self) -> str:
+        """Aligned text table, one row per quantity, with a PASS/FAIL column."""
+        head = ("quantity", "value", "limit", "unit", "knot", "where", "status")
+        rows = [(i.name, f"{i.value:.3e}", f"{i.limit:.3e}", i.unit, "-" if i.knot is None else str(i.knot),
+                 i.where or "-", "PASS" if i.passed else "FAIL") for i in self.items.values()]
+        widths = [max(len(r[c]) for r in [head, *rows]) for c in range(len(head))]
+        line = lambda r: "  ".join(s.rjust(w) if c in (1, 2, 4) else s.ljust(w)  # noqa: E731
+                                   for c, (s, w) in enumerate(zip(r, widths))).rstrip()
+        out = [line(head), "  ".join("-" * w for w in widths), *map(line, rows),
+               f"overall: {'PASS' if self.passed else 'FAIL'}"]
+        return "\n".join(out + [f"note: {n}" for n in self.notes])
+
+    def __str__(self) -> str:
+        return self.table()
+
+
+def _load_model(model_path):
+    import pinocchio as pin
+
+    return model_path if isinstance(model_path, pin.Model) else pin.buildModelFromUrdf(str(Path(model_path)))
+
+
+def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) -> CheckReport:
+    """Check a backward-Euler plan against pinocchio and the exact terrain.
+
+    For k = 1..N, ``a[k] = (v[k] - v[k-1]) / h`` and ``q[k]`` must equal
+    ``integrate(q[k-1], h v[k])``; knot 0 is the initial state in equilibrium (``a[0] = 0``).
+    Contact forces (world frame) act at the world positions of the contact frames given by
+    forward kinematics at ``q[k]``; normals, gaps and tangent planes are those of the
+    nearest terrain face (:func:`terrain_distance`) at that position.
+
+    Quantities (each the worst over the knots):
+
+    * ``dynamics`` (N, N m): max-abs entry of ``rnea(q, v, a, f_ext) - S^T tau``, knots 0..N;
+      when ``tau`` is all NaN (a centroidal-phase plan) only the unactuated rows.
+    * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``.
+    * ``contact_position`` (m): distance between the FK and the plan's contact positions.
+    * ``penetration`` (m): ``max(0, -distance)``.
+    * ``complementarity`` (N m): ``max(f_n, 0) * max(distance, 0)``.
+    * ``slip`` (N m): ``max(f_n[k], 0)`` times the tangential displacement of the contact
+      point from knot k-1 to k.
+    * ``friction`` (N): ``max(0, |f_t| - mu f_n)``, ``mu = plan.friction``.
+    * ``negative_normal_force`` (N): ``max(0, -f_n)``.
+    * ``position_limits`` (all coordinates), ``velocity_limits`` and ``torque_limits``
+      (actuated joints): the violation of the model's limits relative to
+      ``max(|limit|, 1)``.
+
+    Parameters
+    ----------
+    plan : Plan
+        The plan; ``plan.joint_names`` must be the model's joints in order.
+    model_path : str, Path or pinocchio.Model
+        URDF of the exact model the plan was made for (or the model itself).
+    tolerances : Tolerances, optional
+        Limits; defaults to :class:`Tolerances`.
+
+    Returns
+    -------
+    CheckReport
+    """
+    import pinocchio as pin
+
+    if plan.transcription != "backward_euler":
+        raise ValueError(f"check_plan checks backward_euler plans, not {plan.transcription!r}")
+    tol = tolerances or Tolerances()
+    model = _load_model(model_path)
+    data = model.createData()
+    names = list(model.names)[1:]
+    if list(plan.joint_names) != names:
+        raise ValueError(f"plan joints {list(plan.joint_names)} differ from the model's {names}")
+    Q, V, tau, h, N = np.asarray(plan.q, float), np.asarray(plan.v, float), np.asarray(plan.tau, float), plan.h, plan.N
+    if Q.shape != (N + 1, model.nq) or V.shape != (N + 1, model.nv):
+        raise ValueError(f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots and nq, nv = {model.nq}, {model.nv}")
+    v_labels = [n if j.nv == 1 else f"{n}.{i}" for n, j in zip(names, list(model.joints)[1:]) for i in range(j.nv)]
+    act = [model.joints[model.getJointId(j)].idx_v for j in plan.actuated_joints]
+    S = np.zeros((len(act), model.nv))
+    S[range(len(act)), act] = 1.0
+    centroidal = bool(np.all(np.isnan(tau)))
+    rows = [i for i in range(model.nv) if i not in act] if centroidal else list(range(model.nv))
+    frames = {}
+    for name in plan.contacts:
+        if not model.existFrame(name):
+            raise ValueError(f"contact frame {name!r} is not in the model")
+        fid = model.getFrameId(name)
+        frames[name] = (fid, model.frames[fid].parentJoint)
+
+    worst: dict[str, tuple[float, int | None, str]] = {}
+
+    def bump(key, value, knot, where=""):
+        value, cur = float(value), worst.get(key)
+        if cur is None or (np.isnan(value) and not np.isnan(cur[0])) or value > cur[0]:
+            worst[key] = (value, knot, where)
+
+    def limit_violation(key, x, lo, hi, labels, knot):
+        lo, hi = np.where(np.abs(lo) > _UNBOUNDED, -np.inf, lo), np.where(np.abs(hi) > _UNBOUNDED, np.inf, hi)
+        scale = np.maximum(np.maximum(np.where(np.isfinite(lo), np.abs(lo), 0), np.where(np.isfinite(hi), np.abs(hi), 0)), 1.0)
+        viol = np.maximum(np.maximum(lo - x, x - hi), 0.0) / scale
+        if viol.size:
+            i = int(np.argmax(viol))
+            bump(key, viol[i], knot, labels[i])
+
+    q_labels = [n if j.nq == 1 else f"{n}.{i}" for n, j in zip(names, list(model.joints)[1:]) for i in range(j.nq)]
+    act_labels = list(plan.actuated_joints)
+    vmax = np.array(model.velocityLimit)[act]
+    tmax = np.array(model.effortLimit)[act]
+    previous = {}
+    for k in range(N + 1):
+        q, v = Q[k], V[k]
+        a = np.zeros(model.nv) if k == 0 else (V[k] - V[k - 1]) / h
+        pin.framesForwardKinematics(model, data, q)
+        fext = [pin.Force.Zero() for _ in range(model.njoints)]
+        for name, track in plan.contacts.items():
+            fid, jid = frames[name]
+            p = np.array(data.oMf[fid].translation)
+            f = np.asarray(track.force[k], float)
+            fext[jid] = fext[jid] + data.oMi[jid].actInv(pin.Force(f, np.cross(p, f)))
+            bump("contact_position", np.linalg.norm(p - np.asarray(track.position[k], float)), k, name)
+            dist, _, n = terrain_distance(plan.terrain, p)
+            fn = float(f @ n)
+            bump("penetration", max(0.0, -dist), k, name)
+            bump("complementarity", max(fn, 0.0) * max(dist, 0.0), k, name)
+            bump("friction", max(0.0, np.linalg.norm(f - fn * n) - plan.friction * fn), k, name)
+            bump("negative_normal_force", max(0.0, -fn), k, name)
+            if k > 0:
+                dp = p - previous[name]
+                bump("slip", max(fn, 0.0) * np.linalg.norm(dp - (dp @ n) * n), k, name)
+            previous[name] = p
+        residual = np.array(pin.rnea(model, data, q, v, a, fext))
+        if not centroidal:
+            residual = residual - S.T @ tau[k]
+        r = np.abs(residual[rows])
+        if r.size:
+            i = int(np.argmax(r))
+            bump("dynamics", r[i], k, v_labels[rows[i]])
+        if k > 0:
+            e = np.abs(np.array(pin.difference(model, Q[k - 1], q)) - h * v)
+            i = int(np.argmax(e))
+            bump("kinematics", e[i], k, v_labels[i])
+        limit_violation("position_limits", q, np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit),
+                        q_labels, k)
+        limit_violation("velocity_limits", np.abs(v[act]), -np.inf * vmax, vmax, act_labels, k)
+        if not centroidal:
+            limit_violation("torque_limits", np.abs(tau[k]), -np.inf * tmax, tmax, act_labels, k)
+
+    eps = float(plan.eps)
+    spec = {"dynamics": ("N, N m", tol.dynamics), "kinematics": ("m, rad", tol.kinematics),
+            "contact_position": ("m", tol.contact_position), "penetration": ("m", tol.penetration),
+            "complementarity": ("N m", eps + tol.complementarity), "slip": ("N m", eps + tol.slip),
+            "friction": ("N", tol.friction), "negative_normal_force": ("N", tol.negative_normal_force),
+            "position_limits": ("rel", tol.limits), "velocity_limits": ("rel", tol.limits),
+            "torque_limits": ("rel", tol.limits)}
+    items = {}
+    for key, (unit, limit) in spec.items():
+        value, knot, where = worst.get(key, (0.0, None, ""))
+        items[key] = CheckItem(key, value, limit, unit, knot, where)
+    notes = []
+    if centroidal:
+        notes.append("tau is NaN (centroidal-phase plan): dynamics checks only the unactuated rows "
+                     f"({', '.join(v_labels[i] for i in rows) or 'none'}); torque limits are not checked")
+    if not plan.contacts:
+        notes.append("the plan has no contact frames")
+    return CheckReport(items, notes)
+
+
+__all__ = ["FACES", "CheckItem", "CheckReport", "Tolerances", "check_plan", "terrain_distance", "terrain_height"]

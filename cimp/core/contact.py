@@ -1,0 +1,38 @@
+"""ContactModel: how contact between the robot's contact points and the terrain is posed.
+
+Contract
+--------
+:meth:`ContactModel.add_to` receives the NLP under construction, the contact-point
+positions at every knot (casadi expressions of ``q``), the terrain (its NLP form),
+the relaxation and the ``eps`` parameter. It adds its own named variable and
+constraint blocks and returns, per knot, the world-frame force on every contact
+frame (N) for the dynamics. :meth:`ContactModel.guess` maps a plan's world forces
+and positions onto those blocks; :meth:`ContactModel.extract` maps a solution back.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+
+from cimp.core.component import Component
+
+
+class ContactModel(Component):
+    """Base class of contact models. See the module docstring."""
+
+    group = "contacts"
+
+    @abstractmethod
+    def add_to(self, nlp, robot, terrain, relaxation, knots: list[int], points: list[dict], eps) -> list[dict]:
+        """Pose the contacts; return ``forces[i][frame]`` (SX (3,), N, world) for knot ``knots[i]``."""
+
+    @abstractmethod
+    def guess(self, nlp, robot, terrain, forces: dict, positions: dict) -> dict:
+        """Initial values of this model's blocks from world forces/positions ``(n_knots, 3)`` per frame."""
+
+    @abstractmethod
+    def extract(self, values: dict, robot, terrain, positions: dict) -> dict:
+        """World forces ``(n_knots, 3)`` and carrying-surface names per frame from block values.
+
+        Returns ``{frame: (force, surfaces)}``.
+        """

@@ -1,0 +1,245 @@
+"""A nonlinear program made of **named** blocks.
+
+Variables, parameters and constraints are added in named blocks; a block of
+variables may have one row per knot. Variables are stored *scaled*: a block with
+``scale`` s holds x / s in the NLP, and :meth:`NLPBuilder.variable` returns the
+physical expression ``s * x``. Constraint rows are divided by their ``scale``. The
+builder produces an :class:`NLP`: casadi SX expressions, bounds, an initial guess,
+and the index maps that let every consumer (solver diagnostics, warm starts, plan
+reconstruction) speak of ``dynamics[23]`` rather than of row 1187.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass
+class Block:
+    """A named block of variables, parameters or constraints.
+
+    ``rows`` is the slice into the NLP vector; ``shape`` is (n_knots, dim) for knotted
+    blocks and (1, dim) otherwise; ``knots`` the knot index of each row of ``shape``;
+    ``scale`` the per-entry scale (physical = scale * stored).
+    """
+
+    name: str
+    rows: slice
+    shape: tuple[int, int]
+    knots: list[int] | None = None
+    scale: np.ndarray | None = None
+    labels: list[str] | None = None
+
+    @property
+    def size(self) -> int:
+        return self.rows.stop - self.rows.start
+
+    def locate(self, i: int) -> str:
+        """Human name of entry ``i`` of this block, e.g. ``dynamics[23].slider``."""
+        n_k, dim = self.shape
+        k, j = divmod(i, dim)
+        knot = self.knots[k] if self.knots is not None else None
+        label = self.labels[j] if self.labels else (str(j) if dim > 1 else "")
+        out = self.name + (f"[{knot}]" if knot is not None else "")
+        return out + (f".{label}" if label else "")
+
+
+class NLPBuilder:
+    """Accumulates named blocks; :meth:`build` returns an :class:`NLP`."""
+
+    def __init__(self, name: str = "nlp"):
+        self.name = name
+        self._x: list[ca.SX] = []
+        self._lbx: list[np.ndarray] = []
+        self._ubx: list[np.ndarray] = []
+        self._x0: list[np.ndarray] = []
+        self._p: list[ca.SX] = []
+        self._p0: list[np.ndarray] = []
+        self._g: list[ca.SX] = []
+        self._lbg: list[np.ndarray] = []
+        self._ubg: list[np.ndarray] = []
+        self._costs: dict[str, ca.SX] = {}
+        self.var_blocks: dict[str, Block] = {}
+        self.par_blocks: dict[str, Block] = {}
+        self.con_blocks: dict[str, Block] = {}
+        self._nx = self._np = self._ng = 0
+        self._pending: dict[str, list] = {}
+
+    # -- variables ------------------------------------------------------------------
+    def variable(self, name: str, dim: int, *, knots: list[int] | None = None, lb=-np.inf, ub=np.inf,
+                 init=0.0, scale=1.0, labels: list[str] | None = None) -> ca.SX:
+        """Add a variable block; return its *physical* value, shape (dim, n_knots) or (dim, 1).
+
+        ``lb``, ``ub``, ``init`` and ``scale`` are physical and broadcast to (n_knots, dim).
+        """
+        if name in self.var_blocks:
+            raise ValueError(f"variable block {name!r} already exists")
+        nk = len(knots) if knots is not None else 1
+        scale = np.broadcast_to(np.asarray(scale, float), (nk, dim)).copy()
+        sym = ca.SX.sym(name, dim, nk)
+        flat = ca.vec(sym)  # column-major: knot-major over (dim, nk)
+        n = dim * nk
+        self.var_blocks[name] = Block(name, slice(self._nx, self._nx + n), (nk, dim), knots,
+                                      scale.reshape(-1), labels)
+        self._nx += n
+        self._x.append(flat)
+        for lst, val in ((self._lbx, lb), (self._ubx, ub), (self._x0, init)):
+            arr = np.broadcast_to(np.asarray(val, float), (nk, dim)).reshape(-1) / scale.reshape(-1)
+            lst.append(arr)
+        return sym * ca.DM(scale.T)
+
+    def parameter(self, name: str, dim: int = 1, *, value=0.0) -> ca.SX:
+        """Add a parameter block (changed between solves without rebuilding)."""
+        sym = ca.SX.sym(name, dim)
+        self.par_blocks[name] = Block(name, slice(self._np, self._np + dim), (1, dim))
+        self._np += dim
+        self._p.append(sym)
+        self._p0.append(np.broadcast_to(np.asarray(value, float), (dim,)).copy())
+        return sym
+
+    # -- constraints ----------------------------------------------------------------
+    def constraint(self, name: str, expr, *, lb=0.0, ub=0.0, knot: int | None = None, scale=1.0,
+                   labels: list[str] | None = None) -> None:
+        """Add rows ``lb <= expr / scale <= ub`` (bounds given in scaled units) to block ``name``.
+
+        Rows added under the same name with different ``knot`` values form one block;
+        all additions to a block must have the same dimension.
+        """
+        expr = ca.vec(ca.SX(expr))
+        dim = expr.shape[0]
+        if dim == 0:
+            return
+        scale = np.broadcast_to(np.asarray(scale, float), (dim,))
+        rec = self._pending.setdefault(name, [])
+        if rec and rec[0][0].shape[0] != dim:
+            raise ValueError(f"constraint block {name!r}: rows of size {dim} added to a block of size "
+                             f"{rec[0][0].shape[0]}")
+        rec.append((expr / ca.DM(scale), np.broadcast_to(np.asarray(lb, float), (dim,)),
+                    np.broadcast_to(np.asarray(ub, float), (dim,)), knot, labels))
+
+    def cost(self, name: str, expr) -> None:
+        """Add a named cost term (summed into the objective)."""
+        self._costs[name] = self._costs.get(name, 0) + expr
+
+    # -- output ---------------------------------------------------------------------
+    def build(self) -> "NLP":
+        """Freeze the blocks into an :class:`NLP`."""
+        for name, rows in self._pending.items():
+            dim = rows[0][0].shape[0]
+            knots = [r[3] for r in rows]
+            n = dim * len(rows)
+            self.con_blocks[name] = Block(name, slice(self._ng, self._ng + n), (len(rows), dim),
+                                          knots if any(k is not None for k in knots) else None,
+                                          None, rows[0][4])
+            self._ng += n
+            for expr, lb, ub, _, _ in rows:
+                self._g.append(expr)
+                self._lbg.append(lb)
+                self._ubg.append(ub)
+        self._pending = {}
+        cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0)  # noqa: E731
+        terms = dict(self._costs)
+        f = sum(terms.values()) if terms else ca.SX(0)
+        return NLP(
+            name=self.name,
+            x=ca.vertcat(*self._x), p=ca.vertcat(*self._p), f=f, g=ca.vertcat(*self._g),
+            lbx=cat(self._lbx), ubx=cat(self._ubx), x0=cat(self._x0), p0=cat(self._p0),
+            lbg=cat(self._lbg), ubg=cat(self._ubg),
+            var_blocks=self.var_blocks, par_blocks=self.par_blocks, con_blocks=self.con_blocks,
+            cost_terms=terms,
+        )
+
+
+@dataclass
+class NLP:
+    """``min f(x, p)  s.t.  lbg <= g(x, p) <= ubg,  lbx <= x <= ubx`` with named blocks.
+
+    ``x`` is stored scaled (see the module docstring); :meth:`unpack` returns physical
+    values per variable block.
+    """
+
+    name: str
+    x: ca.SX
+    p: ca.SX
+    f: ca.SX
+    g: ca.SX
+    lbx: np.ndarray
+    ubx: np.ndarray
+    x0: np.ndarray
+    p0: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    var_blocks: dict[str, Block]
+    par_blocks: dict[str, Block]
+    con_blocks: dict[str, Block]
+    cost_terms: dict[str, ca.SX] = field(default_factory=dict)
+    build_time: float = 0.0
+
+    @property
+    def nx(self) -> int:
+        return self.x.shape[0]
+
+    @property
+    def ng(self) -> int:
+        return self.g.shape[0]
+
+    def unpack(self, x) -> dict[str, np.ndarray]:
+        """Physical values of every variable block, shape (n_knots, dim)."""
+        x = np.asarray(x, float).reshape(-1)
+        out = {}
+        for name, b in self.var_blocks.items():
+            out[name] = (x[b.rows] * b.scale).reshape(b.shape)
+        return out
+
+    def pack(self, values: dict[str, np.ndarray], base=None) -> np.ndarray:
+        """Scaled NLP vector from physical block values; blocks not given keep ``base`` (or x0)."""
+        x = np.array(self.x0 if base is None else base, float)
+        for name, val in values.items():
+            b = self.var_blocks[name]
+            x[b.rows] = np.broadcast_to(np.asarray(val, float), b.shape).reshape(-1) / b.scale
+        return x
+
+    def params(self, values: dict[str, object] | None = None) -> np.ndarray:
+        """Parameter vector: defaults, updated by ``values`` (block name -> value)."""
+        p = self.p0.copy()
+        for name, val in (values or {}).items():
+            if name not in self.par_blocks:
+                raise KeyError(f"unknown NLP parameter {name!r}; parameters: {', '.join(self.par_blocks)}")
+            p[self.par_blocks[name].rows] = val
+        return p
+
+    def constraint_violation(self, g: np.ndarray) -> np.ndarray:
+        """Per-row violation ``max(lbg - g, g - ubg, 0)`` in scaled units."""
+        g = np.asarray(g, float).reshape(-1)
+        return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
+
+    def locate_constraint(self, row: int) -> str:
+        """Name of constraint row ``row``, e.g. ``dynamics[23].kfe``."""
+        for b in self.con_blocks.values():
+            if b.rows.start <= row < b.rows.stop:
+                return b.locate(row - b.rows.start)
+        return f"g[{row}]"
+
+    def locate_variable(self, i: int) -> str:
+        """Name of variable entry ``i``, e.g. ``tau[12].kfe``."""
+        for b in self.var_blocks.values():
+            if b.rows.start <= i < b.rows.stop:
+                return b.locate(i - b.rows.start)
+        return f"x[{i}]"
+
+    def describe(self) -> str:
+        """A table of every block with its size (and the totals)."""
+        lines = [f"NLP {self.name!r}: {self.nx} variables, {self.ng} constraints, "
+                 f"{self.p.shape[0]} parameters"]
+        for title, blocks in (("variables", self.var_blocks), ("constraints", self.con_blocks),
+                              ("parameters", self.par_blocks)):
+            lines.append(f"  {title}:")
+            for b in blocks.values():
+                nk, dim = b.shape
+                lines.append(f"    {b.name:<28} {b.size:>6}  ({nk} x {dim})")
+        if self.cost_terms:
+            lines.append("  cost terms: " + ", ".join(self.cost_terms))
+        return "\n".join(lines)

@@ -1,0 +1,62 @@
+"""Relaxation: how a complementarity condition becomes NLP rows (a *set*, not a residual).
+
+Two conditions occur in contact models, for a normal force ``a >= 0`` (body weights):
+
+* a **pair** ``0 <= a  ⟂  b >= 0`` (force and gap): :meth:`Relaxation.pair`;
+* a **product** ``a c = 0`` with ``c`` free (force and tangential displacement):
+  :meth:`Relaxation.product`.
+
+Both return :class:`Relaxed`: rows ``lb <= expr <= ub`` and a cost term. ``eps`` is an
+NLP parameter (body-weight metres), so a schedule of eps values re-solves the same NLP
+without rebuilding it. The caller imposes ``a >= 0`` and, for pairs, ``b >= 0``.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+from dataclasses import dataclass, field
+
+from pydantic import Field
+
+from cimp.core.component import Component
+
+
+@dataclass
+class Relaxed:
+    """NLP rows ``lb <= expr <= ub`` (lists of SX and floats) and a cost term."""
+
+    rows: list = field(default_factory=list)
+    lb: list = field(default_factory=list)
+    ub: list = field(default_factory=list)
+    cost: object = 0.0
+
+    def add(self, expr, lb, ub):
+        self.rows.append(expr)
+        self.lb.append(lb)
+        self.ub.append(ub)
+
+
+class Relaxation(Component):
+    """Base class of relaxations. ``eps`` of the config is the default eps schedule."""
+
+    group = "relaxations"
+
+    class Config(Component.Config):
+        eps: float | list[float] = Field(default=1.0e-4)
+        """Relaxation parameter (body-weight metres); a list is a continuation schedule."""
+
+    #: whether the condition is kept exactly as ``eps -> 0`` by constraints (not only a cost)
+    constrains: bool = True
+
+    def schedule(self) -> list[float]:
+        """The eps values to solve with, in order."""
+        eps = self.config.eps
+        return list(eps) if isinstance(eps, list) else [float(eps)]
+
+    @abstractmethod
+    def pair(self, a, b, eps) -> Relaxed:
+        """Relax ``0 <= a ⟂ b >= 0``."""
+
+    @abstractmethod
+    def product(self, a, c, eps) -> Relaxed:
+        """Relax ``a c = 0`` (``a >= 0``, ``c`` free)."""

@@ -1,0 +1,320 @@
+"""Robot: a pinocchio model plus the metadata a planner needs.
+
+A robot is data: a URDF and a small YAML parameter file (contact frames, actuated
+joints, nominal posture, friction, ...). :class:`UrdfRobot` reads both; a robot plugin
+is usually a subclass that only says where its two files are.
+"""
+
+from __future__ import annotations
+
+import functools
+from abc import abstractmethod
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field
+
+from cimp.core.component import Component, Params, validate_params
+from cimp.core.errors import ModelError
+
+BASE_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+class RobotMetadata(BaseModel):
+    """The robot's parameter file (``<robot>.yaml``), validated.
+
+    Attributes
+    ----------
+    name : str
+        Robot name.
+    contact_frames : list of str
+        Point-contact frames (their origins touch the world).
+    actuated_joints : list of str
+        Joints with a motor, in the order of ``tau``.
+    trunk_frame : str
+        Frame whose height is the task feature ``w(q)``.
+    base_height_index : int
+        Index in ``q`` of the base height coordinate (adjusted to stand on the ground).
+    base_axes : list of str
+        Directions in which the floating base moves freely, a subset of
+        ``x, y, z, rx, ry, rz``; selects the rows of the centroidal dynamics.
+        A rail-mounted leg has ``[z]``, a free-flyer all six.
+    contact_axes : list of str
+        World axes of the contact force, ``[x, z]`` for a planar robot.
+    nominal_joints : dict
+        Joint name -> angle of the nominal standing posture (rad or m).
+    friction : float
+        Coulomb friction coefficient mu.
+    foot_radius : float
+        Radius of the foot sphere in m (the contact point is its centre).
+    pd_gains : dict
+        Joint name -> [P, D] gains used when executing plans.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str
+    contact_frames: list[str]
+    actuated_joints: list[str]
+    trunk_frame: str
+    base_height_index: int = 0
+    base_axes: list[str] = Field(default_factory=lambda: list(BASE_AXES))
+    contact_axes: list[str] = Field(default_factory=lambda: ["x", "y", "z"])
+    nominal_joints: dict[str, float] = Field(default_factory=dict)
+    friction: float = 0.8
+    foot_radius: float = 0.0
+    pd_gains: dict[str, tuple[float, float]] = Field(default_factory=dict)
+
+
+class Robot(Component):
+    """A pinocchio model plus metadata.
+
+    Contract: :meth:`urdf_path` and :meth:`metadata_path` locate the two data files.
+    Everything else (model, limits, nominal posture, actuation matrix) is derived from
+    them once and cached. Limits may be narrowed through ``Config`` (e.g. to study a
+    weaker actuator) without editing the URDF.
+    """
+
+    group = "robots"
+
+    class Config(Params):
+        effort_limits: dict[str, float] | None = None
+        """Joint name -> effort limit overriding the URDF's (N m or N)."""
+        velocity_limits: dict[str, float] | None = None
+        """Joint name -> velocity limit overriding the URDF's (rad/s or m/s)."""
+        friction: float | None = Field(default=None, gt=0)
+        """Friction coefficient overriding the parameter file's."""
+
+    @abstractmethod
+    def urdf_path(self) -> Path:
+        """Absolute path of the URDF."""
+
+    @abstractmethod
+    def metadata_path(self) -> Path:
+        """Absolute path of the YAML parameter file."""
+
+    # -- derived data -------------------------------------------------------------
+    @functools.cached_property
+    def meta(self) -> RobotMetadata:
+        """The validated parameter file."""
+        raw = yaml.safe_load(Path(self.metadata_path()).read_text())
+        return validate_params(RobotMetadata, raw, f"{self.metadata_path()}")
+
+    @functools.cached_property
+    def model(self):
+        """The ``pinocchio.Model`` built from the URDF, with limits overridden by ``Config``."""
+        import pinocchio as pin
+
+        model = pin.buildModelFromUrdf(str(self.urdf_path()))
+        for attr, table in (("effortLimit", self.config.effort_limits),
+                            ("velocityLimit", self.config.velocity_limits)):
+            if table:
+                arr = np.array(getattr(model, attr))
+                for joint, value in table.items():
+                    arr[self._v_index(model, joint)] = value
+                setattr(model, attr, arr)
+        for frame in self.meta.contact_frames + [self.meta.trunk_frame]:
+            if not model.existFrame(frame):
+                raise ModelError(f"{self.meta.name}: frame {frame!r} is not in {self.urdf_path()}; "
+                                 f"frames: {', '.join(f.name for f in model.frames)}")
+        return model
+
+    @staticmethod
+    def _v_index(model, joint: str) -> int:
+        if not model.existJointName(joint):
+            names = [n for n in model.names][1:]
+            raise ModelError(f"unknown joint {joint!r}; joints: {', '.join(names)}")
+        j = model.joints[model.getJointId(joint)]
+        if j.nv != 1:
+            raise ModelError(f"joint {joint!r} has {j.nv} velocity coordinates; only 1-DoF joints have a scalar limit")
+        return j.idx_v
+
+    @property
+    def name(self) -> str:
+        return self.meta.name
+
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    @property
+    def nu(self) -> int:
+        return len(self.meta.actuated_joints)
+
+    @property
+    def mass(self) -> float:
+        """Total mass in kg."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+    @property
+    def weight(self) -> float:
+        """m g in N (the unit of forces in the NLP is one body weight)."""
+        return self.mass * float(np.linalg.norm(self.model.gravity.linear))
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the joints in the order of ``v`` (the free-flyer, if any, counts once)."""
+        return list(self.model.names)[1:]
+
+    @property
+    def joint_names_v(self) -> list[str]:
+        """One label per entry of ``v`` (a multi-DoF joint ``j`` gives ``j.0``, ``j.1``, ...)."""
+        out = []
+        for name, j in zip(list(self.model.names)[1:], list(self.model.joints)[1:]):
+            out += [name] if j.nv == 1 else [f"{name}.{i}" for i in range(j.nv)]
+        return out
+
+    @property
+    def contact_frames(self) -> list[str]:
+        return list(self.meta.contact_frames)
+
+    @property
+    def friction(self) -> float:
+        return self.config.friction if self.config.friction is not None else self.meta.friction
+
+    @functools.cached_property
+    def actuation(self) -> np.ndarray:
+        """Selection matrix ``S`` (nu, nv): ``S^T tau`` are the generalized actuation forces."""
+        S = np.zeros((self.nu, self.nv))
+        for i, joint in enumerate(self.meta.actuated_joints):
+            S[i, self._v_index(self.model, joint)] = 1.0
+        return S
+
+    @property
+    def actuated_v_indices(self) -> list[int]:
+        return [self._v_index(self.model, j) for j in self.meta.actuated_joints]
+
+    def limits(self) -> dict[str, np.ndarray]:
+        """Joint limits: ``q_lower, q_upper`` (nq,), ``v_max`` (nv,), ``tau_max`` (nu,).
+
+        Unactuated coordinates keep infinite velocity limits; URDF limits of 0 on
+        unactuated joints mean "none".
+        """
+        m = self.model
+        lo, hi = np.array(m.lowerPositionLimit, float), np.array(m.upperPositionLimit, float)
+        vmax = np.full(self.nv, np.inf)
+        act = self.actuated_v_indices
+        vmax[act] = np.array(m.velocityLimit)[act]
+        tau = np.array(m.effortLimit)[act]
+        # Base coordinates: pinocchio puts +-max float on free-flyers; keep them unbounded.
+        lo[~np.isfinite(lo) | (np.abs(lo) > 1e10)] = -np.inf
+        hi[~np.isfinite(hi) | (np.abs(hi) > 1e10)] = np.inf
+        return {"q_lower": lo, "q_upper": hi, "v_max": vmax, "tau_max": tau}
+
+    # -- kinematic helpers (numeric, pinocchio) -----------------------------------
+    def frame_position(self, q, frame: str) -> np.ndarray:
+        """World position (3,) of ``frame`` at configuration ``q``."""
+        import pinocchio as pin
+
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, np.asarray(q, float))
+        return np.array(data.oMf[self.model.getFrameId(frame)].translation)
+
+    def trunk_height(self, q) -> float:
+        """Height of the trunk frame (the task feature ``w(q)``) in m."""
+        return float(self.frame_position(q, self.meta.trunk_frame)[2])
+
+    @functools.cached_property
+    def nominal_q(self) -> np.ndarray:
+        """The nominal standing posture (nq,): nominal joints, base lifted so the lowest
+        contact point is at z = 0."""
+        import pinocchio as pin
+
+        q = pin.neutral(self.model)
+        for joint, value in self.meta.nominal_joints.items():
+            j = self.model.joints[self.model.getJointId(joint)] if self.model.existJointName(joint) else None
+            if j is None or j.nq != 1:
+                raise ModelError(f"nominal_joints: {joint!r} is not a 1-DoF joint of {self.name}")
+            q[j.idx_q] = value
+        lowest = min(self.frame_position(q, f)[2] for f in self.contact_frames)
+        q[self.meta.base_height_index] -= lowest
+        return q
+
+    def max_stance_trunk_height(self, *, ground: float = 0.0, samples: int = 121) -> float:
+        """Highest trunk height with every contact point on the ground, within joint limits.
+
+        A grid search over the actuated joints followed by coordinate refinement
+        (pinocchio forward kinematics); meant for robots with few actuated joints.
+        """
+        lim = self.limits()
+        idx = [self.model.joints[self.model.getJointId(j)].idx_q for j in self.meta.actuated_joints]
+        if len(idx) > 3:
+            raise ModelError("max_stance_trunk_height searches a grid and supports at most 3 actuated joints")
+        q0 = self.nominal_q.copy()
+        q0[self.meta.base_height_index] = 0.0
+        trunk0 = self.trunk_height(q0)
+
+        def height(qa):
+            q = q0.copy()
+            q[idx] = qa
+            lowest = min(self.frame_position(q, f)[2] for f in self.contact_frames)
+            return trunk0 - lowest + ground
+
+        axes = [np.linspace(lim["q_lower"][i], lim["q_upper"][i], samples) for i in idx]
+        grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(idx))
+        best = max(grid, key=height)
+        step = np.array([(lim["q_upper"][i] - lim["q_lower"][i]) / samples for i in idx])
+        for _ in range(40):
+            improved = False
+            for d in range(len(idx)):
+                for s in (-1, 1):
+                    cand = best.copy()
+                    cand[d] = np.clip(cand[d] + s * step[d], lim["q_lower"][idx[d]], lim["q_upper"][idx[d]])
+                    if height(cand) > height(best):
+                        best, improved = cand, True
+            if not improved:
+                step /= 2
+        return float(height(best))
+
+    def summary(self) -> dict:
+        """A JSON-friendly description of the robot (``cimp robot NAME --json``)."""
+        lim = self.limits()
+
+        def fin(a):
+            return [None if not np.isfinite(x) else float(x) for x in a]
+
+        return {
+            "name": self.name,
+            "urdf": str(Path(self.urdf_path()).resolve()),
+            "mass": self.mass,
+            "weight": self.weight,
+            "nq": self.nq,
+            "nv": self.nv,
+            "nu": self.nu,
+            "joint_names": self.joint_names,
+            "actuated_joints": list(self.meta.actuated_joints),
+            "contact_frames": self.contact_frames,
+            "trunk_frame": self.meta.trunk_frame,
+            "base_axes": list(self.meta.base_axes),
+            "position_limits": {"lower": fin(lim["q_lower"]), "upper": fin(lim["q_upper"])},
+            "velocity_limits": fin(lim["v_max"]),
+            "effort_limits": fin(lim["tau_max"]),
+            "friction": self.friction,
+            "foot_radius": self.meta.foot_radius,
+            "nominal_q": [float(x) for x in self.nominal_q],
+            "nominal_trunk_height": self.trunk_height(self.nominal_q),
+            "max_stance_trunk_height": self.max_stance_trunk_height(),
+        }
+
+
+class UrdfRobot(Robot):
+    """A robot given by explicit file paths in its config (no code needed).
+
+    Example config: ``{kind: urdf, params: {urdf: legs.urdf, metadata: legs.yaml}}``.
+    """
+
+    class Config(Robot.Config):
+        urdf: Path
+        """Path of the URDF."""
+        metadata: Path
+        """Path of the YAML parameter file (see :class:`RobotMetadata`)."""
+
+    def urdf_path(self) -> Path:
+        return Path(self.config.urdf).resolve()
+
+    def metadata_path(self) -> Path:
+        return Path(self.config.metadata).resolve()

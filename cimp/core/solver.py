@@ -1,0 +1,120 @@
+"""Solver: NLP -> SolveResult.
+
+Contract
+--------
+:meth:`Solver.solve` (public, validates) calls :meth:`Solver._solve` (the backend).
+It receives the :class:`~cimp.core.nlp.NLP`, an initial point, the parameter vector
+and, for warm starts, the dual values and a :class:`WarmStart` level; each backend
+translates the level into its own options (IPOPT: ``warm_start_init_point``, a small
+``mu_init``, small bound pushes). Backends cache their compiled solver per NLP and
+option set. :meth:`Solver.available` reports whether the backend runs here.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import time
+from abc import abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cimp.core.component import Component
+
+
+class Status(enum.Enum):
+    """Solver outcome, backend-independent (the raw status is kept beside it)."""
+
+    SUCCESS = "success"
+    ACCEPTABLE = "acceptable"
+    MAX_ITER = "max_iter"
+    INFEASIBLE = "infeasible"
+    ERROR = "error"
+
+    @property
+    def ok(self) -> bool:
+        return self in (Status.SUCCESS, Status.ACCEPTABLE)
+
+
+class WarmStart(enum.Enum):
+    """How much of an earlier iterate the solve starts from."""
+
+    COLD = "cold"  #: primal guess only, default barrier start
+    PRIMAL = "primal"  #: a good primal guess: start close to it
+    PRIMAL_DUAL = "primal_dual"  #: primal and dual values of the same NLP
+
+
+@dataclass
+class SolveResult:
+    """What a solve returns.
+
+    ``x``, ``lam_x`` (nx,), ``lam_g`` (ng,) are the final primal and dual iterate in
+    NLP (scaled) units; ``g`` the constraint values; ``iterations`` the solver's count;
+    ``solve_time`` the wall time of the solve and ``build_time`` that of creating the
+    backend (both s); ``stats`` the backend's raw statistics.
+    """
+
+    status: Status
+    raw_status: str
+    x: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    f: float
+    g: np.ndarray
+    iterations: int
+    solve_time: float
+    build_time: float
+    solver: str = ""
+    stats: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-friendly key figures."""
+        return {"solver": self.solver, "status": self.status.value, "raw_status": self.raw_status,
+                "iterations": self.iterations, "solve_time": self.solve_time, "build_time": self.build_time,
+                "cost": self.f if math.isfinite(self.f) else None}
+
+
+ProgressFn = "Callable[[int, float, float], None]"
+
+
+class Solver(Component):
+    """Base class of NLP solvers. See the module docstring."""
+
+    group = "solvers"
+
+    def solve(self, nlp, *, x0, p, lam_x0=None, lam_g0=None, warm: WarmStart = WarmStart.COLD,
+              progress=None) -> SolveResult:
+        """Solve ``nlp`` from ``x0`` with parameters ``p``.
+
+        Parameters
+        ----------
+        nlp : NLP
+        x0 : ndarray (nx,)
+            Initial point (scaled units); clipped into the variable bounds.
+        p : ndarray (np,)
+        lam_x0, lam_g0 : ndarray, optional
+            Dual values for a primal-dual warm start.
+        warm : WarmStart
+        progress : callable, optional
+            ``progress(iteration, objective, infeasibility)`` called every iteration.
+        """
+        ok, why = self.available()
+        if not ok:
+            from cimp.core.errors import PluginUnavailableError
+
+            raise PluginUnavailableError(f"solver {type(self).__name__} is not available: {why}")
+        x0 = np.clip(np.asarray(x0, float), nlp.lbx, nlp.ubx)
+        if not np.all(np.isfinite(x0)):
+            bad = [nlp.locate_variable(i) for i in np.flatnonzero(~np.isfinite(x0))[:5]]
+            raise ValueError(f"initial guess has non-finite entries: {', '.join(bad)}")
+        if warm is WarmStart.PRIMAL_DUAL and (lam_x0 is None or lam_g0 is None):
+            raise ValueError("a primal-dual warm start needs lam_x0 and lam_g0")
+        t0 = time.perf_counter()
+        res = self._solve(nlp, x0, np.asarray(p, float), lam_x0, lam_g0, warm, progress)
+        res.solve_time = time.perf_counter() - t0 - res.build_time
+        return res
+
+    @abstractmethod
+    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
+        """Backend solve; ``build_time`` must be set to the time spent creating the backend."""

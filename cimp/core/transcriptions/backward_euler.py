@@ -1,0 +1,134 @@
+"""Backward Euler with a fixed step, as in the paper (eq. 5-9 and 11-13).
+
+Knots ``k = 0..N`` at ``t = k h``. Every state, control and contact block has one row
+per knot. Knot 0 is the task's initial state (fixed by bounds) in equilibrium: its
+dynamics rows use a zero state difference, as if the robot had been at rest before.
+For ``k >= 1`` the model's implicit dynamics is evaluated at the end of the interval
+with ``dx = x[k] - x[k-1]`` (the manifold difference for ``q``), e.g. for the full model
+``q[k-1] - q[k] + h v[k] = 0`` and ``M(q[k]) (v[k] - v[k-1]) + h (c(q[k], v[k]) -
+sum J_j^T f_j[k] - S^T tau[k]) = 0``, written through one RNEA pass per knot.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from cimp.core import registry
+from cimp.core.nlp import NLPBuilder
+from cimp.core.plan import Plan
+from cimp.core.task import Knot
+from cimp.core.transcription import Problem, Transcription
+
+
+class BackwardEuler(Transcription):
+    """The paper's transcription. See the module docstring."""
+
+    def transcribe(self, robot, task, terrain, dynamics, contact, relaxation):
+        return BackwardEulerProblem(robot, task, terrain, dynamics, contact, relaxation)
+
+
+class BackwardEulerProblem(Problem):
+    """One phase transcribed with backward Euler; built in the constructor."""
+
+    def __init__(self, robot, task, terrain, dynamics, contact, relaxation):
+        t0 = time.perf_counter()
+        self.robot, self.task, self.terrain = robot, task, terrain
+        self.dynamics, self.contact, self.relaxation = dynamics, contact, relaxation
+        N, h = task.N, task.h
+        self.N, self.h = N, h
+        self.sym = sym = dynamics.symbolic(robot)
+        knots = list(range(N + 1))
+        b = NLPBuilder(f"{registry.kind_name('dynamics', type(dynamics))}/backward_euler")
+        q0, v0 = task.initial_state(robot)
+        self.q0, self.v0 = q0, v0
+        init = dynamics.initial_values(robot, q0, v0)
+        self.state_names = [s.name for s in dynamics.state_blocks(robot)]
+        x, u = {}, {}
+        for spec in dynamics.state_blocks(robot):
+            lb = np.tile(np.broadcast_to(spec.lb, (spec.dim,)), (N + 1, 1)).astype(float)
+            ub = np.tile(np.broadcast_to(spec.ub, (spec.dim,)), (N + 1, 1)).astype(float)
+            lb[0] = ub[0] = init[spec.name]
+            x[spec.name] = b.variable(spec.name, spec.dim, knots=knots, lb=lb, ub=ub,
+                                      init=np.tile(init[spec.name], (N + 1, 1)), scale=spec.scale,
+                                      labels=spec.labels)
+        for spec in dynamics.control_blocks(robot):
+            u[spec.name] = b.variable(spec.name, spec.dim, knots=knots, lb=spec.lb, ub=spec.ub,
+                                      init=np.tile(init.get(spec.name, 0.0), (N + 1, 1)), scale=spec.scale,
+                                      labels=spec.labels)
+        eps = b.parameter("eps", value=relaxation.schedule()[-1])
+        params = {name: b.parameter(name, value=val) for name, val in task.parameters().items()}
+        self.param_names = list(params)
+
+        col = lambda blocks, k: {n: v[:, k] for n, v in blocks.items()}  # noqa: E731
+        points = []
+        for k in knots:
+            P = sym.contact_points(dynamics.configuration(col(x, k)))
+            points.append({f: P[:, i] for i, f in enumerate(robot.contact_frames)})
+        forces = contact.add_to(b, robot, terrain, relaxation, knots, points, eps)
+
+        task_knots = []
+        for k in knots:
+            xk, uk = col(x, k), col(u, k)
+            xp = col(x, k - 1) if k > 0 else xk
+            dx = {n: dynamics.tangent(robot, n, xp[n], xk[n]) for n in self.state_names}
+            for d in dynamics.defects(robot, xk, dx, h, uk, forces[k]):
+                b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
+            for d in dynamics.path(robot, xk, uk):
+                b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
+            vk = xk["v"] if "v" in xk else uk["v"]
+            task_knots.append(Knot(k, dynamics.configuration(xk), vk, uk.get("tau"), forces[k]))
+        task.add_to(b, robot, sym, task_knots, params)
+        self.nlp = b.build()
+        self.nlp.build_time = time.perf_counter() - t0
+        self._force_fns = None
+
+    # -- maps ------------------------------------------------------------------------
+    def params(self, eps: float | None = None, **task_params) -> np.ndarray:
+        """NLP parameter vector (eps in body-weight metres)."""
+        values = dict(task_params)
+        if eps is not None:
+            values["eps"] = eps
+        return self.nlp.params(values)
+
+    def initial_guess(self, plan: Plan) -> np.ndarray:
+        """Put ``plan`` (same grid) onto the variables: q, v, tau, forces, model blocks."""
+        robot, dyn = self.robot, self.dynamics
+        if plan.N != self.N or abs(plan.h - self.h) > 1e-12:
+            raise ValueError(f"plan grid (N={plan.N}, h={plan.h}) differs from the phase's "
+                             f"(N={self.N}, h={self.h}); use the 'resample' warm start first")
+        values = {}
+        per_knot = [dyn.initial_values(robot, plan.q[k], plan.v[k]) for k in range(self.N + 1)]
+        for name in self.nlp.var_blocks:
+            if name in per_knot[0]:
+                values[name] = np.array([pk[name] for pk in per_knot])
+        if "tau" in self.nlp.var_blocks and np.all(np.isfinite(plan.tau)):
+            values["tau"] = plan.tau
+        values["q"] = plan.q
+        positions = {f: c.position for f, c in plan.contacts.items()}
+        forces = {f: c.force for f, c in plan.contacts.items()}
+        values.update(self.contact.guess(self.nlp, robot, self.terrain, forces, positions))
+        return self.nlp.pack(values)
+
+    def reconstruct(self, x) -> Plan:
+        """The Plan of a (scaled) NLP vector."""
+        robot = self.robot
+        vals = self.nlp.unpack(x)
+        q = vals["q"]
+        v = vals["v"]
+        tau = vals["tau"] if "tau" in vals else np.full((self.N + 1, robot.nu), np.nan)
+        pts = np.array([np.array(self.sym.contact_points(q[k])) for k in range(self.N + 1)])
+        positions = {f: pts[:, :, i] for i, f in enumerate(robot.contact_frames)}
+        from cimp.core.plan import ContactTrack
+
+        contacts = {}
+        for frame, (F, names) in self.contact.extract(vals, robot, self.terrain, positions).items():
+            contacts[frame] = ContactTrack(F, positions[frame], names)
+        return Plan(
+            robot=robot.name, joint_names=robot.joint_names_v, actuated_joints=list(robot.meta.actuated_joints),
+            h=self.h, t=np.arange(self.N + 1) * self.h, q=q, v=v, tau=tau, contacts=contacts,
+            terrain=self.terrain.geometry(), dynamics=registry.kind_name("dynamics", type(self.dynamics)),
+            task=self.task.describe(), friction=robot.friction,
+        )

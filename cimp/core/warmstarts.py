@@ -1,0 +1,135 @@
+"""Built-in warm starts: ``standing``, ``resample``, ``centroidal_to_full``, ``same_structure``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cimp.core.errors import ConfigError
+from cimp.core.plan import ContactTrack, Plan
+from cimp.core.solver import WarmStart
+from cimp.core.warmstart import Guess, WarmStartMap
+
+
+def standing_plan(robot, task, terrain_geometry) -> Plan:
+    """The initial state held over the whole horizon, the weight shared by the contacts."""
+    import pinocchio as pin
+
+    q0, v0 = task.initial_state(robot)
+    N, h = task.N, task.h
+    nc = len(robot.contact_frames)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q0)
+    contacts, fext = {}, [pin.Force.Zero() for _ in range(robot.model.njoints)]
+    for frame in robot.contact_frames:
+        fid = robot.model.getFrameId(frame)
+        p = np.array(data.oMf[fid].translation)
+        f = np.array([0.0, 0.0, robot.weight / nc])
+        contacts[frame] = ContactTrack(np.tile(f, (N + 1, 1)), np.tile(p, (N + 1, 1)))
+        _add_world_force(robot.model, data, fext, fid, f, p)
+    tau_id = pin.rnea(robot.model, data, q0, v0 * 0, v0 * 0, fext)
+    tau = robot.actuation @ tau_id
+    return Plan(robot.name, robot.joint_names_v, list(robot.meta.actuated_joints), h,
+                np.arange(N + 1) * h, np.tile(q0, (N + 1, 1)), np.zeros((N + 1, robot.nv)),
+                np.tile(tau, (N + 1, 1)), contacts, terrain_geometry)
+
+
+def _add_world_force(model, data, fext, frame_id, f, p):
+    """Accumulate a world force ``f`` at world point ``p`` into pinocchio's joint-local ``fext``."""
+    import pinocchio as pin
+
+    joint = model.frames[frame_id].parentJoint
+    world = pin.Force(f, np.cross(p, f))
+    fext[joint] += data.oMi[joint].actInv(world)
+
+
+def inverse_dynamics_torques(robot, plan: Plan) -> np.ndarray:
+    """Least-squares joint torques (N+1, nu) of a plan from pinocchio's RNEA.
+
+    Backward-Euler accelerations ``(v[k] - v[k-1]) / h`` (zero at knot 0) and the plan's
+    contact forces as external forces; the actuated rows of the generalized force are
+    the torques (the unactuated rows are what the plan leaves unbalanced).
+    """
+    import pinocchio as pin
+
+    model, data = robot.model, robot.model.createData()
+    out = np.zeros((plan.N + 1, robot.nu))
+    for k in range(plan.N + 1):
+        a = (plan.v[k] - plan.v[k - 1]) / plan.h if k > 0 else np.zeros(robot.nv)
+        pin.framesForwardKinematics(model, data, plan.q[k])
+        fext = [pin.Force.Zero() for _ in range(model.njoints)]
+        for frame, c in plan.contacts.items():
+            fid = model.getFrameId(frame)
+            _add_world_force(model, data, fext, fid, c.force[k], np.array(data.oMf[fid].translation))
+        tau = pin.rnea(model, data, plan.q[k], plan.v[k], a, fext)
+        out[k] = np.linalg.lstsq(robot.actuation.T, tau, rcond=None)[0]
+    return out
+
+
+class Standing(WarmStartMap):
+    """The standing guess: the initial posture held still (no earlier phase needed)."""
+
+    def guess(self, problem, previous, robot, task):
+        plan = standing_plan(robot, task, problem.terrain.geometry())
+        return Guess(problem.initial_guess(plan), WarmStart.COLD)
+
+
+def _latest(previous, name):
+    if not previous:
+        raise ConfigError("warmstart.kind", f"'{name}' needs an earlier phase; use 'standing' for the first phase")
+    return previous[-1]
+
+
+class Resample(WarmStartMap):
+    """An earlier plan, linearly interpolated onto this phase's grid (any N and h)."""
+
+    def guess(self, problem, previous, robot, task):
+        plan = resample(_latest(previous, "resample"), problem.N, problem.h)
+        if np.any(~np.isfinite(plan.tau)):
+            plan.tau = inverse_dynamics_torques(robot, plan)
+        return Guess(problem.initial_guess(plan), WarmStart.PRIMAL)
+
+
+def resample(plan: Plan, N: int, h: float) -> Plan:
+    """``plan`` linearly interpolated onto ``N`` intervals of ``h`` (held at the end)."""
+    if plan.N == N and abs(plan.h - h) < 1e-12:
+        return plan
+    t = np.arange(N + 1) * h
+
+    def lerp(a):
+        return np.stack([np.interp(t, plan.t, a[:, j]) for j in range(a.shape[1])], axis=1)
+
+    contacts = {f: ContactTrack(lerp(c.force), lerp(c.position)) for f, c in plan.contacts.items()}
+    v = lerp(plan.v)
+    q = lerp(plan.q)
+    return Plan(plan.robot, plan.joint_names, plan.actuated_joints, h, t, q, v, lerp(plan.tau), contacts,
+                plan.terrain, plan.transcription, plan.dynamics, plan.task, plan.eps, plan.friction)
+
+
+class CentroidalToFull(WarmStartMap):
+    """The paper's map: q, v and forces of the centroidal plan; tau by inverse dynamics."""
+
+    def guess(self, problem, previous, robot, task):
+        prev = resample(_latest(previous, "centroidal_to_full"), problem.N, problem.h)
+        plan = Plan(**{**prev.__dict__, "tau": inverse_dynamics_torques(robot, prev), "iterate": None})
+        lim = robot.limits()["tau_max"]
+        plan.tau = np.clip(plan.tau, -lim, lim)
+        return Guess(problem.initial_guess(plan), WarmStart.PRIMAL)
+
+
+class SameStructure(WarmStartMap):
+    """The full primal-dual iterate of the previous phase, whose NLP must have the same
+    blocks (e.g. the same phase with another eps or solver)."""
+
+    def guess(self, problem, previous, robot, task):
+        prev = _latest(previous, "same_structure")
+        it = prev.iterate
+        if it is None or it["signature"] != signature(problem.nlp):
+            raise ConfigError("warmstart.kind", "'same_structure' needs a previous phase with the same NLP "
+                              "blocks; use 'resample' or 'centroidal_to_full' between different phases")
+        return Guess(it["x"], WarmStart.PRIMAL_DUAL, it["lam_x"], it["lam_g"])
+
+
+def signature(nlp) -> tuple:
+    """Block layout of an NLP: equal signatures mean iterates can be exchanged."""
+    return (tuple((n, b.shape) for n, b in nlp.var_blocks.items()),
+            tuple((n, b.shape) for n, b in nlp.con_blocks.items()))

@@ -1,0 +1,1 @@
+"""Casadi rigid-body algorithms built from pinocchio models, and the dynamics models on them."""

@@ -1,0 +1,61 @@
+"""Full rigid-body dynamics: ``M(q) a + c(q, v) = S^T tau + sum_j J_j(q)^T f_j``."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from cimp.core.dynamics import BlockSpec, Defect, DynamicsModel
+
+
+class FullDynamics(DynamicsModel):
+    """Full dynamics (the paper's eq. 2) through one RNEA pass per knot.
+
+    State ``q`` (nq), ``v`` (nv); control ``tau`` (nu, scaled by 1/100). Defects:
+
+    * ``kinematics``: ``dq - dt v = 0`` (m, rad);
+    * ``dynamics``: ``(ID(q, v, dv / dt, f) - S^T tau) / (m g) = 0``, with the contact
+      forces entering the RNEA as external forces, so the mass matrix is never formed.
+    """
+
+    has_torques = True
+
+    class Config(DynamicsModel.Config):
+        torque_scale: float = 100.0
+        """NLP scale of the torques (N m per NLP unit)."""
+
+    def state_blocks(self, robot):
+        lim = robot.limits()
+        return [
+            BlockSpec("q", robot.nq, lim["q_lower"], lim["q_upper"], 1.0, robot_q_labels(robot)),
+            BlockSpec("v", robot.nv, -lim["v_max"], lim["v_max"], 1.0, robot.joint_names_v),
+        ]
+
+    def control_blocks(self, robot):
+        tmax = robot.limits()["tau_max"]
+        return [BlockSpec("tau", robot.nu, -tmax, tmax, self.config.torque_scale,
+                          list(robot.meta.actuated_joints))]
+
+    def defects(self, robot, x, dx, dt, u, forces):
+        sym = self.symbolic(robot)
+        f = ca.horzcat(*[forces[name] for name in robot.contact_frames])
+        tau_id = sym.rnea(x["q"], x["v"], dx["v"] / dt, f)
+        S = ca.DM(robot.actuation)
+        return [
+            Defect("kinematics", dx["q"] - dt * x["v"], 1.0, robot.joint_names_v),
+            Defect("dynamics", tau_id - S.T @ u["tau"], robot.weight, robot.joint_names_v),
+        ]
+
+    def initial_values(self, robot, q, v):
+        sym = self.symbolic(robot)
+        # Torques holding the posture with the weight carried evenly by the contacts.
+        nc = len(robot.contact_frames)
+        f = np.zeros((3, nc))
+        f[2, :] = robot.weight / nc
+        tau_id = np.array(sym.rnea(q, v, np.zeros(robot.nv), f)).reshape(-1)
+        return {"q": np.asarray(q, float), "v": np.asarray(v, float), "tau": robot.actuation @ tau_id}
+
+
+def robot_q_labels(robot) -> list[str] | None:
+    """Per-coordinate labels of ``q`` (joint names when every joint has one coordinate)."""
+    return robot.joint_names if robot.nq == robot.nv else None

@@ -1,0 +1,1 @@
+"""Robots shipped with cimp. More robots register as plugins in the ``cimp.robots`` group."""

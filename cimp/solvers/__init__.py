@@ -1,0 +1,1 @@
+"""Solver backends: IPOPT (default) and casadi's SQP method, through casadi ``nlpsol``."""

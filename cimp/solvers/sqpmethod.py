@@ -1,0 +1,59 @@
+"""casadi's ``sqpmethod`` (SQP with a QP subsolver; ``qrqp`` by default)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import Field
+
+from cimp.core.solver import Solver, Status
+from cimp.solvers._casadi import get_solver, run
+
+
+def _status(raw, stats):
+    if stats.get("success"):
+        return Status.SUCCESS
+    if "max_iter" in raw.lower() or "maximum" in raw.lower():
+        return Status.MAX_ITER
+    if "infeasib" in raw.lower():
+        return Status.INFEASIBLE
+    return Status.ERROR
+
+
+class SqpMethod(Solver):
+    """casadi ``sqpmethod``: exact-Hessian SQP with a line search.
+
+    Works best as a polishing phase warm-started near a solution (it has no barrier to
+    keep complementarity pairs apart); from a standing guess prefer IPOPT.
+    """
+
+    class Config(Solver.Config):
+        max_iter: int = Field(default=200, ge=1)
+        """Maximum SQP iterations."""
+        qpsol: str = "qrqp"
+        """QP subsolver plugin."""
+        tol_pr: float = Field(default=1.0e-8, gt=0.0)
+        """Primal infeasibility tolerance."""
+        tol_du: float = Field(default=1.0e-6, gt=0.0)
+        """Dual infeasibility tolerance."""
+        options: dict[str, Any] = Field(default_factory=dict)
+        """Further sqpmethod options, passed through."""
+
+    @classmethod
+    def available(cls):
+        import casadi as ca
+
+        return (True, "") if ca.has_nlpsol("sqpmethod") else (False, "casadi has no sqpmethod plugin")
+
+    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress):
+        c = self.config
+        opts = {"max_iter": c.max_iter, "qpsol": c.qpsol, "tol_pr": c.tol_pr, "tol_du": c.tol_du,
+                "print_time": False, "print_header": False, "print_iteration": False, "print_status": False,
+                "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
+                                  "error_on_fail": False},
+                "error_on_fail": False}
+        opts.update(c.options)
+        key = ("sqpmethod", repr(sorted((k, repr(v)) for k, v in opts.items())))
+        fn, build = get_solver(nlp, "sqpmethod", opts, key)
+        res = run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "sqpmethod", build)
+        return res
