@@ -113,6 +113,9 @@ class StepTerrain(BoxesTerrain):
         edge_margin: float = Field(default=0.005, ge=0.0)
         """How far inside the step top's edges its force may act (m)."""
 
+    def exploration(self, smoothing):
+        return {"kind": "smooth_step", "params": {**self.config.model_dump(), "smoothing": smoothing}}
+
     def _boxes(self):
         c = self.config
         g = c.ground_height
@@ -122,26 +125,31 @@ class StepTerrain(BoxesTerrain):
 class SmoothStepTerrain(StepTerrain):
     """The step of :class:`StepTerrain`, relaxed: one smooth surface for exploration.
 
-    NLP form: a single surface of height ``ground + height * s(x)`` where ``s`` rises
-    from 0 to 1 over about ``smoothing`` metres centred on the edge (and falls back at
-    the far end), ``s(x) = (1 + tanh(2 (x - edge_x) / smoothing)) / 2``; its gap is the
-    vertical distance and its normal the profile's. The foot can then slide up the
-    ramp, which gives the solver a gradient towards the step top that the exact box
-    (where the top is unreachable from the ground without leaving it) does not. The
-    exact geometry (for checks, plots, the next phase) remains the box.
+    NLP form: a single surface of height ``ground + height * (s(x - edge_x) - s(x -
+    edge_x - length))`` where ``s`` is the C1 smoothstep ``3 u^2 - 2 u^3`` of
+    ``u = clip(x / smoothing + 1/2, 0, 1)``: it rises from the ground to the top over
+    ``smoothing`` metres centred on the edge and is exactly flat elsewhere, so a robot
+    standing on the ground away from the edge stands on this surface too. Its gap is
+    the vertical distance, its normal the profile's. The foot can slide up the ramp,
+    which gives the solver a gradient towards the step top that the exact box (whose
+    top is reached from the ground only by leaving it) does not. The exact geometry (for
+    checks, plots and the next phase) remains the box.
     """
 
     relaxed = True
 
     class Config(StepTerrain.Config):
         smoothing: float = Field(default=0.02, gt=0.0)
-        """Width of the tanh ramp (m)."""
+        """Width of the ramp, centred on the edge (m)."""
 
     def _profile(self, x):
         c = self.config
-        rise = 0.5 * (1 + ca.tanh(2 * (x - c.edge_x) / c.smoothing))
-        fall = 0.5 * (1 + ca.tanh(2 * (x - c.edge_x - c.length) / c.smoothing))
-        return c.ground_height + c.height * (rise - fall)
+
+        def s(d):
+            u = ca.fmin(ca.fmax(d / c.smoothing + 0.5, 0.0), 1.0)
+            return u * u * (3 - 2 * u)
+
+        return c.ground_height + c.height * (s(x - c.edge_x) - s(x - c.edge_x - c.length))
 
     def surfaces(self, axes):
         def gap(p):
@@ -157,3 +165,6 @@ class SmoothStepTerrain(StepTerrain):
 
     def solids(self, axes):
         return []
+
+    def exploration(self, smoothing):
+        return None

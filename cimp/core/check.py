@@ -46,8 +46,8 @@ def _free_cells(g: float, boxes) -> tuple[np.ndarray, np.ndarray]:
     for cell in itertools.product(*(range(len(c) - 1) for c in coords)):
         lo = np.array([coords[a][i] for a, i in enumerate(cell)])
         hi = np.array([coords[a][i + 1] for a, i in enumerate(cell)])
-        mid = np.where(np.isinf(lo) & np.isinf(hi), 0.0,
-                       np.where(np.isinf(lo), hi - 1.0, np.where(np.isinf(hi), lo + 1.0, 0.5 * (lo + hi))))
+        mid = np.array([0.0 if np.isinf(a) and np.isinf(b) else b - 1.0 if np.isinf(a) else a + 1.0 if np.isinf(b)
+                        else 0.5 * (a + b) for a, b in zip(lo, hi)])
         if mid[2] >= g and not any(np.all((b_lo < mid) & (mid < b_hi)) for b_lo, b_hi in boxes):
             lows.append(lo)
             highs.append(hi)
@@ -140,6 +140,9 @@ class Tolerances:
     complementarity: float = 1e-6  #: N m, on top of plan.eps
     slip: float = 1e-6  #: N m, on top of plan.eps
     friction: float = 1e-6  #: N
+    #: gap (m) below which a contact counts as closed for the friction and sign checks
+    #: (an open contact's force is bounded by the complementarity row instead)
+    contact_gap: float = 1e-3
     negative_normal_force: float = 1e-6  #: N
     limits: float = 1e-6  #: relative
 
@@ -232,8 +235,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     * ``friction`` (N): ``max(0, |f_t| - mu f_n)``, ``mu = plan.friction``.
     * ``negative_normal_force`` (N): ``max(0, -f_n)``.
     * ``position_limits`` (all coordinates), ``velocity_limits`` and ``torque_limits``
-      (actuated joints): the violation of the model's limits relative to
-      ``max(|limit|, 1)``.
+      (actuated joints): the violation of the model's limits divided by
+      ``max(|limit|, 1)`` of the violated limit; position limits beyond 1e10 and velocity or
+      effort limits of 0 mean none.
 
     Parameters
     ----------
@@ -283,16 +287,19 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
 
     def limit_violation(key, x, lo, hi, labels, knot):
         lo, hi = np.where(np.abs(lo) > _UNBOUNDED, -np.inf, lo), np.where(np.abs(hi) > _UNBOUNDED, np.inf, hi)
-        scale = np.maximum(np.maximum(np.where(np.isfinite(lo), np.abs(lo), 0), np.where(np.isfinite(hi), np.abs(hi), 0)), 1.0)
-        viol = np.maximum(np.maximum(lo - x, x - hi), 0.0) / scale
+        with np.errstate(invalid="ignore"):
+            viol = np.maximum(np.nan_to_num((lo - x) / np.maximum(np.abs(lo), 1.0), nan=0.0, neginf=0.0),
+                              np.nan_to_num((x - hi) / np.maximum(np.abs(hi), 1.0), nan=0.0, neginf=0.0))
+        viol = np.where(np.isnan(x), np.nan, np.maximum(viol, 0.0))
         if viol.size:
-            i = int(np.argmax(viol))
+            i = int(np.argmax(np.nan_to_num(viol, nan=np.inf)))
             bump(key, viol[i], knot, labels[i])
 
     q_labels = [n if j.nq == 1 else f"{n}.{i}" for n, j in zip(names, list(model.joints)[1:]) for i in range(j.nq)]
     act_labels = list(plan.actuated_joints)
-    vmax = np.array(model.velocityLimit)[act]
-    tmax = np.array(model.effortLimit)[act]
+    vmax, tmax = (np.where(lim > 0, lim, np.inf) for lim in (np.array(model.velocityLimit)[act],
+                                                              np.array(model.effortLimit)[act]))
+    no_lower = np.full(len(act), -np.inf)
     previous = {}
     for k in range(N + 1):
         q, v = Q[k], V[k]
@@ -309,8 +316,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             fn = float(f @ n)
             bump("penetration", max(0.0, -dist), k, name)
             bump("complementarity", max(fn, 0.0) * max(dist, 0.0), k, name)
-            bump("friction", max(0.0, np.linalg.norm(f - fn * n) - plan.friction * fn), k, name)
-            bump("negative_normal_force", max(0.0, -fn), k, name)
+            if dist <= tol.contact_gap:  # a closed contact: the force must lie in the cone
+                bump("friction", max(0.0, np.linalg.norm(f - fn * n) - plan.friction * fn), k, name)
+                bump("negative_normal_force", max(0.0, -fn), k, name)
             if k > 0:
                 dp = p - previous[name]
                 bump("slip", max(fn, 0.0) * np.linalg.norm(dp - (dp @ n) * n), k, name)
@@ -318,7 +326,7 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
         residual = np.array(pin.rnea(model, data, q, v, a, fext))
         if not centroidal:
             residual = residual - S.T @ tau[k]
-        r = np.abs(residual[rows])
+        r = np.abs(residual[rows]) if (k > 0 or plan.initial_equilibrium) else np.zeros(0)
         if r.size:
             i = int(np.argmax(r))
             bump("dynamics", r[i], k, v_labels[rows[i]])
@@ -328,9 +336,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             bump("kinematics", e[i], k, v_labels[i])
         limit_violation("position_limits", q, np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit),
                         q_labels, k)
-        limit_violation("velocity_limits", np.abs(v[act]), -np.inf * vmax, vmax, act_labels, k)
+        limit_violation("velocity_limits", np.abs(v[act]), no_lower, vmax, act_labels, k)
         if not centroidal:
-            limit_violation("torque_limits", np.abs(tau[k]), -np.inf * tmax, tmax, act_labels, k)
+            limit_violation("torque_limits", np.abs(tau[k]), no_lower, tmax, act_labels, k)
 
     eps = float(plan.eps)
     spec = {"dynamics": ("N, N m", tol.dynamics), "kinematics": ("m, rad", tol.kinematics),
@@ -342,7 +350,7 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     items = {}
     for key, (unit, limit) in spec.items():
         value, knot, where = worst.get(key, (0.0, None, ""))
-        items[key] = CheckItem(key, value, limit, unit, knot, where)
+        items[key] = CheckItem(key, value, limit, unit, *((knot, where) if value != 0.0 else (None, "")))
     notes = []
     if centroidal:
         notes.append("tau is NaN (centroidal-phase plan): dynamics checks only the unactuated rows "

@@ -20,7 +20,8 @@ SCHEMA_VERSION = 1
 
 @dataclass
 class ContactTrack:
-    """Force (N+1, 3) in N and position (N+1, 3) in m of one contact frame, world frame.
+    """Force (N+1, 3) in N exerted by the terrain on the robot, and position (N+1, 3) in m,
+    of one contact frame, world frame.
 
     ``surface`` (optional, N+1 strings) names the terrain surface carrying the force at
     each knot ("" when none does).
@@ -91,6 +92,8 @@ class Plan:
     solver: list[dict] = field(default_factory=list)
     contact_sequence: list[Interval] = field(default_factory=list)
     metrics: dict = field(default_factory=dict)
+    #: whether knot 0 is in static equilibrium (its dynamics use a zero acceleration)
+    initial_equilibrium: bool = True
     #: the raw NLP iterate (x, lam_x, lam_g, p) and NLP signature; kept in memory only
     iterate: dict | None = field(default=None, repr=False, compare=False)
 
@@ -127,6 +130,7 @@ class Plan:
             "eps": self.eps,
             "friction": self.friction,
             "solver": self.solver,
+            "initial_equilibrium": self.initial_equilibrium,
             "contact_sequence": [i.to_dict() for i in self.contact_sequence],
             "metrics": self.metrics,
         }
@@ -147,7 +151,7 @@ class Plan:
             dynamics=d.get("dynamics", "full"), task=d.get("task", {}), eps=float(d.get("eps", 0.0)),
             friction=float(d.get("friction", 0.0)), solver=d.get("solver", []),
             contact_sequence=[Interval(**i) for i in d.get("contact_sequence", [])],
-            metrics=d.get("metrics", {}),
+            metrics=d.get("metrics", {}), initial_equilibrium=bool(d.get("initial_equilibrium", True)),
         )
 
     def save(self, path: str | Path) -> Path:

@@ -50,6 +50,11 @@ class Task(Component):
     def h(self) -> float:
         return self.config.h
 
+    @property
+    def initial_equilibrium(self) -> bool:
+        """Whether knot 0 is in static equilibrium (the robot was at rest before t = 0)."""
+        return True
+
     @abstractmethod
     def initial_state(self, robot):
         """``(q0, v0)``: the state at knot 0."""

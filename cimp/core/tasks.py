@@ -31,13 +31,21 @@ class JumpTask(Task):
         """``R`` (1/(N m)^2)."""
         velocity_weight: float = Field(default=1.0e-3, ge=0.0)
         """``V``: a small regularisation of the joint velocities."""
-        terminal_weight: float = Field(default=1.0, ge=0.0)
+        terminal_weight: float = Field(default=0.1, ge=0.0)
         """``Q_T`` of the terminal posture term (1/rad^2)."""
         rest_knots: int = Field(default=2, ge=0)
         """Number of final knots at zero velocity."""
+        drop_height: float = Field(default=0.0, ge=0.0)
+        """Start this far (m) above the standing posture, at rest: a drop (no initial equilibrium)."""
+
+    @property
+    def initial_equilibrium(self) -> bool:
+        return self.config.drop_height == 0.0
 
     def initial_state(self, robot):
-        return robot.nominal_q.copy(), np.zeros(robot.nv)
+        q = robot.nominal_q.copy()
+        q[robot.meta.base_height_index] += self.config.drop_height
+        return q, np.zeros(robot.nv)
 
     def parameters(self):
         return {"goal_height": self.config.goal_height}

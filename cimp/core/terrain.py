@@ -82,6 +82,11 @@ class Terrain(Component):
         """Solids to keep out of, besides the surfaces' nonnegative gaps (none by default)."""
         return []
 
+    def exploration(self, smoothing: float) -> dict | None:
+        """``{kind, params}`` of a relaxed variant of this terrain for exploring phases,
+        with edges smoothed over ``smoothing`` metres; ``None`` if it has no edges."""
+        return None
+
     # -- exact, numeric -----------------------------------------------------------
     def distance(self, p) -> float:
         """Exact signed distance (m) of point ``p`` (3,) to the solid, positive outside."""

@@ -41,6 +41,11 @@ class Ipopt(Solver):
         """Convergence tolerance."""
         constr_viol_tol: float = Field(default=1.0e-9, gt=0.0)
         """Constraint violation tolerance (of the scaled NLP rows)."""
+        acceptable_tol: float = Field(default=1.0e-6, gt=0.0)
+        """IPOPT's ``acceptable_tol``."""
+        acceptable_constr_viol_tol: float = Field(default=1.0e-8, gt=0.0)
+        """IPOPT's ``acceptable_constr_viol_tol``: kept tight so that an "acceptable" plan
+        still meets the dynamics to ~1e-6 N (rows are in body weights)."""
         linear_solver: str = "mumps"
         """Linear solver (the casadi wheel ships mumps)."""
         warm_mu_init: float = Field(default=1.0e-4, gt=0.0)
@@ -62,6 +67,7 @@ class Ipopt(Solver):
         """The IPOPT options of one solve."""
         c = self.config
         opts = {"max_iter": c.max_iter, "tol": c.tol, "constr_viol_tol": c.constr_viol_tol,
+                "acceptable_tol": c.acceptable_tol, "acceptable_constr_viol_tol": c.acceptable_constr_viol_tol,
                 "linear_solver": c.linear_solver, "print_level": 0, "sb": "yes"}
         if warm is not WarmStart.COLD:
             push = c.warm_bound_push

@@ -1,8 +1,9 @@
 """Backward Euler with a fixed step, as in the paper (eq. 5-9 and 11-13).
 
 Knots ``k = 0..N`` at ``t = k h``. Every state, control and contact block has one row
-per knot. Knot 0 is the task's initial state (fixed by bounds) in equilibrium: its
-dynamics rows use a zero state difference, as if the robot had been at rest before.
+per knot. Knot 0 is the task's initial state (fixed by bounds), by default in
+equilibrium: its dynamics rows use a zero state difference, as if the robot had been at
+rest before (a task starting in mid-air, e.g. a drop, has no dynamics rows at knot 0).
 For ``k >= 1`` the model's implicit dynamics is evaluated at the end of the interval
 with ``dx = x[k] - x[k-1]`` (the manifold difference for ``q``), e.g. for the full model
 ``q[k-1] - q[k] + h v[k] = 0`` and ``M(q[k]) (v[k] - v[k-1]) + h (c(q[k], v[k]) -
@@ -74,8 +75,9 @@ class BackwardEulerProblem(Problem):
             xk, uk = col(x, k), col(u, k)
             xp = col(x, k - 1) if k > 0 else xk
             dx = {n: dynamics.tangent(robot, n, xp[n], xk[n]) for n in self.state_names}
-            for d in dynamics.defects(robot, xk, dx, h, uk, forces[k]):
-                b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
+            if k > 0 or task.initial_equilibrium:
+                for d in dynamics.defects(robot, xk, dx, h, uk, forces[k]):
+                    b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
             for d in dynamics.path(robot, xk, uk):
                 b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
             vk = xk["v"] if "v" in xk else uk["v"]
@@ -131,4 +133,5 @@ class BackwardEulerProblem(Problem):
             h=self.h, t=np.arange(self.N + 1) * self.h, q=q, v=v, tau=tau, contacts=contacts,
             terrain=self.terrain.geometry(), dynamics=registry.kind_name("dynamics", type(self.dynamics)),
             task=self.task.describe(), friction=robot.friction,
+            initial_equilibrium=self.task.initial_equilibrium,
         )

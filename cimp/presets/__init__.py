@@ -1,0 +1,1 @@
+"""Shipped configs, found by name (``cimp plan hyl-jump``)."""

@@ -1,0 +1,9 @@
+description: HyL step-jumps onto a 10 cm step and stands on it (paper, step-jumping task)
+robot: {kind: hyl}
+terrain:
+  kind: step
+  params: {height: 0.10, edge_x: 0.125}
+task:
+  kind: jump
+  params: {goal_height: 0.80, N: 50, h: 0.025}
+recipe: {kind: hierarchical}
