@@ -73,7 +73,7 @@ class Phase:
             if log:
                 log(f"[{self.name}] " + format_diagnosis(d).replace("\n", f"\n[{self.name}] "))
             plan.metrics["diagnosis"] = d
-            raise SolveFailed(f"phase {self.name!r}: {d['status']} ({d['raw_status']}); {d['hint']}",
+            raise SolveFailed(f"phase {self.name!r}: {d['status']} ({d['raw_status']}); hint: {d['hint']}",
                               plan=plan, diagnosis=d)
         return plan
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from cimp.core.task import Task
 
@@ -37,6 +37,14 @@ class JumpTask(Task):
         """Number of final knots at zero velocity."""
         drop_height: float = Field(default=0.0, ge=0.0)
         """Start this far (m) above the standing posture, at rest: a drop (no initial equilibrium)."""
+
+        @model_validator(mode="after")
+        def _long_enough(self):
+            need = self.rest_knots + 2
+            if self.N < need:
+                raise ValueError(f"a horizon of N = {self.N} intervals cannot leave the ground and come to "
+                                 f"rest over {self.rest_knots} final knots; use N >= {need} (default 50)")
+            return self
 
     @property
     def initial_equilibrium(self) -> bool:

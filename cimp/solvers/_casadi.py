@@ -78,10 +78,17 @@ def run(fn, nlp, x0, p, lam_x0, lam_g0, status_map, name, build_time) -> SolveRe
         args["lam_g0"] = lam_g0
     try:
         sol = fn(**args)
-        stats = fn.stats()
     except RuntimeError as exc:  # evaluation errors (NaN in a function) surface here
         return SolveResult(Status.ERROR, f"exception: {exc}", x0, np.zeros(nlp.nx), np.zeros(nlp.ng),
                            float("nan"), np.full(nlp.ng, np.nan), 0, 0.0, build_time, name, {})
+    try:
+        stats = fn.stats()
+    except RuntimeError as exc:
+        # casadi can fail to assemble the statistics of a solve that did return an
+        # iterate (e.g. sqpmethod whose QP subsolver left no status string): keep the
+        # iterate, report the status as unknown.
+        stats = {"return_status": f"unknown (stats unavailable: {str(exc).splitlines()[-1].strip()})",
+                 "success": False}
     raw = str(stats.get("return_status", "unknown"))
     status = status_map(raw, stats)
     x = np.array(sol["x"]).reshape(-1)

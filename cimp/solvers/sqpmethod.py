@@ -10,6 +10,17 @@ from cimp.core.solver import Solver, Status
 from cimp.solvers._casadi import get_solver, run
 
 
+# Options silencing each QP subsolver (the option names differ per plugin; passing
+# qrqp's to another plugin is an "Unknown option" error). ``options.qpsol_options``
+# is merged over these.
+_QUIET_QPSOL = {
+    "qrqp": {"print_iter": False, "print_header": False, "print_info": False},
+    "osqp": {"osqp": {"verbose": False}},
+    "qpoases": {"printLevel": "none"},
+    "highs": {"highs": {"output_flag": False}},
+}
+
+
 def _status(raw, stats):
     if stats.get("success"):
         return Status.SUCCESS
@@ -49,10 +60,12 @@ class SqpMethod(Solver):
         c = self.config
         opts = {"max_iter": c.max_iter, "qpsol": c.qpsol, "tol_pr": c.tol_pr, "tol_du": c.tol_du,
                 "print_time": False, "print_header": False, "print_iteration": False, "print_status": False,
-                "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False,
-                                  "error_on_fail": False},
                 "error_on_fail": False}
-        opts.update(c.options)
+        options = dict(c.options)
+        qp_opts = {"error_on_fail": False, **_QUIET_QPSOL.get(c.qpsol, {})}
+        qp_opts.update(options.pop("qpsol_options", {}) or {})
+        opts["qpsol_options"] = qp_opts
+        opts.update(options)
         key = ("sqpmethod", repr(sorted((k, repr(v)) for k, v in opts.items())))
         fn, build = get_solver(nlp, "sqpmethod", opts, key)
         res = run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "sqpmethod", build)

@@ -1,0 +1,113 @@
+"""Registry, config validation and the error messages users see."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from cimp.core import registry
+from cimp.core.config import apply_overrides, json_schema, load, load_raw, parse
+from cimp.core.errors import ConfigError, PluginNotFoundError
+
+
+def test_builtins_registered_in_every_group():
+    for group, name in [("robots", "hyl"), ("dynamics", "full"), ("dynamics", "centroidal"),
+                        ("terrains", "step"), ("contacts", "complementarity"), ("relaxations", "scholtes"),
+                        ("relaxations", "penalty"), ("relaxations", "smoothing"),
+                        ("transcriptions", "backward_euler"), ("solvers", "ipopt"), ("solvers", "sqpmethod"),
+                        ("warmstarts", "same_structure"), ("recipes", "single"), ("recipes", "hierarchical"),
+                        ("tasks", "jump")]:
+        assert name in registry.names(group), (group, name)
+        assert registry.resolve(group, name).group == group
+
+
+def test_unknown_kind_lists_choices():
+    with pytest.raises(PluginNotFoundError) as e:
+        registry.resolve("solvers", "ipopf", location="pipeline[0].solver.kind")
+    msg = str(e.value)
+    assert "pipeline[0].solver.kind" in msg and "'ipopf'" in msg and "ipopt" in msg and "sqpmethod" in msg
+
+
+def test_class_passes_through_resolve():
+    from cimp.solvers.ipopt import Ipopt
+
+    assert registry.resolve("solvers", Ipopt) is Ipopt
+
+
+def test_typo_in_params_names_key_and_valid_keys():
+    with pytest.raises(ConfigError) as e:
+        parse({"task": {"kind": "jump", "params": {"goal_hieght": 0.8}}})
+    msg = str(e.value)
+    assert "task.params.goal_hieght" in msg and "unknown key" in msg and "goal_height" in msg
+
+
+def test_typo_in_top_level_key():
+    with pytest.raises(ConfigError) as e:
+        parse({"terain": {"kind": "flat"}})
+    assert "terain" in str(e.value) and "terrain" in str(e.value)
+
+
+def test_unknown_kind_in_pipeline_phase():
+    with pytest.raises(ConfigError) as e:
+        parse({"pipeline": [{"name": "a", "solver": {"kind": "ipopf"}}]})
+    assert "pipeline[0].solver.kind" in str(e.value) and "ipopt" in str(e.value)
+
+
+def test_goal_as_string_is_rejected_with_location():
+    with pytest.raises(ConfigError) as e:
+        load("hyl-jump", ["task.params.goal_height=high"])
+    assert "task.params.goal_height" in str(e.value) and "'high'" in str(e.value)
+
+
+def test_bad_override_key_lists_valid_keys():
+    with pytest.raises(ConfigError) as e:
+        apply_overrides(load_raw("hyl-jump"), ["tsk.params.goal_height=0.8"])
+    assert "tsk" in str(e.value) and "task" in str(e.value)
+
+
+def test_unknown_preset_lists_presets():
+    with pytest.raises(ConfigError) as e:
+        load("hyl-jmp")
+    assert "hyl-jump" in str(e.value)
+
+
+def test_recipe_and_pipeline_are_exclusive():
+    with pytest.raises(ConfigError, match="either a recipe or a pipeline"):
+        parse({"recipe": {"kind": "single"}, "pipeline": [{"name": "x"}]})
+
+
+def test_yaml_and_toml_load_the_same(tmp_path):
+    (tmp_path / "a.yaml").write_text("task:\n  kind: jump\n  params: {goal_height: 0.9, N: 20}\n")
+    (tmp_path / "a.toml").write_text('[task]\nkind = "jump"\n[task.params]\ngoal_height = 0.9\nN = 20\n')
+    assert load(tmp_path / "a.yaml") == load(tmp_path / "a.toml")
+
+
+def test_overrides_reach_params():
+    cfg = load("hyl-step10", ["terrain.params.height=0.15", "terrain.params.edge_x=0.2"])
+    assert cfg.terrain.params["height"] == 0.15 and cfg.terrain.params["edge_x"] == 0.2
+
+
+def test_schema_exports_components():
+    schema = json_schema()
+    assert {"robot", "terrain", "task", "recipe", "pipeline"} <= set(schema["properties"])
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "cimp.cli", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_cli_plugins_lists_builtins_with_distribution():
+    r = _cli("plugins", "--json")
+    assert r.returncode == 0
+    rows = json.loads(r.stdout)
+    solvers = {row["name"]: row for row in rows if row["group"] == "solvers"}
+    assert {"ipopt", "sqpmethod"} <= set(solvers) and solvers["ipopt"]["available"] == "yes"
+    assert all(row["distribution"].startswith("cimp") for row in rows if row["name"] in ("hyl", "ipopt"))
+
+
+def test_cli_unknown_preset_fails_cleanly():
+    r = _cli("plan", "no-such-preset", "--quiet")
+    assert r.returncode == 2 and "hyl-jump" in r.stderr and "Traceback" not in r.stderr

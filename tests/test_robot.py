@@ -1,0 +1,56 @@
+"""HyL's data: mass, postures, limits, static torques (DESIGN.md §5)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+
+def test_hyl_summary_matches_paper_era_data(hyl):
+    s = hyl.summary()
+    assert abs(s["mass"] - 10.862) < 1e-3
+    assert abs(s["weight"] - 106.555) < 1e-3
+    assert abs(s["nominal_trunk_height"] - 0.5827) < 1e-3
+    assert abs(s["max_stance_trunk_height"] - 0.762) < 1e-3
+    assert s["joint_names"] == ["slider", "hfe", "kfe"] and s["actuated_joints"] == ["hfe", "kfe"]
+    np.testing.assert_allclose(s["position_limits"]["lower"][1:], [-0.872665, -2.443461], atol=1e-9)
+    np.testing.assert_allclose(s["velocity_limits"][1:], [12.0, 12.0], atol=0)
+    np.testing.assert_allclose(s["effort_limits"], [150.0, 150.0], atol=0)
+    np.testing.assert_allclose(s["nominal_q"][1:], [0.6, -1.5], atol=0)
+
+
+def test_nominal_foot_on_ground_and_ahead_of_hip(hyl):
+    p = hyl.frame_position(hyl.nominal_q, "foot")
+    assert abs(p[2]) < 1e-12
+    assert abs(p[0] - 0.0687) < 1e-3
+
+
+def test_static_stance_torques(hyl):
+    """At the nominal posture, carrying m g at the foot needs (9.330, 27.600) N m."""
+    sym = __import__("cimp.core.dynamics", fromlist=["x"]).SymbolicRobot(hyl)
+    f = np.array([[0.0], [0.0], [hyl.weight]])
+    gen = np.array(sym.rnea(hyl.nominal_q, np.zeros(3), np.zeros(3), f)).reshape(-1)
+    assert abs(gen[0]) < 1e-9  # the rail needs no force: lambda_n = m g balances the weight
+    np.testing.assert_allclose(gen[1:], [9.330, 27.600], atol=2e-3)
+
+
+def test_limit_override_changes_model():
+    from cimp.robots.hyl import HyL
+
+    weak = HyL(effort_limits={"hfe": 1.0, "kfe": 1.0})
+    np.testing.assert_allclose(weak.limits()["tau_max"], [1.0, 1.0])
+
+
+def test_cli_robot_json():
+    r = subprocess.run([sys.executable, "-m", "cimp.cli", "robot", "hyl", "--json"], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    for key in ("name", "urdf", "mass", "nq", "nv", "joint_names", "actuated_joints", "contact_frames",
+                "position_limits", "velocity_limits", "effort_limits", "nominal_q", "nominal_trunk_height",
+                "max_stance_trunk_height"):
+        assert key in s
+    assert s["urdf"].startswith("/") and s["urdf"].endswith("hyl.urdf")
