@@ -54,3 +54,23 @@ def test_cli_robot_json():
                 "max_stance_trunk_height"):
         assert key in s
     assert s["urdf"].startswith("/") and s["urdf"].endswith("hyl.urdf")
+
+
+def test_hyl_passes_robot_conformance(hyl):
+    from cimp.testing import check_robot
+
+    errors = check_robot(hyl, n_samples=100, seed=3)
+    assert max(errors.values()) < 1e-9
+
+
+def test_robot_conformance_catches_a_bad_nominal_posture(tmp_path):
+    import pytest
+
+    from cimp.core.robot import UrdfRobot
+    from cimp.robots.hyl import HERE
+    from cimp.testing import check_robot
+
+    (tmp_path / "bad.yaml").write_text((HERE / "hyl.yaml").read_text().replace("kfe: -1.5", "kfe: -0.1"))
+    robot = UrdfRobot(urdf=HERE / "hyl.urdf", metadata=tmp_path / "bad.yaml")
+    with pytest.raises(AssertionError, match="outside the limits"):
+        check_robot(robot, n_samples=2)
