@@ -9,11 +9,16 @@ lists every registered plugin; ``cimp schema`` prints the config JSON schema;
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from pathlib import Path
 
 from cimp.core.errors import CimpError
+
+#: modules adding subcommands through ``add_parsers(subparsers)``; each imports its heavy
+#: (possibly optional) dependencies only when its command runs
+EXTRA_COMMANDS: list[str] = []
 
 
 def _cmd_robot(args) -> int:
@@ -153,6 +158,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("dir", help="plan directory (or plan.json)")
     c.add_argument("--json", action="store_true")
     c.set_defaults(fn=_cmd_check)
+
+    for module in EXTRA_COMMANDS:
+        importlib.import_module(module).add_parsers(sub)
     return p
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import casadi as ca
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -125,31 +127,61 @@ class StepTerrain(BoxesTerrain):
 class SmoothStepTerrain(StepTerrain):
     """The step of :class:`StepTerrain`, relaxed: one smooth surface for exploration.
 
-    NLP form: a single surface of height ``ground + height * (s(x - edge_x) - s(x -
-    edge_x - length))`` where ``s`` is the C1 smoothstep ``3 u^2 - 2 u^3`` of
-    ``u = clip(x / smoothing + 1/2, 0, 1)``: it rises from the ground to the top over
-    ``smoothing`` metres centred on the edge and is exactly flat elsewhere, so a robot
-    standing on the ground away from the edge stands on this surface too. Its gap is
-    the vertical distance, its normal the profile's. The foot can slide up the ramp,
-    which gives the solver a gradient towards the step top that the exact box (whose
-    top is reached from the ground only by leaving it) does not. The exact geometry (for
-    checks, plots and the next phase) remains the box.
+    NLP form: a single surface of height ``ground + height * (s(x - c) - s(x - c -
+    length))`` with ``c = edge_x + shift`` the ramp centre and ``s`` the ramp profile
+    over ``smoothing`` metres:
+
+    * ``smoothstep`` (default): the C1 ``3 u^2 - 2 u^3`` of ``u = clip((x - c) / smoothing
+      + 1/2, 0, 1)``; it rises from the ground to the top over ``smoothing`` metres
+      centred on ``c`` and is exactly flat elsewhere, so a robot standing on the ground
+      away from the ramp stands on this surface too.
+    * ``logistic``: ``1 / (1 + exp(-4 (x - c) / smoothing))`` (the same slope at
+      ``c``), never flat: a foot anywhere on the ground side sees a (small) slope up
+      towards the step. With ``anchor_x`` the profile is shifted down so that the
+      surface is exactly at the ground at ``x = anchor_x`` (e.g. the initial foot,
+      whose knot is fixed) and below it behind: ``s(x) = (L(x) - L(a)) / (1 - L(a))``,
+      the top still at ``height``.
+
+    Its gap is the vertical distance, its normal the profile's. The foot can slide up
+    the ramp, which gives the solver a gradient towards the step top that the exact
+    box (whose top is reached from the ground only by leaving it) does not. A ``shift``
+    of ``-smoothing / 2`` puts the whole ramp in front of the edge (it reaches the top
+    at the edge). The exact geometry (for checks, plots and the next phase) remains the
+    box.
     """
 
     relaxed = True
 
     class Config(StepTerrain.Config):
         smoothing: float = Field(default=0.02, gt=0.0)
-        """Width of the ramp, centred on the edge (m)."""
+        """Width of the ramp (m)."""
+        shift: float = 0.0
+        """Ramp centre relative to the edge (m); negative moves it to the ground side."""
+        profile: Literal["smoothstep", "logistic"] = "smoothstep"
+        """Ramp profile: compact ``smoothstep`` or everywhere-sloped ``logistic``."""
+        anchor_x: float | None = None
+        """``logistic`` only: x where the surface meets the ground exactly (m); behind it
+        the surface is below the ground. ``None``: no shift (the surface is slightly above
+        the ground everywhere)."""
+
+    def _ramp(self, d):
+        c = self.config
+        if c.profile == "smoothstep":
+            u = ca.fmin(ca.fmax(d / c.smoothing + 0.5, 0.0), 1.0)
+            return u * u * (3 - 2 * u)
+        return 1.0 / (1.0 + ca.exp(-4.0 * d / c.smoothing))
 
     def _profile(self, x):
         c = self.config
+        centre = c.edge_x + c.shift
 
         def s(d):
-            u = ca.fmin(ca.fmax(d / c.smoothing + 0.5, 0.0), 1.0)
-            return u * u * (3 - 2 * u)
+            if c.profile == "logistic" and c.anchor_x is not None:
+                a = float(self._ramp(c.anchor_x - centre))
+                return (self._ramp(d) - a) / (1.0 - a)
+            return self._ramp(d)
 
-        return c.ground_height + c.height * (s(x - c.edge_x) - s(x - c.edge_x - c.length))
+        return c.ground_height + c.height * (s(x - centre) - s(x - centre - c.length))
 
     def surfaces(self, axes):
         def gap(p):

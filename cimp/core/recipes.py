@@ -1,8 +1,11 @@
-"""Built-in recipes: ``single`` (the baseline) and ``hierarchical`` (the paper's)."""
+"""Built-in recipes: ``single`` (the baseline), ``hierarchical`` (the paper's) and ``discovery``
+(terrain-continuation exploration, then the exact terrain)."""
 
 from __future__ import annotations
 
-from pydantic import Field
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
 
 from cimp.core.config import ComponentSpec, PhaseSpec
 from cimp.core.recipe import Recipe
@@ -68,3 +71,65 @@ class Hierarchical(Recipe):
             PhaseSpec(name="full", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                       solver=c.solver, warmstart=ComponentSpec(kind="centroidal_to_full")),
         ]
+
+
+class ExplorationStage(BaseModel):
+    """One centroidal exploration phase of :class:`Discovery`: the relaxed terrain it sees
+    (``smooth_step`` parameters) and its eps schedule."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    smoothing: float = Field(default=0.02, gt=0.0)
+    """Ramp width of the relaxed terrain (m)."""
+    shift: float = 0.0
+    """Ramp centre relative to the edge (m)."""
+    profile: Literal["smoothstep", "logistic"] = "smoothstep"
+    """Ramp profile (see :class:`~cimp.contacts.terrains.SmoothStepTerrain`)."""
+    anchor_x: float | None = None
+    """``logistic``: x where the relaxed surface meets the ground (m)."""
+    eps: float | list[float] = 1.0e-4
+    """eps (schedule) of this phase (body-weight metres)."""
+
+
+class Discovery(Recipe):
+    """Foothold discovery: a sequence of centroidal phases on relaxed terrains, then the
+    full phase on the exact terrain.
+
+    Each exploration stage is a centroidal phase on the terrain's relaxed variant with
+    its own ramp (width, position, profile) and eps schedule; the first starts from the
+    standing guess, each later one from the previous plan (``same_structure``: the
+    relaxed terrains share one NLP layout, so the primal-dual iterate carries over —
+    terrain continuation). The full phase sees the exact terrain and starts from the last
+    centroidal plan (``centroidal_to_full``). On a terrain without a relaxed variant the
+    stages run on the exact terrain.
+    """
+
+    class Config(Recipe.Config):
+        stages: list[ExplorationStage] = Field(default_factory=lambda: [ExplorationStage()])
+        """The centroidal exploration phases, in order."""
+        stage_warmstart: Literal["same_structure", "resample"] = "same_structure"
+        """Warm start between exploration stages."""
+        full_eps: float | list[float] = 1.0e-4
+        """eps (schedule) of the full phase."""
+        solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
+        """Solver of every phase."""
+
+    def phases(self, terrain_spec):
+        from cimp.core.config import build
+
+        c = self.config
+        terrain = build("terrains", terrain_spec, "terrain")
+        out = []
+        for i, st in enumerate(c.stages):
+            relaxed = terrain.exploration(st.smoothing)
+            explore = None
+            if relaxed:
+                extra = {"shift": st.shift, "profile": st.profile, "anchor_x": st.anchor_x}
+                explore = ComponentSpec(kind=relaxed["kind"], params={**relaxed["params"], **extra})
+            warm = ComponentSpec(kind="standing" if i == 0 else c.stage_warmstart)
+            out.append(PhaseSpec(name=f"centroidal{i}" if len(c.stages) > 1 else "centroidal",
+                                 dynamics=ComponentSpec(kind="centroidal"),
+                                 relaxation=ComponentSpec(kind="scholtes", params=_eps(st.eps)),
+                                 solver=c.solver, terrain=explore, warmstart=warm))
+        out.append(PhaseSpec(name="full", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
+                             solver=c.solver, warmstart=ComponentSpec(kind="centroidal_to_full")))
+        return out
