@@ -44,6 +44,11 @@ class PhaseSpec(BaseModel):
     solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
     warmstart: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="standing"))
     terrain: ComponentSpec | None = None
+    N: int | None = Field(default=None, ge=1)
+    """Knot intervals of this phase (default: the task's)."""
+    h: float | None = Field(default=None, gt=0.0)
+    """Knot spacing of this phase in s (default: the task's). A phase on another grid than
+    the previous one needs the ``resample`` warm start."""
 
 
 class PlanConfig(BaseModel):

@@ -30,12 +30,20 @@ class Phase:
     solver: object
     warmstart: object
     terrain: object | None = None
+    #: ``{N, h}`` overriding the task's grid for this phase
+    grid: dict = field(default_factory=dict)
 
     def run(self, robot, task, terrain, previous: list, *, log=None):
         """Solve this phase; return its Plan (raises :class:`SolveFailed` keeping the last iterate)."""
         from cimp.core.warmstarts import signature
 
         terrain = self.terrain or terrain
+        if self.grid:
+            from cimp.core.component import validate_params
+
+            params = validate_params(type(task).Config, {**task.config.model_dump(), **self.grid},
+                                     f"phase {self.name!r} grid")
+            task = type(task)(params)
         t0 = time.perf_counter()
         problem = self.transcription.transcribe(robot, task, terrain, self.dynamics, self.contact,
                                                 self.relaxation)

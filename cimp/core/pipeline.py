@@ -26,6 +26,7 @@ def build_pipeline(config: PlanConfig) -> Pipeline:
             solver=build("solvers", s.solver, f"{loc}.solver"),
             warmstart=build("warmstarts", s.warmstart, f"{loc}.warmstart"),
             terrain=build("terrains", s.terrain, f"{loc}.terrain") if s.terrain is not None else None,
+            grid={k: v for k, v in (("N", s.N), ("h", s.h)) if v is not None},
         ))
     return Pipeline(tuple(phases))
 
