@@ -32,6 +32,26 @@ class Phase:
     terrain: object | None = None
     #: ``{N, h}`` overriding the task's grid for this phase
     grid: dict = field(default_factory=dict)
+    #: transcribed problems by (robot, task structure, terrain): a new goal is a new NLP
+    #: parameter value, not a new NLP
+    _problems: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def problem(self, robot, task, terrain):
+        """``(problem, built)``: the transcribed problem of this phase, built once per robot, task
+        structure and terrain; ``built`` tells whether this call built it."""
+        import json
+
+        structure = {k: v for k, v in task.config.model_dump().items() if k not in task.parameters()}
+        key = (id(robot), type(task).__name__, json.dumps(structure, sort_keys=True, default=str),
+               type(terrain).__name__, json.dumps(terrain.config.model_dump(), sort_keys=True, default=str))
+        built = key not in self._problems
+        if built:
+            t0 = time.perf_counter()
+            prob = self.transcription.transcribe(robot, task, terrain, self.dynamics, self.contact,
+                                                 self.relaxation)
+            prob.transcribe_time = time.perf_counter() - t0
+            self._problems[key] = (robot, prob)  # the robot is kept alive with its id
+        return self._problems[key][1], built
 
     def run(self, robot, task, terrain, previous: list, *, log=None):
         """Solve this phase; return its Plan (raises :class:`SolveFailed` keeping the last iterate)."""
@@ -44,10 +64,8 @@ class Phase:
             params = validate_params(type(task).Config, {**task.config.model_dump(), **self.grid},
                                      f"phase {self.name!r} grid")
             task = type(task)(params)
-        t0 = time.perf_counter()
-        problem = self.transcription.transcribe(robot, task, terrain, self.dynamics, self.contact,
-                                                self.relaxation)
-        build = time.perf_counter() - t0
+        problem, built = self.problem(robot, task, terrain)
+        build = problem.transcribe_time if built else 0.0
         nlp = problem.nlp
         if log:
             log(f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, built in {build:.2f} s")
@@ -59,7 +77,7 @@ class Phase:
             if log:
                 def progress(it, f, inf, eps=eps):
                     log(f"[{self.name} eps={eps:.0e}] it {it:4d}  cost {f: .6e}  inf {inf:.2e}")
-            p = problem.params(eps=eps)
+            p = problem.params(eps=eps, **task.parameters())
             result = self.solver.solve(nlp, x0=x0, p=p, lam_x0=lam_x, lam_g0=lam_g, warm=level, progress=progress)
             stats.append({"phase": self.name, "eps": eps, "nlp_variables": nlp.nx, "nlp_constraints": nlp.ng,
                           "nlp_build_time": build if i == 0 else 0.0, **result.summary()})

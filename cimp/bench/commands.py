@@ -1,0 +1,29 @@
+"""``cimp bench table1``."""
+
+from __future__ import annotations
+
+
+def add_parsers(sub) -> None:
+    """Register the ``bench`` subcommand."""
+    b = sub.add_parser("bench", help="run a benchmark")
+    bsub = b.add_subparsers(dest="bench", required=True)
+    t = bsub.add_parser("table1", help="the paper's Table I: hierarchical vs single over 8 goals")
+    t.add_argument("--out", required=True, help="directory for table1.json, table1.md, table1.png")
+    t.add_argument("--repeats", type=int, default=3, help="repeats per goal (times are medians)")
+    t.add_argument("--quick", action="store_true", help="3 goals per task, for a smoke run")
+    t.add_argument("--tasks", nargs="+", default=None, help="subset of: jump step10 step15")
+    t.add_argument("--recipes", nargs="+", default=None, help="recipes besides single")
+    t.set_defaults(fn=_cmd_table1)
+
+
+def _cmd_table1(args) -> int:
+    from cimp.bench.table1 import TASKS, main
+
+    if args.repeats < 1:
+        raise SystemExit("cimp: error: --repeats must be >= 1")
+    bad = [t for t in args.tasks or [] if t not in TASKS]
+    if bad:
+        raise SystemExit(f"cimp: error: unknown task(s) {bad}; valid: {', '.join(TASKS)}")
+    main(args.out, repeats=args.repeats, quick=args.quick, tasks=args.tasks, recipes=args.recipes,
+         log=lambda s: print(s, flush=True))
+    return 0

@@ -1,0 +1,217 @@
+"""The paper's Table I: hierarchical vs single full-dynamics solves over 8 goal heights.
+
+For each task (jump, 10 cm step, 15 cm step) and goal, every recipe plans from the
+standing guess; each NLP is built once per (task, recipe) and the goal is an NLP
+parameter, so repeats measure solves only. Per task and recipe the table gives the
+median and the average over goals of the time reduction ``(T_single - T) / T_single``
+and the cost reduction ``(J_single - J) / J_single`` (in %), where ``T`` is the median
+over repeats of the solve wall time summed over phases and ``J`` the final cost (the
+same full-dynamics cost for every recipe). Reductions are taken over the goals where
+both plans succeeded and passed the independent check; discovery (final foothold on
+the step top) is counted over all goals.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+#: the paper's Table I (time and cost reduction in %, median / average)
+PAPER = {"jump": {"time": (10.36, 0.0), "cost": (0.0, 1.44)},
+         "step": {"time": (48.29, 30.46), "cost": (0.0, 12.91)}}
+
+#: task -> (preset, goals). Jump goals lie above the highest standing trunk height
+#: (0.762 m); step goals between it and the highest stance on the step top
+#: (see docs/benchmarks.md for how they were chosen).
+TASKS = {
+    "jump": ("hyl-jump", [0.78, 0.80, 0.82, 0.84, 0.86, 0.88, 0.90, 0.92]),
+    "step10": ("hyl-step10", [0.78, 0.79, 0.80, 0.81, 0.82, 0.83, 0.84, 0.85]),
+    "step15": ("hyl-step15", [0.80, 0.81, 0.82, 0.83, 0.84, 0.85, 0.86, 0.87]),
+}
+RECIPES = ["single", "hierarchical"]
+
+
+def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path):
+    from cimp.core.check import check_plan
+    from cimp.core.component import validate_params
+    from cimp.core.errors import SolveFailed
+    from cimp.core.sequence import contact_sequence
+
+    task = task_cls(validate_params(task_cls.Config, {**task_cfg, "goal_height": goal}, "task.params"))
+    error = None
+    t0 = time.perf_counter()
+    try:
+        plans = pipeline.run(robot, task, terrain).plans
+    except SolveFailed as exc:
+        plans, error = exc.plans, str(exc)
+    wall = time.perf_counter() - t0
+    plan = plans[-1]
+    plan.terrain = terrain.geometry()
+    seq = contact_sequence(plan, force_tol=0.01 * robot.weight)
+    final = [i for i in seq if i.mode == "stance" and i.end == plan.N]
+    report = check_plan(plan, model_path)
+    phases = [s for p in plans for s in p.solver]
+    return {
+        "goal": goal, "ok": error is None, "error": error, "check": report.passed,
+        "check_failed": report.failed(),
+        "iterations": [s["iterations"] for s in phases], "phases": [s["phase"] for s in phases],
+        "solve_time": sum(s["solve_time"] for s in phases),
+        "phase_solve_times": [s["solve_time"] for s in phases],
+        "build_time": sum(s["nlp_build_time"] + s["build_time"] for s in phases),
+        "wall_time": wall,
+        "cost": plan.metrics.get("cost"),
+        "apex": float(max(robot.trunk_height(q) for q in plan.q)),
+        "final_surface": final[-1].surface if final else None,
+        "final_foothold": final[-1].foothold if final else None,
+    }
+
+
+def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print) -> dict:
+    """Run the benchmark; return the JSON-friendly results (see the module docstring)."""
+    from cimp.bench.machine import machine_info
+    from cimp.core.config import build, load
+    from cimp.core.pipeline import build_pipeline
+    from cimp.core.registry import resolve
+    from cimp.core.run import write_model
+
+    tasks = tasks or list(TASKS)
+    recipes = recipes or list(RECIPES)
+    if "single" not in recipes:
+        recipes = ["single", *recipes]
+    results = {"machine": machine_info(), "repeats": repeats, "quick": quick, "recipes": recipes, "runs": {}}
+    t_start = time.perf_counter()
+    tmp = Path(tempfile.mkdtemp())
+    for task_name in tasks:
+        preset, goals = TASKS[task_name]
+        if quick:
+            goals = goals[::3]
+        for recipe in recipes:
+            cfg = load(preset, [f"recipe.kind={recipe}"] if recipe else [])
+            cfg.recipe.params = {}
+            robot = build("robots", cfg.robot, "robot")
+            terrain = build("terrains", cfg.terrain, "terrain")
+            task_cls = resolve("tasks", cfg.task.kind)
+            pipeline = build_pipeline(cfg)
+            model_path = write_model(robot, tmp / f"{task_name}_{recipe}.urdf")
+            rows = []
+            for goal in goals:
+                reps = [_run_one(robot, task_cls, cfg.task.params, goal, terrain, pipeline, model_path)
+                        for _ in range(repeats)]
+                row = dict(reps[0])
+                row["solve_time"] = statistics.median(r["solve_time"] for r in reps)
+                row["solve_times"] = [r["solve_time"] for r in reps]
+                row["build_time"] = max(r["build_time"] for r in reps)
+                rows.append(row)
+                log(f"{task_name:<7} {recipe:<13} goal {goal:.2f}: {'ok' if row['ok'] else 'FAIL'}"
+                    f"{'' if row['check'] else ' (check failed)'}  it {row['iterations']}  "
+                    f"solve {row['solve_time']:.3f} s  cost {row['cost']:.4f}  apex {row['apex']:.3f}"
+                    f"  final {row['final_surface']}")
+            results["runs"].setdefault(task_name, {})[recipe] = rows
+    results["wall_time"] = time.perf_counter() - t_start
+    results["table"] = table(results)
+    return results
+
+
+def _stats(values):
+    return (float(np.median(values)), float(np.mean(values))) if values else (None, None)
+
+
+def table(results: dict) -> dict:
+    """Per task and recipe: time/cost reductions vs single (median, average) and counts."""
+    out = {}
+    for task_name, by_recipe in results["runs"].items():
+        base = {r["goal"]: r for r in by_recipe["single"]}
+        for recipe, rows in by_recipe.items():
+            good = lambda r: r["ok"] and r["check"]  # noqa: E731
+            pairs = [(base[r["goal"]], r) for r in rows if good(r) and good(base[r["goal"]])]
+            dt = [100 * (b["solve_time"] - r["solve_time"]) / b["solve_time"] for b, r in pairs]
+            dc = [100 * (b["cost"] - r["cost"]) / b["cost"] for b, r in pairs]
+            its = [sum(r["iterations"]) for r in rows]
+            out.setdefault(task_name, {})[recipe] = {
+                "time_reduction": _stats(dt), "cost_reduction": _stats(dc), "compared": len(pairs),
+                "success": sum(good(r) for r in rows), "goals": len(rows),
+                "on_step_top": sum(r["final_surface"] == "box0.top" for r in rows),
+                "median_solve_time": float(np.median([r["solve_time"] for r in rows])),
+                "median_iterations": float(np.median(its)),
+            }
+    return out
+
+
+def markdown(results: dict) -> str:
+    """``table1.md``: the table beside the paper's, then the per-goal runs."""
+    m = results["machine"]
+    fmt = lambda x: "–" if x is None else f"{x:.1f}"  # noqa: E731
+    lines = ["# Table I: hierarchical vs single full-dynamics solve", "",
+             f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
+             f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "
+             f"total wall time {results['wall_time']:.0f} s.", "",
+             "| task | recipe | time red. Md. [%] | time red. Av. [%] | cost red. Md. [%] | cost red. Av. [%] "
+             "| paper time Md./Av. | paper cost Md./Av. | success | on step top | median solve [s] | median iterations |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for task_name, by_recipe in results["table"].items():
+        paper = PAPER["jump" if task_name == "jump" else "step"]
+        for recipe, t in by_recipe.items():
+            top = "–" if task_name == "jump" else f"{t['on_step_top']}/{t['goals']}"
+            lines.append(
+                f"| {task_name} | {recipe} | {fmt(t['time_reduction'][0])} | {fmt(t['time_reduction'][1])} | "
+                f"{fmt(t['cost_reduction'][0])} | {fmt(t['cost_reduction'][1])} | "
+                f"{paper['time'][0]} / {paper['time'][1]} | {paper['cost'][0]} / {paper['cost'][1]} | "
+                f"{t['success']}/{t['goals']} | {top} | {t['median_solve_time']:.3f} | {t['median_iterations']:.0f} |")
+    lines += ["", "Reductions are vs `single` over the goals where both succeeded and passed `cimp check`.", "",
+              "## Runs", "", "| task | recipe | goal | ok | check | iterations | solve [s] | cost | apex [m] | final |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for task_name, by_recipe in results["runs"].items():
+        for recipe, rows in by_recipe.items():
+            for r in rows:
+                lines.append(f"| {task_name} | {recipe} | {r['goal']:.2f} | {r['ok']} | {r['check']} | "
+                             f"{'+'.join(map(str, r['iterations']))} | {r['solve_time']:.3f} | {r['cost']:.4f} | "
+                             f"{r['apex']:.3f} | {r['final_surface']} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(results: dict, path: Path) -> Path:
+    """Per-goal solve time and cost of every recipe, one column per task."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(results["runs"])
+    fig, axes = plt.subplots(2, len(names), figsize=(4.2 * len(names), 6), squeeze=False)
+    for j, task_name in enumerate(names):
+        for recipe, rows in results["runs"][task_name].items():
+            g = [r["goal"] for r in rows]
+            mark = ["o" if (r["ok"] and r["check"]) else "x" for r in rows]
+            axes[0, j].plot(g, [r["solve_time"] for r in rows], "-", label=recipe)
+            axes[1, j].plot(g, [r["cost"] for r in rows], "-", label=recipe)
+            for gi, r, mk in zip(g, rows, mark):
+                axes[0, j].plot(gi, r["solve_time"], mk, color=axes[0, j].lines[-1 - 0].get_color())
+        axes[0, j].set_title(task_name)
+        axes[0, j].set_ylabel("solve time [s]")
+        axes[1, j].set_ylabel("cost")
+        axes[1, j].set_xlabel("goal trunk height [m]")
+        axes[0, j].legend(fontsize=8)
+        for ax in axes[:, j]:
+            ax.grid(alpha=0.3)
+    fig.suptitle("Table I benchmark (x = failed or check failed)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(out: str | Path, *, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print) -> dict:
+    """Run and write ``table1.json``, ``table1.md`` and ``table1.png`` into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = run(repeats=repeats, quick=quick, tasks=tasks, recipes=recipes, log=log)
+    (out / "table1.json").write_text(json.dumps(results, indent=1, default=str))
+    (out / "table1.md").write_text(markdown(results))
+    plot(results, out / "table1.png")
+    log(markdown(results).split("## Runs")[0])
+    return results
