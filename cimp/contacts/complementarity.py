@@ -28,8 +28,9 @@ class ComplementarityContact(ContactModel):
 
     * ``0 <= lambda_n <= max_normal_force``; ``gap_s(x_j) >= 0`` where the surface
       demands it (the ground);
-    * ``complementarity``: ``0 <= lambda_n ⟂ gap_s(x_j) >= 0`` (relaxed);
-    * ``no_slip``: ``lambda_n (t_i . (x_j[k] - x_j[k-1])) = 0`` (relaxed);
+    * ``complementarity``: ``0 <= lambda_n ⟂ gap_s(x_j) >= 0`` (relaxed with eps / n_surfaces,
+      so that the summed force of all surfaces meets eps against the exact terrain);
+    * ``no_slip``: ``lambda_n (t_i . (x_j[k] - x_j[k-1])) = 0`` (relaxed likewise);
     * ``friction``: ``|lambda_t,i| <= mu lambda_n`` (a pyramid);
     * ``region``: ``lambda_n r(x_j) >= 0`` for each region row of a bounded surface
       (a box top carries force only over the box);
@@ -55,6 +56,9 @@ class ComplementarityContact(ContactModel):
         mu = robot.friction
         mg = robot.weight
         forces = [{f: ca.SX.zeros(3) for f in robot.contact_frames} for _ in knots]
+        # Each surface's pair gets an equal share of eps, so that the frame's total force
+        # times its exact distance to the terrain (at most each surface's gap) stays <= eps.
+        eps_s = eps / len(surfaces)
         for frame in robot.contact_frames:
             for s in surfaces:
                 nt = len(axes) - 1
@@ -72,12 +76,12 @@ class ComplementarityContact(ContactModel):
                     tag = f"{frame}@{s.name}"
                     if s.nonnegative_gap:
                         nlp.constraint(f"gap[{tag}]", gap, lb=0.0, ub=np.inf, knot=k)
-                    self._relaxed(nlp, f"complementarity[{tag}]", relaxation.pair(ln, gap, eps), k)
+                    self._relaxed(nlp, f"complementarity[{tag}]", relaxation.pair(ln, gap, eps_s), k)
                     if i > 0:
                         dp = p - points[i - 1][frame]
                         for j, t in enumerate(ts):
                             self._relaxed(nlp, f"no_slip[{tag}].t{j}",
-                                          relaxation.product(ln, ca.dot(t, dp), eps), k)
+                                          relaxation.product(ln, ca.dot(t, dp), eps_s), k)
                     for j, l in enumerate(lt):
                         nlp.constraint(f"friction[{tag}].t{j}", ca.vertcat(mu * ln - l, mu * ln + l),
                                        lb=0.0, ub=np.inf, knot=k)

@@ -143,6 +143,9 @@ class Tolerances:
     #: gap (m) below which a contact counts as closed for the friction and sign checks
     #: (an open contact's force is bounded by the complementarity row instead)
     contact_gap: float = 1e-3
+    #: forces below this (N; 1e-5 body weights of HyL) are numerical zeros of an interior-point
+    #: solve and are not judged by the friction and sign checks
+    force_floor: float = 1e-3
     negative_normal_force: float = 1e-6  #: N
     limits: float = 1e-6  #: relative
 
@@ -316,7 +319,8 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             fn = float(f @ n)
             bump("penetration", max(0.0, -dist), k, name)
             bump("complementarity", max(fn, 0.0) * max(dist, 0.0), k, name)
-            if dist <= tol.contact_gap:  # a closed contact: the force must lie in the cone
+            if dist <= tol.contact_gap and np.linalg.norm(f) > tol.force_floor:
+                # a closed contact carrying force: the force must lie in the cone
                 bump("friction", max(0.0, np.linalg.norm(f - fn * n) - plan.friction * fn), k, name)
                 bump("negative_normal_force", max(0.0, -fn), k, name)
             if k > 0:

@@ -172,3 +172,17 @@ class Plan:
         if not path.is_file():
             raise FileNotFoundError(f"no plan at {path}")
         return cls.from_dict(json.loads(path.read_text()))
+
+    def sample(self, t: float, method: str = "hermite") -> dict:
+        """The plan at time ``t`` as a continuous trajectory: ``{q, v, tau, forces}``
+        (see :mod:`cimp.core.interpolate`)."""
+        from cimp.core.interpolate import sample
+
+        return sample(self, t, method)
+
+    def resample_continuous(self, dt: float, method: str = "hermite") -> dict:
+        """The continuous trajectory sampled every ``dt`` s: a dict of arrays
+        (see :func:`cimp.core.interpolate.resample`)."""
+        from cimp.core.interpolate import resample
+
+        return resample(self, dt, method)
