@@ -128,3 +128,18 @@ def test_reconstructed_plan_passes_check_on_step_terrain(tmp_path):
     outcome = run_preset("hyl-step10", ["recipe.kind=single"], out=tmp_path)
     report = check_plan(outcome.plan, tmp_path / "model.urdf")
     assert report.passed, report.table()
+
+
+def test_smoothing_relaxation_with_eps_continuation_passes_check():
+    outcome = run_preset("hyl-jump", ["recipe.params.relaxation=smoothing",
+                                      "recipe.params.eps=[1.0e-2, 1.0e-3, 1.0e-4]"])
+    assert outcome.ok and outcome.summary["check"]["passed"]
+    assert [p["eps"] for p in outcome.summary["phases"]] == [1e-2, 1e-3, 1e-4]
+    assert outcome.summary["apex_trunk_height"] > 0.762
+
+
+@pytest.mark.xfail(strict=True, reason="the penalty relaxation poses no complementarity row: its jump "
+                   "plans slip in stance beyond eps and fail the independent check (DESIGN.md §6.16)")
+def test_penalty_relaxation_jump_passes_check():
+    outcome = run_preset("hyl-jump", ["recipe.params.relaxation=penalty"])
+    assert outcome.summary["check"]["passed"]

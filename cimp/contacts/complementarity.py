@@ -49,7 +49,7 @@ class ComplementarityContact(ContactModel):
     def _surfaces(self, robot, terrain):
         return terrain.surfaces(robot.meta.contact_axes)
 
-    def add_to(self, nlp, robot, terrain, relaxation, knots, points, eps):
+    def add_to(self, nlp, robot, terrain, relaxation, knots, points, eps, *, fixed=()):
         axes = robot.meta.contact_axes
         surfaces = self._surfaces(robot, terrain)
         solids = terrain.solids(axes)
@@ -76,7 +76,8 @@ class ComplementarityContact(ContactModel):
                     tag = f"{frame}@{s.name}"
                     if s.nonnegative_gap:
                         nlp.constraint(f"gap[{tag}]", gap, lb=0.0, ub=np.inf, knot=k)
-                    self._relaxed(nlp, f"complementarity[{tag}]", relaxation.pair(ln, gap, eps_s), k)
+                    pair = relaxation.bound(ln, gap, eps_s) if k in fixed else relaxation.pair(ln, gap, eps_s)
+                    self._relaxed(nlp, f"complementarity[{tag}]", pair, k)
                     if i > 0:
                         dp = p - points[i - 1][frame]
                         for j, t in enumerate(ts):

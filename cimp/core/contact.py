@@ -23,8 +23,13 @@ class ContactModel(Component):
     group = "contacts"
 
     @abstractmethod
-    def add_to(self, nlp, robot, terrain, relaxation, knots: list[int], points: list[dict], eps) -> list[dict]:
-        """Pose the contacts; return ``forces[i][frame]`` (SX (3,), N, world) for knot ``knots[i]``."""
+    def add_to(self, nlp, robot, terrain, relaxation, knots: list[int], points: list[dict], eps, *,
+               fixed=()) -> list[dict]:
+        """Pose the contacts; return ``forces[i][frame]`` (SX (3,), N, world) for knot ``knots[i]``.
+
+        ``fixed`` lists knots whose configuration is data (the initial state): there a
+        gap is a number, and its pair reduces to :meth:`Relaxation.bound`.
+        """
 
     @abstractmethod
     def guess(self, nlp, robot, terrain, forces: dict, positions: dict) -> dict:

@@ -57,6 +57,14 @@ class Relaxation(Component):
     def pair(self, a, b, eps) -> Relaxed:
         """Relax ``0 <= a ⟂ b >= 0``."""
 
+    def bound(self, a, b, eps) -> Relaxed:
+        """``a b <= eps`` for a pair whose ``b`` is data (a fixed initial gap): the one form
+        every relaxation shares, since an equality such as ``a b = eps`` cannot hold at a
+        given gap of zero."""
+        r = Relaxed()
+        r.add(a * b - eps, -float("inf"), 0.0)
+        return r
+
     @abstractmethod
     def product(self, a, c, eps) -> Relaxed:
         """Relax ``a c = 0`` (``a >= 0``, ``c`` free)."""

@@ -68,7 +68,7 @@ class BackwardEulerProblem(Problem):
         for k in knots:
             P = sym.contact_points(dynamics.configuration(col(x, k)))
             points.append({f: P[:, i] for i, f in enumerate(robot.contact_frames)})
-        forces = contact.add_to(b, robot, terrain, relaxation, knots, points, eps)
+        forces = contact.add_to(b, robot, terrain, relaxation, knots, points, eps, fixed=(0,))
 
         task_knots = []
         for k in knots:
