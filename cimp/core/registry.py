@@ -2,8 +2,9 @@
 
 Groups are ``cimp.<group>`` for the names in :data:`GROUPS`. Built-in plugins are
 declared in cimp's own ``pyproject.toml`` like any third-party plugin; when cimp runs
-from a source checkout that was never installed, that table is read directly, so
-the built-ins resolve through the same path either way.
+from a source tree (a checkout, installed or not, or an editable install) that table
+is read directly, so the built-ins resolve the same way with or without installation
+and never from stale metadata.
 
 Plugins load lazily (a module is imported only when its plugin is asked for) and are
 cached. Anywhere a plugin name is accepted, a class may be passed instead.
@@ -67,24 +68,23 @@ def _source_checkout_entries() -> list[PluginEntry]:
     for group_key, table in eps.items():
         if group_key.startswith("cimp."):
             for name, value in table.items():
-                out.append(PluginEntry(group_key[5:], name, value, "cimp (source checkout)"))
+                out.append(PluginEntry(group_key[5:], name, value, "cimp"))
     return out
 
 
 @functools.cache
 def _entries() -> dict[str, dict[str, PluginEntry]]:
     table: dict[str, dict[str, PluginEntry]] = {g: {} for g in GROUPS}
-    try:
-        metadata.distribution("cimp")
-        have_cimp = True
-    except metadata.PackageNotFoundError:
-        have_cimp = False
-    if not have_cimp:
-        for e in _source_checkout_entries():
-            table.setdefault(e.group, {})[e.name] = e
+    # In a source tree (a checkout or an editable install) pyproject.toml is the truth for
+    # the built-ins; installed metadata of cimp itself may be stale there.
+    source = _source_checkout_entries()
+    for e in source:
+        table.setdefault(e.group, {})[e.name] = e
     for group in GROUPS:
         for ep in metadata.entry_points(group=f"cimp.{group}"):
             dist = ep.dist.name if ep.dist is not None else "?"
+            if source and dist == "cimp":
+                continue
             table[group][ep.name] = PluginEntry(group, ep.name, ep.value, dist)
     return table
 

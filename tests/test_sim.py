@@ -1,0 +1,133 @@
+"""MuJoCo execution of plans (cimp.sim): the generated model matches pinocchio, a standing
+plan stays standing, a plan executed without torques or feedback falls, and the CLI."""
+
+from __future__ import annotations
+
+import argparse
+import builtins
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture(scope="module")
+def mujoco():
+    return pytest.importorskip("mujoco")
+
+
+@pytest.fixture(scope="module")
+def standing(tmp_path_factory):
+    """HyL held in its nominal posture for 0.4 s (equilibrium torques), with its model file."""
+    from cimp.core.config import build
+    from cimp.core.run import write_model
+    from cimp.core.sequence import contact_sequence
+    from cimp.core.warmstarts import standing_plan
+
+    robot = build("robots", {"kind": "hyl"}, "robot")
+    task = build("tasks", {"kind": "jump", "params": {"N": 20, "h": 0.02,
+                                                      "goal_height": 0.5827148544304133}}, "task")
+    terrain = build("terrains", {"kind": "flat"}, "terrain")
+    plan = standing_plan(robot, task, terrain.geometry())
+    plan.friction = robot.friction
+    plan.contact_sequence = contact_sequence(plan, force_tol=0.01 * robot.weight)
+    out = tmp_path_factory.mktemp("standing")
+    write_model(robot, out / "model.urdf")
+    plan.save(out)
+    return plan, out
+
+
+def test_missing_mujoco_names_the_extra(monkeypatch):
+    from cimp.sim import SimulatorMissing, require_mujoco
+
+    real = builtins.__import__
+
+    def fake(name, *a, **k):
+        if name == "mujoco":
+            raise ImportError("No module named 'mujoco'")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", fake)
+    with pytest.raises(SimulatorMissing, match=r"pip install 'cimp\[sim\]'"):
+        require_mujoco()
+
+
+def test_mjcf_matches_pinocchio(mujoco, standing):
+    import pinocchio as pin
+
+    from cimp.sim.mjcf import build_mjcf
+
+    plan, out = standing
+    model = pin.buildModelFromUrdf(str(out / "model.urdf"))
+    m = mujoco.MjModel.from_xml_string(build_mjcf(model, plan.terrain, ["foot"]))
+    d, data = mujoco.MjData(m), model.createData()
+    q, v = np.array([0.7, 0.3, -1.0]), np.array([0.3, 1.0, -2.0])
+    d.qpos[:], d.qvel[:] = q, v
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    np.testing.assert_allclose(M, pin.crba(model, data, q), atol=1e-12)
+    np.testing.assert_allclose(d.qfrc_bias, pin.rnea(model, data, q, v, np.zeros(3)), atol=1e-12)
+    pin.framesForwardKinematics(model, data, q)
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "foot")
+    np.testing.assert_allclose(d.site_xpos[site], data.oMf[model.getFrameId("foot")].translation, atol=1e-12)
+
+
+def test_standing_plan_stays_standing(mujoco, standing):
+    from cimp.sim.simulate import SimOptions, simulate
+
+    plan, out = standing
+    m = simulate(plan, out / "model.urdf", SimOptions(settle=0.3)).metrics
+    assert m["standing"]
+    assert abs(m["apex"]["error"]) < 5e-3
+    assert all(r < 5e-3 for r in m["tracking_rms"].values())
+    assert m["final_foothold"]["foot"]["surface"] == "ground"
+    assert m["events"]["foot"]["liftoff"] == [] and m["events"]["foot"]["touchdown"] == []
+    assert m["options"]["gains"] == {"hfe": (300.0, 10.0), "kfe": (200.0, 6.0)}
+
+
+def test_plan_without_torques_or_feedback_falls(mujoco, standing):
+    from cimp.sim.simulate import SimOptions, simulate
+
+    plan, out = standing
+    m = simulate(plan, out / "model.urdf", SimOptions(settle=0.3, ff_scale=0.0, gain_scale=0.0)).metrics
+    assert not m["standing"]
+    assert m["final_trunk_height"]["simulated"] < m["final_trunk_height"]["threshold"]
+
+
+def test_simulate_command(mujoco, standing, tmp_path):
+    from cimp.sim.commands import add_parsers
+
+    plan, out = standing
+    p = argparse.ArgumentParser()
+    add_parsers(p.add_subparsers(dest="command", required=True))
+    args = p.parse_args(["simulate", str(out), "--out", str(tmp_path), "--no-gif", "--settle", "0.2"])
+    assert args.fn(args) == 0
+    assert (tmp_path / "sim.json").is_file() and (tmp_path / "sim.png").is_file()
+    assert not (tmp_path / "sim.gif").exists()
+    args = p.parse_args(["simulate", str(out), "--out", str(tmp_path), "--no-gif", "--settle", "0.2",
+                         "--ff-scale", "0", "--gain-scale", "0"])
+    assert args.fn(args) == 1
+
+
+def test_standing_on_a_box_top(mujoco, standing, tmp_path):
+    """The same posture 10 cm up, the foot on a box top: the box is simulated where the plan has it."""
+    import shutil
+    from dataclasses import replace
+
+    from cimp.core.plan import ContactTrack
+    from cimp.core.sequence import contact_sequence
+    from cimp.sim.simulate import SimOptions, simulate
+
+    plan, out = standing
+    up = np.array([0.1, 0.0, 0.0])
+    c = plan.contacts["foot"]
+    box = replace(plan, q=plan.q + up, terrain={"ground_height": 0.0,
+                                                 "boxes": [{"min": [0.0, -1.0, 0.0], "max": [1.0, 1.0, 0.1]}]},
+                  contacts={"foot": ContactTrack(c.force, c.position + [0.0, 0.0, 0.1])}, contact_sequence=[])
+    box.contact_sequence = contact_sequence(box, force_tol=1.0)
+    shutil.copy(out / "model.urdf", tmp_path / "model.urdf")
+    m = simulate(box, tmp_path / "model.urdf", SimOptions(settle=0.2)).metrics
+    ff = m["final_foothold"]["foot"]
+    assert ff["intended_surface"] == "box0.top" and ff["surface"] == "box0.top"
+    assert abs(ff["distance"]) < 1e-3 and m["standing"]
+    assert abs(m["apex"]["error"]) < 5e-3
