@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from pydantic import Field
 
 from cimp.core.solver import Solver, Status
@@ -19,6 +20,13 @@ _QUIET_QPSOL = {
     "qpoases": {"printLevel": "none"},
     "highs": {"highs": {"output_flag": False}},
 }
+
+
+def _drop_small(lam, inequality, threshold):
+    """``lam`` with the entries of inequality rows below ``threshold`` in magnitude zeroed."""
+    lam = np.array(lam, float, copy=True)
+    lam[inequality & (np.abs(lam) < threshold)] = 0.0
+    return lam
 
 
 def _status(raw, stats):
@@ -47,6 +55,12 @@ class SqpMethod(Solver):
         """Primal infeasibility tolerance."""
         tol_du: float = Field(default=1.0e-6, gt=0.0)
         """Dual infeasibility tolerance."""
+        dual_drop: float = Field(default=1.0e-6, ge=0.0)
+        """Warm-start multipliers of inequality rows and bounds with a magnitude below this
+        are set to zero before the solve. An interior-point solution (IPOPT's) carries
+        small nonzero multipliers on every inactive inequality; an active-set QP subsolver
+        (qrqp) reads each as an active constraint and then drops them one QR
+        factorization at a time."""
         options: dict[str, Any] = Field(default_factory=dict)
         """Further sqpmethod options, passed through."""
 
@@ -68,5 +82,9 @@ class SqpMethod(Solver):
         opts.update(options)
         key = ("sqpmethod", repr(sorted((k, repr(v)) for k, v in opts.items())))
         fn, build = get_solver(nlp, "sqpmethod", opts, key)
+        if lam_x0 is not None:
+            lam_x0 = _drop_small(lam_x0, nlp.lbx < nlp.ubx, c.dual_drop)
+        if lam_g0 is not None:
+            lam_g0 = _drop_small(lam_g0, nlp.lbg < nlp.ubg, c.dual_drop)
         res = run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "sqpmethod", build)
         return res
