@@ -111,3 +111,10 @@ def test_cli_plugins_lists_builtins_with_distribution():
 def test_cli_unknown_preset_fails_cleanly():
     r = _cli("plan", "no-such-preset", "--quiet")
     assert r.returncode == 2 and "hyl-jump" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_overrides_index_pipeline_phases():
+    cfg = load("hyl-jump-polish", ["pipeline.1.solver.params.max_iter=7"])
+    assert cfg.pipeline[1].solver.params["max_iter"] == 7
+    with pytest.raises(ConfigError, match="not an index of a list of 2"):
+        load("hyl-jump-polish", ["pipeline.5.solver.kind=ipopt"])

@@ -125,7 +125,8 @@ def load_raw(source: str | Path) -> dict:
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
-    """Apply ``dotted.key=value`` overrides (values parsed as YAML) to a config dict.
+    """Apply ``dotted.key=value`` overrides (values parsed as YAML) to a config dict;
+    list entries are addressed by index (``pipeline.1.solver.kind=sqpmethod``).
 
     Every intermediate key must exist (or be a component's ``params``), so a typo fails
     with the valid keys of that level listed.
@@ -141,6 +142,11 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
         parts = key.strip().split(".")
         cur = data
         for i, part in enumerate(parts[:-1]):
+            if isinstance(cur, list):
+                if not part.isdigit() or int(part) >= len(cur):
+                    raise ConfigError(f"--set {key}", f"{part!r} is not an index of a list of {len(cur)}")
+                cur = cur[int(part)]
+                continue
             if part not in cur:
                 if part == "params" or (i > 0 and parts[i - 1] == "params"):
                     cur[part] = {}
@@ -149,8 +155,13 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
                 else:
                     raise ConfigError(f"--set {key}", f"unknown key {part!r}", choices=list(cur))
             cur = cur[part]
-            if not isinstance(cur, dict):
+            if not isinstance(cur, (dict, list)):
                 raise ConfigError(f"--set {key}", f"{part!r} is not a mapping", value=cur)
+        if isinstance(cur, list):
+            if not parts[-1].isdigit() or int(parts[-1]) >= len(cur):
+                raise ConfigError(f"--set {key}", f"{parts[-1]!r} is not an index of a list of {len(cur)}")
+            cur[int(parts[-1])] = value
+            continue
         cur[parts[-1]] = value
     return data
 
@@ -166,4 +177,5 @@ def json_schema() -> dict:
 
 
 def dumps(config: PlanConfig) -> str:
+    """The validated config as indented JSON (entries left at ``None`` omitted)."""
     return json.dumps(config.model_dump(exclude_none=True), indent=1)
