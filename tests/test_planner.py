@@ -143,3 +143,14 @@ def test_smoothing_relaxation_with_eps_continuation_passes_check():
 def test_penalty_relaxation_jump_passes_check():
     outcome = run_preset("hyl-jump", ["recipe.params.relaxation=penalty"])
     assert outcome.summary["check"]["passed"]
+
+
+def test_uno_solves_the_jump_to_ipopts_optimum():
+    """An independent method (Uno's filter SQP) from the same standing guess reaches the same
+    plan as IPOPT: same cost, flight discovered, check passed."""
+    short = ["task.params.N=20", "task.params.goal_height=0.85"]
+    ipopt = run_preset("hyl-jump", short)
+    uno = run_preset("hyl-jump", short + ["recipe.params.solver={kind: uno}"])
+    assert uno.ok and uno.summary["phases"][0]["solver"] == "uno" and uno.summary["check"]["passed"]
+    assert uno.summary["flight"]
+    assert uno.summary["cost"] == pytest.approx(ipopt.summary["cost"], rel=1e-5)
