@@ -126,6 +126,7 @@ def _cmd_check(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every ``cimp`` subcommand."""
     p = argparse.ArgumentParser(prog="cimp", description="Contact-implicit trajectory optimization for legged robots.")
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -165,6 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``cimp`` command line; return the exit status (0 ok, 1 check failed, 2 error)."""
     args = build_parser().parse_args(argv)
     try:
         return args.fn(args)

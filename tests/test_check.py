@@ -360,3 +360,16 @@ def test_plot_plan_writes_png(model, tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
     out = plot_plan(_stance_flight_stance(), tmp_path / "step.png", goal=0.68)
     assert out.is_file()
+
+
+def test_declared_surface_sets_the_normal_but_not_the_gap():
+    """A force the plan attributes to the ground, at a foot grazing a box's front face, is
+    judged in the ground's friction cone; undeclared, the face's cone applies and fails."""
+    from cimp.core.check import _declared_normal
+    from cimp.core.plan import ContactTrack
+
+    track = ContactTrack(np.zeros((2, 3)), np.zeros((2, 3)), ["ground", "box0.front"])
+    np.testing.assert_allclose(_declared_normal(track, 0), [0, 0, 1])
+    np.testing.assert_allclose(_declared_normal(track, 1), [-1, 0, 0])
+    assert _declared_normal(ContactTrack(np.zeros((1, 3)), np.zeros((1, 3)), [""]), 0) is None
+    assert _declared_normal(ContactTrack(np.zeros((1, 3)), np.zeros((1, 3)), None), 0) is None

@@ -52,6 +52,7 @@ class KinematicLimit:
     at_limits: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
+        """JSON-friendly dictionary of the limit."""
         return {"trunk_height": self.trunk_height, "q": [float(x) for x in self.q],
                 "foot": {k: [float(x) for x in v] for k, v in self.foot.items()},
                 "surface_height": self.surface_height, "foot_x": self.foot_x,
@@ -83,17 +84,20 @@ class PlacoModel:
         self.trunk = robot.meta.trunk_frame
 
     def set_q(self, q) -> None:
+        """Set the configuration ``q`` (nq,) of the placo robot and update its kinematics."""
         for n, i in zip(self.joints, self.idx_q):
             self.wrapper.set_joint(n, float(q[i]))
         self.wrapper.update_kinematics()
 
     def get_q(self) -> np.ndarray:
+        """The configuration ``q`` (nq,) of the placo robot."""
         q = np.zeros(self.robot.nq)
         for n, i in zip(self.joints, self.idx_q):
             q[i] = self.wrapper.get_joint(n)
         return q
 
     def frame(self, name: str) -> np.ndarray:
+        """World position (3,) of frame ``name`` at the current configuration."""
         return np.array(self.wrapper.get_T_world_frame(name)[:3, 3])
 
     def solver(self, trust_radius: float | None):
@@ -111,6 +115,7 @@ class PlacoModel:
         return s
 
     def set_trust_radius(self, r: float) -> None:
+        """Limit the step of each placo solve to ``r`` (rad or m)."""
         for n in self.joints:
             self.wrapper.set_velocity_limit(n, float(r))
 

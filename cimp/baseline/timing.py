@@ -71,6 +71,7 @@ class StandUp:
     peak_velocity: np.ndarray
 
     def to_dict(self) -> dict:
+        """JSON-friendly dictionary of the stand-up result."""
         return {"duration": self.duration, "velocity_bound": self.velocity_bound,
                 "start_height": self.start_height, "end_height": self.end_height,
                 "path_length": self.path_length.tolist(), "peak_torque": self.peak_torque.tolist(),

@@ -30,10 +30,10 @@ PAPER = {"jump": {"time": (10.36, 0.0), "cost": (0.0, 1.44)},
 #: (see docs/benchmarks.md for how they were chosen).
 TASKS = {
     "jump": ("hyl-jump", [0.78, 0.80, 0.82, 0.84, 0.86, 0.88, 0.90, 0.92]),
-    "step10": ("hyl-step10", [0.78, 0.79, 0.80, 0.81, 0.82, 0.83, 0.84, 0.85]),
+    "step10": ("hyl-step10", [0.775, 0.785, 0.795, 0.805, 0.815, 0.825, 0.835, 0.845]),
     "step15": ("hyl-step15", [0.80, 0.81, 0.82, 0.83, 0.84, 0.85, 0.86, 0.87]),
 }
-RECIPES = ["single", "hierarchical"]
+RECIPES = ["single", "hierarchical", "discovery"]
 
 
 def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path):
@@ -75,7 +75,7 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
     """Run the benchmark; return the JSON-friendly results (see the module docstring)."""
     from cimp.bench.machine import machine_info
     from cimp.core.config import build, load
-    from cimp.core.pipeline import build_pipeline
+    from cimp.core.pipeline import build_pipeline, pipeline_context
     from cimp.core.registry import resolve
     from cimp.core.run import write_model
 
@@ -96,7 +96,7 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
             robot = build("robots", cfg.robot, "robot")
             terrain = build("terrains", cfg.terrain, "terrain")
             task_cls = resolve("tasks", cfg.task.kind)
-            pipeline = build_pipeline(cfg)
+            pipeline = build_pipeline(cfg, context=pipeline_context(robot, build("tasks", cfg.task, "task")))
             model_path = write_model(robot, tmp / f"{task_name}_{recipe}.urdf")
             rows = []
             for goal in goals:

@@ -140,7 +140,8 @@ class SmoothStepTerrain(StepTerrain):
       towards the step. With ``anchor_x`` the profile is shifted down so that the
       surface is exactly at the ground at ``x = anchor_x`` (e.g. the initial foot,
       whose knot is fixed) and below it behind: ``s(x) = (L(x) - L(a)) / (1 - L(a))``,
-      the top still at ``height``.
+      the top still at ``height`` (the far edge, ``length`` away, keeps the
+      plain profile).
 
     Its gap is the vertical distance, its normal the profile's. The foot can slide up
     the ramp, which gives the solver a gradient towards the step top that the exact
@@ -175,13 +176,11 @@ class SmoothStepTerrain(StepTerrain):
         c = self.config
         centre = c.edge_x + c.shift
 
-        def s(d):
-            if c.profile == "logistic" and c.anchor_x is not None:
-                a = float(self._ramp(c.anchor_x - centre))
-                return (self._ramp(d) - a) / (1.0 - a)
-            return self._ramp(d)
-
-        return c.ground_height + c.height * (s(x - centre) - s(x - centre - c.length))
+        rise = self._ramp(x - centre)
+        if c.profile == "logistic" and c.anchor_x is not None:
+            a = float(self._ramp(c.anchor_x - centre))
+            rise = (rise - a) / (1.0 - a)
+        return c.ground_height + c.height * (rise - self._ramp(x - centre - c.length))
 
     def surfaces(self, axes):
         def gap(p):

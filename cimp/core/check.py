@@ -117,6 +117,22 @@ def terrain_distance(terrain: dict, p) -> tuple[float, str, np.ndarray]:
     return -float(dist[m]), name, normal
 
 
+def _declared_normal(track, k: int):
+    """Outward normal of the exact face a plan names as carrying the force at knot ``k``
+    (``"ground"``, ``"box<i>.<face>"``), or None when it names none or an unknown one."""
+    names = getattr(track, "surface", None)
+    if not names or k >= len(names) or not names[k]:
+        return None
+    name = names[k]
+    if name == "ground":
+        return _axis(2, 1)
+    face = name.split(".", 1)[1] if name.startswith("box") and "." in name else None
+    for fname, axis, sign in FACES:
+        if fname == face:
+            return _axis(axis, sign)
+    return None
+
+
 def terrain_height(terrain: dict, x: float, y: float = 0.0) -> float:
     """Height in m of the terrain's highest top surface at world ``(x, y)`` (a height map:
     the ground, or the top of a box whose closed footprint contains the point)."""
@@ -165,6 +181,7 @@ class CheckItem:
 
     @property
     def passed(self) -> bool:
+        """True when the value is finite and within its limit."""
         return bool(np.isfinite(self.value) and self.value <= self.limit)
 
 
@@ -232,7 +249,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``.
     * ``contact_position`` (m): distance between the FK and the plan's contact positions.
     * ``penetration`` (m): ``max(0, -distance)``.
-    * ``complementarity`` (N m): ``max(f_n, 0) * max(distance, 0)``.
+    * ``complementarity`` (N m): ``max(f_n, 0) * max(distance, 0)``; ``n`` is the normal of
+      the exact face the plan names as carrying the force (``contacts[frame].surface``), else
+      of the nearest face.
     * ``slip`` (N m): ``max(f_n[k], 0)`` times the tangential displacement of the contact
       point from knot k-1 to k.
     * ``friction`` (N): ``max(0, |f_t| - mu f_n)``, ``mu = plan.friction``.
@@ -316,6 +335,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             fext[jid] = fext[jid] + data.oMi[jid].actInv(pin.Force(f, np.cross(p, f)))
             bump("contact_position", np.linalg.norm(p - np.asarray(track.position[k], float)), k, name)
             dist, _, n = terrain_distance(plan.terrain, p)
+            declared = _declared_normal(track, k)
+            if declared is not None:  # the plan names the face carrying the force
+                n = declared
             fn = float(f @ n)
             bump("penetration", max(0.0, -dist), k, name)
             bump("complementarity", max(fn, 0.0) * max(dist, 0.0), k, name)

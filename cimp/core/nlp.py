@@ -35,6 +35,7 @@ class Block:
 
     @property
     def size(self) -> int:
+        """Number of entries of the block in the NLP vector."""
         return self.rows.stop - self.rows.start
 
     def locate(self, i: int) -> str:
@@ -180,10 +181,12 @@ class NLP:
 
     @property
     def nx(self) -> int:
+        """Number of variables."""
         return self.x.shape[0]
 
     @property
     def ng(self) -> int:
+        """Number of constraint rows."""
         return self.g.shape[0]
 
     def unpack(self, x) -> dict[str, np.ndarray]:

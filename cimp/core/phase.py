@@ -125,6 +125,7 @@ class PipelineResult:
 
     @property
     def plan(self):
+        """The plan of the last phase."""
         return self.plans[-1]
 
 

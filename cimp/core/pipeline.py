@@ -6,13 +6,21 @@ from cimp.core.config import PlanConfig, build
 from cimp.core.phase import Phase, Pipeline
 
 
-def build_pipeline(config: PlanConfig) -> Pipeline:
-    """The pipeline of ``config``: its hand-written ``pipeline`` or its recipe's (``single`` if none)."""
+def pipeline_context(robot, task) -> dict:
+    """What a recipe may know of the run: the initial contact positions (world, m) by frame."""
+    q0, _ = task.initial_state(robot)
+    return {"initial_contacts": {f: robot.frame_position(q0, f) for f in robot.contact_frames}}
+
+
+def build_pipeline(config: PlanConfig, *, context: dict | None = None) -> Pipeline:
+    """The pipeline of ``config``: its hand-written ``pipeline`` or its recipe's (``single`` if none).
+
+    ``context`` (see :func:`pipeline_context`) is passed to the recipe."""
     specs = config.pipeline
     where = "pipeline"
     if specs is None:
         recipe = build("recipes", config.recipe or {"kind": "single"}, "recipe")
-        specs = recipe.phases(config.terrain)
+        specs = recipe.phases(config.terrain, context or {})
         where = "recipe"
     phases = []
     for i, s in enumerate(specs):
@@ -36,4 +44,4 @@ def build_all(config: PlanConfig):
     robot = build("robots", config.robot, "robot")
     terrain = build("terrains", config.terrain, "terrain")
     task = build("tasks", config.task, "task")
-    return robot, terrain, task, build_pipeline(config)
+    return robot, terrain, task, build_pipeline(config, context=pipeline_context(robot, task))

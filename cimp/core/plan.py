@@ -46,6 +46,7 @@ class Interval:
     surface: str | None = None
 
     def to_dict(self) -> dict:
+        """JSON-friendly dictionary of the interval."""
         return {k: v for k, v in self.__dict__.items()}
 
 

@@ -1,7 +1,8 @@
 """Recipe: a named way to build a pipeline (``single``, ``hierarchical``, ...).
 
 Contract: :meth:`Recipe.phases` returns the :class:`~cimp.core.config.PhaseSpec` list
-of the pipeline for a given terrain spec; the caller builds and runs it. A recipe is
+of the pipeline for a given terrain spec and run context (the initial contact
+positions); the caller builds and runs it. A recipe is
 thus only a config generator: anything it builds can also be written by hand.
 """
 
@@ -18,5 +19,8 @@ class Recipe(Component):
     group = "recipes"
 
     @abstractmethod
-    def phases(self, terrain_spec) -> list:
-        """The pipeline's phases (``PhaseSpec`` list)."""
+    def phases(self, terrain_spec, context: dict) -> list:
+        """The pipeline's phases (``PhaseSpec`` list).
+
+        ``context["initial_contacts"]`` maps each contact frame to its initial world position.
+        """

@@ -26,7 +26,7 @@ class Single(Recipe):
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of the phase."""
 
-    def phases(self, terrain_spec):
+    def phases(self, terrain_spec, context):
         c = self.config
         return [PhaseSpec(name="full", relaxation=ComponentSpec(kind=c.relaxation, params=_eps(c.eps)),
                           solver=c.solver)]
@@ -56,7 +56,7 @@ class Hierarchical(Recipe):
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of both phases."""
 
-    def phases(self, terrain_spec):
+    def phases(self, terrain_spec, context):
         from cimp.core.config import build
 
         c = self.config
@@ -78,14 +78,15 @@ class ExplorationStage(BaseModel):
     (``smooth_step`` parameters) and its eps schedule."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-    smoothing: float = Field(default=0.02, gt=0.0)
+    smoothing: float = Field(default=0.1, gt=0.0)
     """Ramp width of the relaxed terrain (m)."""
-    shift: float = 0.0
+    shift: float = -0.02
     """Ramp centre relative to the edge (m)."""
-    profile: Literal["smoothstep", "logistic"] = "smoothstep"
+    profile: Literal["smoothstep", "logistic"] = "logistic"
     """Ramp profile (see :class:`~cimp.contacts.terrains.SmoothStepTerrain`)."""
     anchor_x: float | None = None
-    """``logistic``: x where the relaxed surface meets the ground (m)."""
+    """``logistic``: x where the relaxed surface meets the ground (m); ``None`` takes the
+    recipe's ``anchor_x``."""
     eps: float | list[float] = 1.0e-4
     """eps (schedule) of this phase (body-weight metres)."""
 
@@ -101,19 +102,33 @@ class Discovery(Recipe):
     terrain continuation). The full phase sees the exact terrain and starts from the last
     centroidal plan (``centroidal_to_full``). On a terrain without a relaxed variant the
     stages run on the exact terrain.
+
+    The default is one stage on a ``logistic`` ramp 0.1 m wide centred 2 cm in front of
+    the edge, anchored at the standing foot: the relaxed surface meets the ground exactly
+    under the initial foot, lies slightly below it behind and rises everywhere in front,
+    so wherever the exploring jump lands (an in-place jump lands behind the initial foot)
+    a landing further forward is higher and the cost has a gradient towards the step
+    top. A compact ramp (``smoothstep``, flat away from the edge) gives no such gradient
+    at the landing point of an in-place jump.
     """
 
     class Config(Recipe.Config):
         stages: list[ExplorationStage] = Field(default_factory=lambda: [ExplorationStage()])
         """The centroidal exploration phases, in order."""
+        anchor_x: float | None = None
+        """x (m) where a ``logistic`` relaxed surface meets the ground exactly; ``None`` takes
+        the initial contact point (the front-most one), since the initial knot is fixed and
+        in contact. Contacts behind it would stand above the relaxed surface: on robots whose
+        initial feet differ in x, use the ``smoothstep`` profile or set stages explicitly."""
         stage_warmstart: Literal["same_structure", "resample"] = "same_structure"
         """Warm start between exploration stages."""
-        full_eps: float | list[float] = 1.0e-4
-        """eps (schedule) of the full phase."""
+        full_eps: float | list[float] = Field(default_factory=lambda: [1.0e-4, 1.0e-5, 1.0e-6])
+        """eps (schedule) of the full phase: continuing to 1e-6 removes the small forces the
+        relaxation lets act at a distance in flight (eps / gap)."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of every phase."""
 
-    def phases(self, terrain_spec):
+    def phases(self, terrain_spec, context):
         from cimp.core.config import build
 
         c = self.config
@@ -123,7 +138,11 @@ class Discovery(Recipe):
             relaxed = terrain.exploration(st.smoothing)
             explore = None
             if relaxed:
-                extra = {"shift": st.shift, "profile": st.profile, "anchor_x": st.anchor_x}
+                anchor = st.anchor_x if st.anchor_x is not None else c.anchor_x
+                if anchor is None and context.get("initial_contacts"):
+                    anchor = max(float(p[0]) for p in context["initial_contacts"].values())
+                extra = {"shift": st.shift, "profile": st.profile,
+                         "anchor_x": anchor if st.profile == "logistic" else None}
                 explore = ComponentSpec(kind=relaxed["kind"], params={**relaxed["params"], **extra})
             warm = ComponentSpec(kind="standing" if i == 0 else c.stage_warmstart)
             out.append(PhaseSpec(name=f"centroidal{i}" if len(c.stages) > 1 else "centroidal",

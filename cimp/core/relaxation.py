@@ -31,6 +31,7 @@ class Relaxed:
     cost: object = 0.0
 
     def add(self, expr, lb, ub):
+        """Append the row ``lb <= expr <= ub``."""
         self.rows.append(expr)
         self.lb.append(lb)
         self.ub.append(ub)

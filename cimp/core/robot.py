@@ -131,18 +131,22 @@ class Robot(Component):
 
     @property
     def name(self) -> str:
+        """Robot name (from the parameter file)."""
         return self.meta.name
 
     @property
     def nq(self) -> int:
+        """Size of the configuration ``q``."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
+        """Size of the velocity ``v`` (the tangent space of ``q``)."""
         return self.model.nv
 
     @property
     def nu(self) -> int:
+        """Number of actuated joints (size of ``tau``)."""
         return len(self.meta.actuated_joints)
 
     @property
@@ -170,10 +174,12 @@ class Robot(Component):
 
     @property
     def contact_frames(self) -> list[str]:
+        """Names of the point-contact frames, in the order of the contact forces."""
         return list(self.meta.contact_frames)
 
     @property
     def friction(self) -> float:
+        """Coulomb friction coefficient mu (the config's override, else the parameter file's)."""
         return self.config.friction if self.config.friction is not None else self.meta.friction
 
     @functools.cached_property
@@ -186,6 +192,7 @@ class Robot(Component):
 
     @property
     def actuated_v_indices(self) -> list[int]:
+        """Indices in ``v`` of the actuated joints, in the order of ``tau``."""
         return [self._v_index(self.model, j) for j in self.meta.actuated_joints]
 
     def limits(self) -> dict[str, np.ndarray]:

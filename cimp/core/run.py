@@ -30,6 +30,7 @@ class Outcome:
 
     @property
     def plan(self):
+        """The final plan (of the last phase run), or None when no phase ran."""
         return self.plans[-1] if self.plans else None
 
 

@@ -34,6 +34,7 @@ class Status(enum.Enum):
 
     @property
     def ok(self) -> bool:
+        """True for ``SUCCESS`` and ``ACCEPTABLE``: the iterate is a usable plan."""
         return self in (Status.SUCCESS, Status.ACCEPTABLE)
 
 

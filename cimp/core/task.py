@@ -44,10 +44,12 @@ class Task(Component):
 
     @property
     def N(self) -> int:
+        """Number of knot intervals of the horizon."""
         return self.config.N
 
     @property
     def h(self) -> float:
+        """Knot spacing (s)."""
         return self.config.h
 
     @property

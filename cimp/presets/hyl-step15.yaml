@@ -1,4 +1,4 @@
-description: HyL step-jumps onto a 15 cm step and stands on it (paper, step-jumping task)
+description: HyL step-jumps onto a 15 cm step and stands on it (paper, step-jumping task), foothold discovered
 robot: {kind: hyl}
 terrain:
   kind: step
@@ -6,4 +6,4 @@ terrain:
 task:
   kind: jump
   params: {goal_height: 0.85, N: 50, h: 0.025}
-recipe: {kind: hierarchical}
+recipe: {kind: discovery}

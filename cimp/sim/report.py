@@ -20,6 +20,7 @@ def _json_default(o):
 
 
 def write_json(res, path: Path) -> Path:
+    """Write the simulation metrics ``sim.json`` to ``path``; return the path."""
     path.write_text(json.dumps(res.metrics, indent=1, default=_json_default))
     return path
 

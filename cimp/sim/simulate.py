@@ -85,6 +85,8 @@ def _robot_meta(plan):
 
 
 def resolve_gains(plan, options: SimOptions) -> dict:
+    """PD gains ``{joint: (P, D)}`` of the actuated joints: ``options.gains`` or else the robot
+    metadata's, scaled by ``options.gain_scale``."""
     gains = options.gains
     if gains is None:
         meta = _robot_meta(plan)

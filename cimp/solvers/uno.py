@@ -1,53 +1,119 @@
-"""Uno (unified nonlinear optimization) through casadi's ``uno`` nlpsol plugin."""
+"""Uno (a unified SQP / interior-point framework) through casadi's ``uno`` nlpsol plugin.
+
+A structurally different method for cross-checking IPOPT's plans: with the
+``filtersqp`` preset it solves the HyL jump from the standing guess to IPOPT's
+optimum, one to two orders of magnitude slower on N = 50.
+"""
 
 from __future__ import annotations
 
+import time
 from typing import Any, Literal
 
+import casadi as ca
+import numpy as np
 from pydantic import Field
 
-from cimp.core.solver import Solver, Status
-from cimp.solvers._casadi import get_solver, run
+from cimp.core.solver import Solver, SolveResult, Status, WarmStart
 
 
-def _status(raw, stats):
-    text = raw.lower()
-    if stats.get("success"):
+def _status(stats: dict) -> Status:
+    """cimp's status of a Uno solve from casadi's statistics."""
+    unified = str(stats.get("unified_return_status", ""))
+    raw = str(stats.get("return_status", "")).lower()
+    if stats.get("success") or unified == "SOLVER_RET_SUCCESS":
         return Status.SUCCESS
-    if "iteration" in text or "time" in text:
+    if unified == "SOLVER_RET_LIMITED":
         return Status.MAX_ITER
-    if "infeasib" in text:
+    if "infeasible" in raw:
         return Status.INFEASIBLE
     return Status.ERROR
 
 
 class Uno(Solver):
-    """Uno with a filter SQP strategy (``preset: filtersqp``), exact Hessian.
+    """Uno (Vanaret and Leyffer) via ``casadi.nlpsol('uno')``, shipped in the casadi wheel.
 
-    A second, structurally different method for cross-checking IPOPT's plans: it
-    solves the HyL jump from the standing guess to the same optimum, but its QP
-    subproblems are dense in casadi's interface, so it is one to two orders of
-    magnitude slower than IPOPT on N = 50.
+    A ``preset`` picks Uno's combination of ingredients: ``filtersqp`` (trust-region
+    filter SQP with the BQPD active-set QP solver, the default), ``ipopt`` (a primal-dual
+    interior-point method with a filter line search, linear algebra by MUMPS),
+    ``funnelsqp`` (SQP with a funnel instead of a filter) or ``filterslp`` (sequential
+    linear programming; slow, for comparison only).
+
+    Warm starts: the primal point is always used; ``PRIMAL_DUAL`` also passes the
+    multipliers. With the interior-point preset a warm start lowers the initial barrier
+    parameter to ``warm_barrier_parameter`` and the push of the point into the interior
+    (``barrier_push_variable_to_interior_k1`` / ``_k2``) to ``warm_push``, as cimp's IPOPT
+    wrapper does with ``mu_init`` and the bound pushes; active-set presets need no
+    translation. Uno silently ignores unknown names in ``options``: check their spelling
+    against Uno's option list.
     """
 
     class Config(Solver.Config):
-        preset: Literal["filtersqp", "ipopt", "byrd"] = "filtersqp"
-        """Uno's strategy preset."""
+        preset: Literal["filtersqp", "ipopt", "funnelsqp", "filterslp"] = "filtersqp"
+        """Uno preset (its combination of globalization and subproblem methods)."""
         max_iterations: int = Field(default=1000, ge=1)
         """Maximum outer iterations."""
+        primal_tolerance: float = Field(default=1.0e-8, gt=0.0)
+        """Tolerance on the constraint violation (of the scaled NLP rows)."""
+        dual_tolerance: float = Field(default=1.0e-8, gt=0.0)
+        """Tolerance on the stationarity residual."""
+        time_limit: float | None = Field(default=None, gt=0.0)
+        """Wall-time limit (s); none by default."""
+        warm_barrier_parameter: float = Field(default=1.0e-4, gt=0.0)
+        """Initial barrier parameter of warm-started interior-point solves."""
+        warm_push: float = Field(default=1.0e-6, gt=0.0)
+        """Push into the interior of warm-started interior-point solves."""
         options: dict[str, Any] = Field(default_factory=dict)
-        """Further Uno options, passed through."""
+        """Further Uno options, passed through (e.g. ``{TR_radius: 1.0}``)."""
 
     @classmethod
-    def available(cls):
-        import casadi as ca
+    def available(cls) -> tuple[bool, str]:
+        """Whether casadi has its Uno plugin."""
+        return (True, "") if ca.has_nlpsol("uno") else (False, "casadi was built without the Uno plugin")
 
-        return (True, "") if ca.has_nlpsol("uno") else (False, "casadi has no uno plugin")
-
-    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress):
+    def uno_options(self, warm: WarmStart) -> dict:
+        """The Uno options of one solve."""
         c = self.config
-        uno = {"preset": c.preset, "max_iterations": c.max_iterations, "logger": "SILENT", **c.options}
-        opts = {"uno": uno, "print_time": False}
-        key = ("uno", repr(sorted((k, repr(v)) for k, v in uno.items())))
-        fn, build = get_solver(nlp, "uno", opts, key)
-        return run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "uno", build)
+        opts: dict[str, Any] = {"preset": c.preset, "logger": "SILENT", "print_solution": False,
+                                "max_iterations": c.max_iterations, "primal_tolerance": c.primal_tolerance,
+                                "dual_tolerance": c.dual_tolerance}
+        if c.time_limit is not None:
+            opts["time_limit"] = c.time_limit
+        if warm is not WarmStart.COLD and c.preset == "ipopt":
+            opts.update({"barrier_initial_parameter": c.warm_barrier_parameter,
+                         "barrier_push_variable_to_interior_k1": c.warm_push,
+                         "barrier_push_variable_to_interior_k2": c.warm_push})
+        opts.update(c.options)
+        return opts
+
+    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
+        opts = self.uno_options(warm)
+        key = ("uno", repr(sorted((k, repr(v)) for k, v in opts.items())))
+        cache = nlp.__dict__.setdefault("_cimp_uno", {})
+        build = 0.0
+        if key not in cache:
+            t0 = time.perf_counter()
+            prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
+            cache[key] = ca.nlpsol(nlp.name.replace("/", "_") + "_uno", "uno", prob,
+                                   {"uno": opts, "print_time": False})
+            build = time.perf_counter() - t0
+        fn = cache[key]
+        args = {"x0": x0, "p": p, "lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg}
+        if warm is WarmStart.PRIMAL_DUAL:
+            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        try:
+            sol = fn(**args)
+        except RuntimeError as exc:
+            return SolveResult(Status.ERROR, f"exception: {str(exc).splitlines()[-1]}", x0, np.zeros(nlp.nx),
+                               np.zeros(nlp.ng), float("nan"), np.full(nlp.ng, np.nan), 0, 0.0, build, "uno")
+        stats = fn.stats()
+        x = np.array(sol["x"]).reshape(-1)
+        f = float(sol["f"])
+        status = _status(stats)
+        if not (np.all(np.isfinite(x)) and np.isfinite(f)):
+            status = Status.ERROR
+        keep = {k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))}
+        return SolveResult(status, str(stats.get("return_status", "unknown")), x,
+                           np.array(sol["lam_x"]).reshape(-1), np.array(sol["lam_g"]).reshape(-1), f,
+                           np.array(sol["g"]).reshape(-1), int(stats.get("iter_count", 0)), 0.0, build, "uno",
+                           keep)

@@ -1,0 +1,96 @@
+"""The documentation builds without a warning, and every public name of cimp has a docstring."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import inspect
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: public names without a docstring in modules maintained elsewhere; remove an entry
+#: when its docstring is written (the test fails while a listed name has one)
+KNOWN_MISSING: set[str] = set()
+
+
+def public_modules() -> list[str]:
+    """Dotted names of the modules under ``cimp/`` with no path component starting with ``_``."""
+    out = []
+    for f in sorted((ROOT / "cimp").rglob("*.py")):
+        parts = f.relative_to(ROOT).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if not any(p.startswith("_") for p in parts):
+            out.append(".".join(parts))
+    return out
+
+
+def _documented(obj) -> bool:
+    return bool((inspect.getdoc(obj) or "").strip())
+
+
+def undocumented(module) -> list[str]:
+    """Public classes, functions, methods and properties defined in ``module`` without a docstring.
+
+    A class needs its own docstring; a method or property may inherit its base's.
+    """
+    name = module.__name__
+    out = [] if (module.__doc__ or "").strip() else [name]
+    for attr, obj in vars(module).items():
+        if attr.startswith("_") or getattr(obj, "__module__", None) != name:
+            continue
+        if inspect.isfunction(obj) and not _documented(obj):
+            out.append(f"{name}.{attr}")
+        if not inspect.isclass(obj):
+            continue
+        if not (obj.__dict__.get("__doc__") or "").strip():
+            out.append(f"{name}.{attr}")
+        for member, raw in vars(obj).items():
+            if member.startswith("_"):
+                continue
+            if isinstance(raw, property):
+                docs = [getattr(b.__dict__.get(member), "__doc__", None) for b in obj.__mro__
+                        if isinstance(b.__dict__.get(member), property)]
+                if not any((d or "").strip() for d in docs):
+                    out.append(f"{name}.{attr}.{member}")
+            elif (inspect.isfunction(raw) or isinstance(raw, (staticmethod, classmethod))) and not _documented(
+                    getattr(obj, member)):
+                out.append(f"{name}.{attr}.{member}")
+    return out
+
+
+@pytest.mark.parametrize("name", public_modules())
+def test_public_names_have_docstrings(name):
+    try:
+        module = importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        if exc.name and not exc.name.startswith("cimp"):
+            pytest.skip(f"{name} needs the optional dependency {exc.name}")
+        raise
+    missing = set(undocumented(module))
+    new = sorted(missing - KNOWN_MISSING)
+    assert not new, f"public names of {name} without a docstring: {', '.join(new)}"
+    fixed = sorted(k for k in KNOWN_MISSING if _owner(k) == name and k not in missing)
+    assert not fixed, f"documented now, remove from KNOWN_MISSING: {', '.join(fixed)}"
+
+
+def _owner(dotted: str) -> str:
+    """The public module that defines ``dotted`` (the longest module prefix)."""
+    return max((m for m in public_modules() if dotted.startswith(m + ".")), key=len, default="")
+
+
+@pytest.mark.skipif(importlib.util.find_spec("sphinx") is None, reason="sphinx is not installed")
+def test_docs_build_without_warnings(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q", "-d", str(tmp_path / "doctrees"),
+         str(ROOT / "docs"), str(tmp_path / "html")],
+        check=False, capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert proc.returncode == 0, f"sphinx-build -W failed:\n{proc.stderr[-5000:]}"
+    html = (tmp_path / "html" / "api.html").read_text()
+    assert 'id="cimp.testing.components.check_solver"' in html
+    assert 'id="cimp.core.solver.Solver"' in html

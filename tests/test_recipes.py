@@ -1,0 +1,112 @@
+"""Recipes and warm starts: every recipe runs, warm starts keep what they claim, discovery works."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cimp.core.config import build, load
+from cimp.core.pipeline import build_all
+from cimp.core.solver import WarmStart
+from conftest import run_preset
+
+SHORT = ["task.params.N=30"]
+
+
+@pytest.mark.parametrize("recipe", ["single", "hierarchical", "discovery"])
+def test_every_recipe_plans_a_short_jump(recipe):
+    outcome = run_preset("hyl-jump", SHORT + [f"recipe.kind={recipe}"])
+    assert outcome.ok, outcome.error
+    assert outcome.summary["check"]["passed"] and outcome.summary["flight"]
+    phases = [p["phase"] for p in outcome.summary["phases"]]
+    assert phases[-1] == "full" and (recipe == "single") == ("centroidal" not in phases)
+
+
+def test_same_structure_refeed_converges_at_once():
+    """A converged full plan fed back through same_structure needs (almost) no iterations."""
+    cfg = load("hyl-jump", SHORT)
+    robot, terrain, task, pipe = build_all(cfg)
+    phase = pipe.phases[0]
+    plan = phase.run(robot, task, terrain, [])
+    ws = build("warmstarts", {"kind": "same_structure"}, "warmstart")
+    problem, built = phase.problem(robot, task, terrain)
+    assert not built  # the phase reuses its NLP
+    guess = ws.guess(problem, [plan], robot, task)
+    assert guess.level is WarmStart.PRIMAL_DUAL
+    p = problem.params(eps=1e-4, **task.parameters())
+    cold = plan.solver[0]["iterations"]
+    res = phase.solver.solve(problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0,
+                             warm=guess.level)
+    assert res.status.ok and res.iterations <= 10 < cold  # default barrier restart mu = 1e-6
+    np.testing.assert_allclose(res.f, plan.metrics["cost"], rtol=1e-6)
+    from cimp.solvers.ipopt import Ipopt
+
+    tight = Ipopt(warm_dual_mu_init=1e-9, warm_bound_push=1e-9)  # restart at the final barrier
+    res = tight.solve(problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0, warm=guess.level)
+    assert res.status.ok and res.iterations <= 3
+
+
+def test_same_structure_refuses_a_different_nlp():
+    from cimp.core.errors import ConfigError
+
+    cfg = load("hyl-jump", ["task.params.N=30", "recipe.kind=hierarchical"])
+    robot, terrain, task, pipe = build_all(cfg)
+    centroidal = pipe.phases[0].run(robot, task, terrain, [])
+    problem, _ = pipe.phases[1].problem(robot, task, terrain)
+    with pytest.raises(ConfigError, match="same NLP"):
+        build("warmstarts", {"kind": "same_structure"}, "w").guess(problem, [centroidal], robot, task)
+
+
+def test_centroidal_to_full_keeps_motion_and_forces_and_balances_torques():
+    """The map keeps q, v and forces of the centroidal plan and chooses tau by inverse
+    dynamics: pinocchio's RNEA then leaves residuals only in the unactuated row."""
+    import pinocchio as pin
+
+    from cimp.core.warmstarts import inverse_dynamics_torques
+
+    cfg = load("hyl-jump", ["task.params.N=30", "recipe.kind=hierarchical"])
+    robot, terrain, task, pipe = build_all(cfg)
+    centroidal = pipe.phases[0].run(robot, task, terrain, [])
+    problem, _ = pipe.phases[1].problem(robot, task, terrain)
+    guess = build("warmstarts", {"kind": "centroidal_to_full"}, "w").guess(problem, [centroidal], robot, task)
+    vals = problem.nlp.unpack(guess.x0)
+    np.testing.assert_allclose(vals["q"], centroidal.q, atol=1e-12)
+    np.testing.assert_allclose(vals["v"], centroidal.v, atol=1e-12)
+    tau = inverse_dynamics_torques(robot, centroidal)
+    np.testing.assert_allclose(vals["tau"], np.clip(tau, -150, 150), atol=1e-9)
+    data = robot.model.createData()
+    k = 10
+    a = (centroidal.v[k] - centroidal.v[k - 1]) / centroidal.h
+    pin.framesForwardKinematics(robot.model, data, centroidal.q[k])
+    fid = robot.model.getFrameId("foot")
+    fext = [pin.Force.Zero() for _ in range(robot.model.njoints)]
+    p, f = np.array(data.oMf[fid].translation), centroidal.contacts["foot"].force[k]
+    j = robot.model.frames[fid].parentJoint
+    fext[j] = data.oMi[j].actInv(pin.Force(f, np.cross(p, f)))
+    gen = pin.rnea(robot.model, data, centroidal.q[k], centroidal.v[k], a, fext)
+    np.testing.assert_allclose(gen[1:], tau[k], atol=1e-9)
+
+
+@pytest.mark.parametrize("height, goal", [(0.10, 0.80), (0.15, 0.85)])
+def test_discovery_finds_the_step_top_single_does_not(height, goal, tmp_path):
+    """From the standing guess, with no schedule or foothold hint, the discovery recipe ends
+    standing on the step top; the single full solve stays on the ground."""
+    over = [f"terrain.params.height={height}", f"task.params.goal_height={goal}"]
+    found = run_preset("hyl-step10", over, out=tmp_path)
+    assert found.ok and found.summary["check"]["passed"]
+    ff = found.summary["final_foothold"]
+    assert ff["surface"] == "box0.top" and ff["foothold"][0] > 0.125 and abs(ff["foothold"][2] - height) < 1e-3
+    single = run_preset("hyl-step10", over + ["recipe.kind=single"])
+    assert single.summary["final_foothold"]["surface"] == "ground"
+    assert found.summary["cost"] < single.summary["cost"]
+
+
+def test_discovery_anchors_the_relaxed_terrain_at_the_initial_foot():
+    from cimp.core.pipeline import pipeline_context
+
+    cfg = load("hyl-step10")
+    robot, terrain, task, pipe = build_all(cfg)
+    foot_x = pipeline_context(robot, task)["initial_contacts"]["foot"][0]
+    explore = pipe.phases[0].terrain
+    assert explore.relaxed and explore.config.anchor_x == pytest.approx(foot_x, abs=1e-12)
+    assert abs(explore.distance(robot.frame_position(robot.nominal_q, "foot"))) < 1e-12
