@@ -168,7 +168,7 @@ class ComplementarityContact(ContactModel):
                     _, n, T, _ = fn(P[k])
                     f = mg * (lam[k, 0] * np.array(n).reshape(-1) + np.array(T) @ lam[k, 1:])
                     F[k] += f
-                    if lam[k, 0] * mg > max(best[k], 1e-3):
+                    if lam[k, 0] * mg > max(best[k], 1e-12):
                         best[k], names[k] = lam[k, 0] * mg, s.name
             out[frame] = (F, names)
         return out

@@ -1,0 +1,32 @@
+"""The shipped config: the hopper hops forward onto the box and stands on it."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from cimp_hopper import CONFIGS
+
+from cimp.core.config import load
+from cimp.core.run import plan
+
+
+@pytest.fixture(scope="module")
+def hop(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hopper-box")
+    return plan(load(CONFIGS / "hopper-box.yaml"), out, plot=False), out
+
+
+def test_hopper_lands_on_the_box_and_passes_the_check(hop):
+    outcome, out = hop
+    s = outcome.summary
+    assert outcome.ok, s.get("error")
+    assert s["status"] == "success" and s["check"]["passed"]
+    assert [p["phase"] for p in s["phases"]] == ["centroidal", "full"]
+    assert s["flight"]
+    foothold = s["final_foothold"]
+    assert foothold["surface"] == "box0.top"
+    assert 0.15 < foothold["foothold"][0] < 1.15 and foothold["foothold"][2] == pytest.approx(0.2, abs=1e-3)
+    # Standing on the ground the trunk cannot rise above 0.70 m; on the box it ends higher.
+    assert s["final_trunk_height"] > s["max_stance_trunk_height"]
+    assert json.loads((out / "summary.json").read_text())["ok"]
