@@ -135,6 +135,7 @@ def plan(config: PlanConfig, out: str | Path | None = None, *, log=None, plot: b
             from cimp.core.plotting import plot_plan
 
             files["plot"] = plot_plan(final, out_dir / "plot.png", goal=summary["goal_height"],
+                                      trunk_frame=robot.meta.trunk_frame,
                                       model_path=files["model"])
     return Outcome(plans, summary, ok, summary.get("error"), files)
 
