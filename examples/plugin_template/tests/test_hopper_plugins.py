@@ -91,3 +91,27 @@ def test_sleqp_rejects_unknown_config_fields():
 
     with pytest.raises(ConfigError, match="max_iterations"):
         build("solvers", {"kind": "sleqp", "params": {"max_iterations": 10}}, "solver")
+
+
+def test_misspelled_solver_kind_lists_the_templates_solver_too():
+    from cimp.core.config import parse
+    from cimp.core.errors import ConfigError
+
+    with pytest.raises(ConfigError) as e:
+        parse({"robot": {"kind": "hopper"}, "pipeline": [{"name": "full", "solver": {"kind": "ipopf"}}]})
+    msg = str(e.value)
+    assert "pipeline[0].solver.kind" in msg and "'ipopf'" in msg
+    assert all(name in msg for name in ("ipopt", "uno", "sqpmethod", "sleqp"))
+
+
+def test_cli_plugins_lists_the_template_under_its_distribution():
+    import json
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "cimp.cli", "plugins", "--json"], capture_output=True, text=True,
+                       timeout=120)
+    rows = {(row["group"], row["name"]): row["distribution"] for row in json.loads(r.stdout)}
+    for key in (("robots", "hopper"), ("relaxations", "fb_inequality"), ("solvers", "sleqp"), ("tasks", "hop")):
+        assert rows[key] == "cimp-hopper", key
+    assert rows[("solvers", "uno")] == "cimp"
