@@ -122,9 +122,10 @@ class Discovery(Recipe):
         initial feet differ in x, use the ``smoothstep`` profile or set stages explicitly."""
         stage_warmstart: Literal["same_structure", "resample"] = "same_structure"
         """Warm start between exploration stages."""
-        full_eps: float | list[float] = Field(default_factory=lambda: [1.0e-4, 1.0e-5, 1.0e-6])
-        """eps (schedule) of the full phase: continuing to 1e-6 removes the small forces the
-        relaxation lets act at a distance in flight (eps / gap)."""
+        full_eps: float | list[float] = 1.0e-4
+        """eps (schedule) of the full phase (body-weight metres). A schedule such as
+        ``[1.0e-4, 1.0e-5, 1.0e-6]`` shrinks the small forces the relaxation lets act at a
+        distance in flight (about eps / gap), at ~80 more iterations."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of every phase."""
 
