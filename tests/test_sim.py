@@ -131,3 +131,23 @@ def test_standing_on_a_box_top(mujoco, standing, tmp_path):
     assert ff["intended_surface"] == "box0.top" and ff["surface"] == "box0.top"
     assert abs(ff["distance"]) < 1e-3 and m["standing"]
     assert abs(m["apex"]["error"]) < 5e-3
+
+
+def test_step_jump_plan_lands_on_the_step_top_in_simulation(mujoco, tmp_path):
+    """The shipped 10 cm step-jump (discovery, refined to 5 ms) executed with PD + feed-forward
+    in MuJoCo ends standing on the step top, its apex within 3 cm of the plan's."""
+    import json
+
+    from conftest import run_preset
+    from cimp.sim.commands import add_parsers
+
+    outcome = run_preset("hyl-step10", out=tmp_path / "plan")
+    assert outcome.ok and outcome.summary["final_foothold"]["surface"] == "box0.top"
+    p = argparse.ArgumentParser()
+    add_parsers(p.add_subparsers(dest="command", required=True))
+    args = p.parse_args(["simulate", str(tmp_path / "plan"), "--out", str(tmp_path / "sim"), "--no-gif"])
+    assert args.fn(args) == 0
+    sim = json.loads((tmp_path / "sim" / "sim.json").read_text())
+    foot = sim["final_foothold"]["foot"]
+    assert foot["surface"] == "box0.top" and foot["on_intended_surface"] and sim["standing"] is True
+    assert abs(sim["apex"]["error"]) < 0.03

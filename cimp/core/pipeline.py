@@ -7,9 +7,11 @@ from cimp.core.phase import Phase, Pipeline
 
 
 def pipeline_context(robot, task) -> dict:
-    """What a recipe may know of the run: the initial contact positions (world, m) by frame."""
+    """What a recipe may know of the run: the initial contact positions (world, m) by frame
+    and the horizon ``N h`` (s)."""
     q0, _ = task.initial_state(robot)
-    return {"initial_contacts": {f: robot.frame_position(q0, f) for f in robot.contact_frames}}
+    return {"initial_contacts": {f: robot.frame_position(q0, f) for f in robot.contact_frames},
+            "horizon": task.N * task.h}
 
 
 def build_pipeline(config: PlanConfig, *, context: dict | None = None) -> Pipeline:

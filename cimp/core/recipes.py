@@ -128,6 +128,10 @@ class Discovery(Recipe):
         distance in flight (about eps / gap), at ~80 more iterations."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of every phase."""
+        refine_h: float | None = Field(default=None, gt=0.0)
+        """If set, a last full phase on a fine grid of this step (s) over the same horizon,
+        warm-started by ``resample``: contact constraints then hold every ``refine_h``, so
+        the foot cannot cut a box corner between coarse knots."""
 
     def phases(self, terrain_spec, context):
         from cimp.core.config import build
@@ -152,4 +156,11 @@ class Discovery(Recipe):
                                  solver=c.solver, terrain=explore, warmstart=warm))
         out.append(PhaseSpec(name="full", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                              solver=c.solver, warmstart=ComponentSpec(kind="centroidal_to_full")))
+        if c.refine_h is not None:
+            horizon = context.get("horizon")
+            if horizon is None:
+                raise ValueError("refine_h needs the task's horizon in the recipe context")
+            n = int(round(horizon / c.refine_h))
+            out.append(PhaseSpec(name="refined", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
+                                 solver=c.solver, warmstart=ComponentSpec(kind="resample"), N=n, h=horizon / n))
         return out

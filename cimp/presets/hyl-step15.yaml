@@ -6,4 +6,6 @@ terrain:
 task:
   kind: jump
   params: {goal_height: 0.85, N: 50, h: 0.025}
-recipe: {kind: discovery}
+recipe:
+  kind: discovery
+  params: {refine_h: 0.005}   # a last full phase every 5 ms: executable in simulation
