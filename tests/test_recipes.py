@@ -96,7 +96,7 @@ def test_discovery_finds_the_step_top_single_does_not(height, goal, tmp_path):
     assert found.ok and found.summary["check"]["passed"]
     ff = found.summary["final_foothold"]
     assert ff["surface"] == "box0.top" and ff["foothold"][0] > 0.125 and abs(ff["foothold"][2] - height) < 1e-3
-    single = run_preset("hyl-step10", over + ["recipe.kind=single"])
+    single = run_preset("hyl-step10", over + ["recipe={kind: single}"])
     assert single.summary["final_foothold"]["surface"] == "ground"
     assert found.summary["cost"] < single.summary["cost"]
 
