@@ -87,7 +87,7 @@ def _cmd_plan(args) -> int:
 
     overrides = list(args.set or [])
     if args.recipe:
-        overrides.append(f"recipe.kind={args.recipe}")
+        overrides.append(f"recipe={{kind: {args.recipe}}}")  # a recipe brings its own params
     cfg = load(args.config, overrides)
     if args.recipe and cfg.pipeline is not None:
         raise CimpError("--recipe cannot be combined with a config that writes its pipeline by hand")

@@ -91,8 +91,7 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
         if quick:
             goals = goals[::3]
         for recipe in recipes:
-            cfg = load(preset, [f"recipe.kind={recipe}"] if recipe else [])
-            cfg.recipe.params = {}
+            cfg = load(preset, [f"recipe={{kind: {recipe}}}"])
             robot = build("robots", cfg.robot, "robot")
             terrain = build("terrains", cfg.terrain, "terrain")
             task_cls = resolve("tasks", cfg.task.kind)
