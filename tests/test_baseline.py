@@ -11,10 +11,11 @@ import pytest
 pytest.importorskip("placo")
 pytest.importorskip("toppra")
 
-from cimp.baseline import kinematic_limit, time_optimal_stand_up  # noqa: E402
-from cimp.baseline.lift import Lift  # noqa: E402
-from cimp.core import registry  # noqa: E402
-from conftest import run_preset  # noqa: E402
+from conftest import run_preset
+
+from cimp.baseline import kinematic_limit, time_optimal_stand_up
+from cimp.baseline.lift import Lift
+from cimp.core import registry
 
 
 def test_lift_is_registered_through_entry_points():

@@ -8,10 +8,10 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import run_preset
 
 from cimp.core.check import check_plan
 from cimp.core.plan import Plan
-from conftest import run_preset
 
 
 def test_jump_discovers_flight_and_lands_at_rest(jump):

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import run_preset
 
 from cimp.core.config import build, load
 from cimp.core.pipeline import build_all
 from cimp.core.solver import WarmStart
-from conftest import run_preset
 
 SHORT = ["task.params.N=30"]
 

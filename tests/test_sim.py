@@ -139,6 +139,7 @@ def test_step_jump_plan_lands_on_the_step_top_in_simulation(mujoco, tmp_path):
     import json
 
     from conftest import run_preset
+
     from cimp.sim.commands import add_parsers
 
     outcome = run_preset("hyl-step10", out=tmp_path / "plan")

@@ -88,24 +88,3 @@ def add_parsers(subparsers) -> None:
     p.add_argument("--no-toppra", action="store_true", help="skip the stand-up time")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(fn=_cmd_baseline)
-
-
-def main(argv=None) -> int:
-    """``python -m cimp.baseline.commands CONFIG ...``: the subcommand on its own."""
-    import argparse
-    import sys
-
-    from cimp.core.errors import CimpError
-
-    parser = argparse.ArgumentParser(prog="cimp")
-    add_parsers(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["baseline", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.fn(args)
-    except (CimpError, FileNotFoundError) as exc:
-        print(f"cimp: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -111,7 +111,7 @@ def time_optimal_stand_up(robot, *, end_height: float | None = None, samples: in
     import pinocchio as pin
     import toppra
     import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    from toppra import constraint
 
     if len(robot.contact_frames) != 1:
         raise ModelError("time_optimal_stand_up models one contact frame")

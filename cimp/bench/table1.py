@@ -126,7 +126,7 @@ def table(results: dict) -> dict:
     for task_name, by_recipe in results["runs"].items():
         base = {r["goal"]: r for r in by_recipe["single"]}
         for recipe, rows in by_recipe.items():
-            good = lambda r: r["ok"] and r["check"]  # noqa: E731
+            good = lambda r: r["ok"] and r["check"]
             pairs = [(base[r["goal"]], r) for r in rows if good(r) and good(base[r["goal"]])]
             dt = [100 * (b["solve_time"] - r["solve_time"]) / b["solve_time"] for b, r in pairs]
             dc = [100 * (b["cost"] - r["cost"]) / b["cost"] for b, r in pairs]
@@ -144,7 +144,7 @@ def table(results: dict) -> dict:
 def markdown(results: dict) -> str:
     """``table1.md``: the table beside the paper's, then the per-goal runs."""
     m = results["machine"]
-    fmt = lambda x: "–" if x is None else f"{x:.1f}"  # noqa: E731
+    fmt = lambda x: "–" if x is None else f"{x:.1f}"
     lines = ["# Table I: hierarchical vs single full-dynamics solve", "",
              f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
              f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "

@@ -206,7 +206,7 @@ class CheckReport:
 
     def to_dict(self) -> dict:
         """JSON-friendly dictionary (non-finite numbers become None)."""
-        num = lambda x: float(x) if x is not None and np.isfinite(x) else None  # noqa: E731
+        num = lambda x: float(x) if x is not None and np.isfinite(x) else None
         return {"passed": self.passed, "notes": list(self.notes),
                 "quantities": {name: {**asdict(item), "value": num(item.value), "limit": num(item.limit),
                                       "passed": item.passed} for name, item in self.items.items()}}
@@ -217,7 +217,7 @@ class CheckReport:
         rows = [(i.name, f"{i.value:.3e}", f"{i.limit:.3e}", i.unit, "-" if i.knot is None else str(i.knot),
                  i.where or "-", "PASS" if i.passed else "FAIL") for i in self.items.values()]
         widths = [max(len(r[c]) for r in [head, *rows]) for c in range(len(head))]
-        line = lambda r: "  ".join(s.rjust(w) if c in (1, 2, 4) else s.ljust(w)  # noqa: E731
+        line = lambda r: "  ".join(s.rjust(w) if c in (1, 2, 4) else s.ljust(w)
                                    for c, (s, w) in enumerate(zip(r, widths))).rstrip()
         out = [line(head), "  ".join("-" * w for w in widths), *map(line, rows),
                f"overall: {'PASS' if self.passed else 'FAIL'}"]

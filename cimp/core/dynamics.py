@@ -98,7 +98,7 @@ class DynamicsModel(Component):
         return cur - prev
 
     # -- shared symbolic robot, cached per robot -----------------------------------------
-    def symbolic(self, robot) -> "SymbolicRobot":
+    def symbolic(self, robot) -> SymbolicRobot:
         """Named casadi Functions of ``robot`` (built on first use, cached on the robot)."""
         cache = robot.__dict__.setdefault("_cimp_symbolic", None)
         if cache is None:

@@ -126,7 +126,7 @@ class NLPBuilder:
         self._costs[name] = self._costs.get(name, 0) + expr
 
     # -- output ---------------------------------------------------------------------
-    def build(self) -> "NLP":
+    def build(self) -> NLP:
         """Freeze the blocks into an :class:`NLP`."""
         for name, rows in self._pending.items():
             dim = rows[0][0].shape[0]
@@ -141,7 +141,7 @@ class NLPBuilder:
                 self._lbg.append(lb)
                 self._ubg.append(ub)
         self._pending = {}
-        cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0)  # noqa: E731
+        cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0)
         terms = dict(self._costs)
         f = sum(terms.values()) if terms else ca.SX(0)
         return NLP(

@@ -137,12 +137,12 @@ class Plan:
         }
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Plan":
+    def from_dict(cls, d: dict) -> Plan:
         """Inverse of :meth:`to_dict`."""
         version = d.get("schema_version")
         if version != SCHEMA_VERSION:
             raise ValueError(f"plan schema_version {version!r} is not supported (expected {SCHEMA_VERSION})")
-        f = lambda x: np.array(x, dtype=float)  # noqa: E731
+        f = lambda x: np.array(x, dtype=float)
         return cls(
             robot=d["robot"], joint_names=d["joint_names"], actuated_joints=d["actuated_joints"],
             h=float(d["h"]), t=f(d["t"]), q=f(d["q"]), v=f(d["v"]), tau=f(d["tau"]),
@@ -165,7 +165,7 @@ class Plan:
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> "Plan":
+    def load(cls, path: str | Path) -> Plan:
         """Read ``plan.json`` (a file, or a directory containing one)."""
         path = Path(path)
         if path.is_dir():

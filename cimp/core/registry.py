@@ -138,7 +138,7 @@ def resolve(group: str, kind, *, location: str = "kind"):
         return kind
     table = _entries()[group]
     if kind not in table:
-        raise PluginNotFoundError(location, f"unknown {group[:-1] if group.endswith('s') else group} kind",
+        raise PluginNotFoundError(location, f"unknown {group.removesuffix('s')} kind",
                                   value=kind, choices=table)
     return table[kind].load()
 

@@ -22,7 +22,7 @@ class Problem:
     nlp = None
 
     @abstractmethod
-    def initial_guess(self, plan) -> "object":
+    def initial_guess(self, plan) -> object:
         """Scaled NLP vector ``x0`` from a Plan."""
 
     @abstractmethod

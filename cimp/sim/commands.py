@@ -7,7 +7,6 @@ the robot ends standing, 1 when it does not, 2 on errors (MuJoCo missing include
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 
@@ -88,12 +87,3 @@ def add_parsers(subparsers) -> None:
     s.add_argument("--settle", type=float, default=0.5, help="time simulated after the plan's end in s")
     s.add_argument("--foot-radius", type=float, default=1e-3, help="simulated foot sphere radius in m")
     s.set_defaults(fn=_cmd_simulate)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    import argparse
-
-    p = argparse.ArgumentParser(prog="cimp")
-    add_parsers(p.add_subparsers(dest="command", required=True))
-    a = p.parse_args()
-    sys.exit(a.fn(a))

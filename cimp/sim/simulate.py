@@ -102,7 +102,7 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
     """Run ``plan`` (a :class:`~cimp.core.plan.Plan`) on the model of ``model_path`` (URDF)."""
     import pinocchio as pin
 
-    from cimp.core.interpolate import _positions, _piecewise_index
+    from cimp.core.interpolate import _piecewise_index, _positions
     from cimp.sim.mjcf import build_mjcf
 
     mujoco = require_mujoco()

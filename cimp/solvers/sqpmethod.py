@@ -10,7 +10,6 @@ from pydantic import Field
 from cimp.core.solver import Solver, Status
 from cimp.solvers._casadi import get_solver, run
 
-
 # Options silencing each QP subsolver (the option names differ per plugin; passing
 # qrqp's to another plugin is an "Unknown option" error). ``options.qpsol_options``
 # is merged over these.

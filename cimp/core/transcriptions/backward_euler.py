@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import time
 
-import casadi as ca
 import numpy as np
 
 from cimp.core import registry
@@ -63,7 +62,7 @@ class BackwardEulerProblem(Problem):
         params = {name: b.parameter(name, value=val) for name, val in task.parameters().items()}
         self.param_names = list(params)
 
-        col = lambda blocks, k: {n: v[:, k] for n, v in blocks.items()}  # noqa: E731
+        col = lambda blocks, k: {n: v[:, k] for n, v in blocks.items()}
         points = []
         for k in knots:
             P = sym.contact_points(dynamics.configuration(col(x, k)))
