@@ -76,9 +76,6 @@ class SolveResult:
                 "cost": self.f if math.isfinite(self.f) else None}
 
 
-ProgressFn = "Callable[[int, float, float], None]"
-
-
 class Solver(Component):
     """Base class of NLP solvers. See the module docstring."""
 
