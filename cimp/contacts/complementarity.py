@@ -110,7 +110,15 @@ class ComplementarityContact(ContactModel):
 
     # -- guesses and extraction -----------------------------------------------------------
     def _numeric_frames(self, robot, terrain):
-        """Numeric (gap, normal) evaluators per surface and face evaluators per solid."""
+        """Numeric (gap, normal) evaluators per surface and face evaluators per solid,
+        built once per (robot, terrain) and cached on this model."""
+        cache = self.__dict__.setdefault("_frames", {})
+        key = (id(robot), id(terrain))
+        if key not in cache:
+            cache[key] = (robot, terrain, self._build_frames(robot, terrain))
+        return cache[key][2]
+
+    def _build_frames(self, robot, terrain):
         p = ca.SX.sym("p", 3)
         axes = robot.meta.contact_axes
         surf = []

@@ -111,7 +111,10 @@ def _cost_terms(nlp, x, p) -> dict:
     names = list(nlp.cost_terms)
     if not names:
         return {}
-    fn = ca.Function("cost_terms", [nlp.x, nlp.p], [nlp.cost_terms[n] for n in names])
+    fn = nlp.__dict__.get("_cost_terms_fn")
+    if fn is None:  # built once per NLP, reused by every solve of a cached problem
+        fn = ca.Function("cost_terms", [nlp.x, nlp.p], [nlp.cost_terms[n] for n in names])
+        nlp.__dict__["_cost_terms_fn"] = fn
     out = fn(x, p)
     out = out if isinstance(out, (list, tuple)) else [out]
     return {n: float(v) for n, v in zip(names, out)}

@@ -245,8 +245,15 @@ class Robot(Component):
         """Highest trunk height with every contact point on the ground, within joint limits.
 
         A grid search over the actuated joints followed by coordinate refinement
-        (pinocchio forward kinematics); meant for robots with few actuated joints.
+        (pinocchio forward kinematics); meant for robots with few actuated joints. The
+        result is cached per ``(ground, samples)``.
         """
+        cache = self.__dict__.setdefault("_max_stance", {})
+        if (ground, samples) not in cache:
+            cache[(ground, samples)] = self._max_stance_search(ground, samples)
+        return cache[(ground, samples)]
+
+    def _max_stance_search(self, ground: float, samples: int) -> float:
         lim = self.limits()
         idx = [self.model.joints[self.model.getJointId(j)].idx_q for j in self.meta.actuated_joints]
         if len(idx) > 3:

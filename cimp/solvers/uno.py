@@ -7,20 +7,19 @@ optimum, one to two orders of magnitude slower on N = 50.
 
 from __future__ import annotations
 
-import time
 from typing import Any, Literal
 
 import casadi as ca
-import numpy as np
 from pydantic import Field
 
 from cimp.core.solver import Solver, SolveResult, Status, WarmStart
+from cimp.solvers._casadi import get_solver, run
 
 
-def _status(stats: dict) -> Status:
+def _status(raw: str, stats: dict) -> Status:
     """cimp's status of a Uno solve from casadi's statistics."""
     unified = str(stats.get("unified_return_status", ""))
-    raw = str(stats.get("return_status", "")).lower()
+    raw = raw.lower()
     if stats.get("success") or unified == "SOLVER_RET_SUCCESS":
         return Status.SUCCESS
     if unified == "SOLVER_RET_LIMITED":
@@ -89,31 +88,7 @@ class Uno(Solver):
     def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
         opts = self.uno_options(warm)
         key = ("uno", repr(sorted((k, repr(v)) for k, v in opts.items())))
-        cache = nlp.__dict__.setdefault("_cimp_uno", {})
-        build = 0.0
-        if key not in cache:
-            t0 = time.perf_counter()
-            prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
-            cache[key] = ca.nlpsol(nlp.name.replace("/", "_") + "_uno", "uno", prob,
-                                   {"uno": opts, "print_time": False})
-            build = time.perf_counter() - t0
-        fn = cache[key]
-        args = {"x0": x0, "p": p, "lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg}
-        if warm is WarmStart.PRIMAL_DUAL:
-            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-        try:
-            sol = fn(**args)
-        except RuntimeError as exc:
-            return SolveResult(Status.ERROR, f"exception: {str(exc).splitlines()[-1]}", x0, np.zeros(nlp.nx),
-                               np.zeros(nlp.ng), float("nan"), np.full(nlp.ng, np.nan), 0, 0.0, build, "uno")
-        stats = fn.stats()
-        x = np.array(sol["x"]).reshape(-1)
-        f = float(sol["f"])
-        status = _status(stats)
-        if not (np.all(np.isfinite(x)) and np.isfinite(f)):
-            status = Status.ERROR
-        keep = {k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))}
-        return SolveResult(status, str(stats.get("return_status", "unknown")), x,
-                           np.array(sol["lam_x"]).reshape(-1), np.array(sol["lam_g"]).reshape(-1), f,
-                           np.array(sol["g"]).reshape(-1), int(stats.get("iter_count", 0)), 0.0, build, "uno",
-                           keep)
+        fn, build = get_solver(nlp, "uno", {"uno": opts, "print_time": False}, key)
+        if warm is not WarmStart.PRIMAL_DUAL:
+            lam_x0 = lam_g0 = None
+        return run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "uno", build)

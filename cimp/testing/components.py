@@ -335,12 +335,15 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
         return xk, values, positions, viol
 
     f_even = _even_stance_forces(robot)
+    def feasible(viol, what):
+        """Largest violation, asserting it is within ``atol``."""
+        worst = int(np.argmax(viol)) if viol.size else 0
+        assert viol.size == 0 or viol[worst] <= atol, (
+            f"{who}: {what} violates {nlp.locate_constraint(worst)} by {viol[worst]:.3e}")
+        return float(viol.max(initial=0.0))
+
     xs, _, positions, viol = violation(q, f_even)
-    worst = int(np.argmax(viol)) if viol.size else 0
-    assert viol.size == 0 or viol[worst] <= atol, (
-        f"{who}: standing in the nominal posture with the weight carried evenly violates "
-        f"{nlp.locate_constraint(worst)} by {viol[worst]:.3e}")
-    stance = float(viol.max(initial=0.0))
+    stance = feasible(viol, "standing in the nominal posture with the weight carried evenly")
     got = np.array(force_fn(xs, p)).reshape(n_knots, len(robot.contact_frames), 3)
     err = float(np.max(np.abs(got - f_even.T[None])))
     assert err <= atol * robot.weight, f"{who}: forces of the guessed blocks differ from the standing forces by {err:.3e} N"
@@ -359,11 +362,7 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
     up = q.copy()
     up[robot.meta.base_height_index] += 0.10
     _, _, _, viol = violation(up, zero)
-    worst = int(np.argmax(viol)) if viol.size else 0
-    assert viol.size == 0 or viol[worst] <= atol, (
-        f"{who}: a robot 10 cm above the terrain with no force violates {nlp.locate_constraint(worst)} "
-        f"by {viol[worst]:.3e}")
-    flight = float(viol.max(initial=0.0))
+    flight = feasible(viol, "a robot 10 cm above the terrain with no force")
 
     down = q.copy()
     down[robot.meta.base_height_index] -= 0.05
