@@ -2,7 +2,7 @@
 
 For each step height and goal height the step preset (``hyl-step10``; the step height
 overridden by ``terrain.params.height``) is planned with the given recipe by
-:func:`cimp.core.run.plan`, with no schedule, no foothold hint and no per-goal guess.
+:func:`cimp.run.plan`, with no schedule, no foothold hint and no per-goal guess.
 A goal counts as discovered when the run succeeds (IPOPT status success or acceptable), the final contact interval is on
 the surface ``box0.top`` and the independent check passes (a ``friction`` row below
 ``--friction-tol`` N is tolerated: a known false positive on tiny flight-phase forces
@@ -63,7 +63,7 @@ def top_stance_height(step: float, edge_x: float = 0.125, margin: float = 0.005)
 def run_one(args):
     step, goal, recipe, overrides, friction_tol, out = args
     from cimp.core.config import load
-    from cimp.core.run import plan
+    from cimp.run import plan
 
     sets = [f"terrain.params.height={step}", f"task.params.goal_height={goal}", f"recipe.kind={recipe}",
             *overrides]
@@ -81,8 +81,8 @@ def run_one(args):
         "step": step, "goal": goal, "status": s.get("status"), "surface": ff.get("surface"),
         "foothold_x": (ff.get("foothold") or [np.nan])[0], "check": check_ok,
         "check_failed": failed, "iterations": iters, "iterations_total": s.get("iterations"),
-        "solve_time": s.get("solve_time"), "cost": s.get("cost"), "apex": s.get("apex_trunk_height"),
-        "final_trunk": s.get("final_trunk_height"),
+        "solve_time": s.get("solve_time"), "cost": s.get("cost"), "apex": s.get("metrics", {}).get("apex_trunk_height"),
+        "final_trunk": s.get("metrics", {}).get("final_trunk_height"),
         "worst": {k: chk["quantities"][k]["value"] for k in failed},
         "discovered": s.get("status") in OK_STATUS and ff.get("surface") == "box0.top" and check_ok,
     }

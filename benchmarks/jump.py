@@ -1,7 +1,7 @@
 """Benchmark of the HyL jump: NLP size, build and solve times, and plan quality per goal height.
 
 For each goal height the config (``hyl-jump`` by default) is planned once with
-:func:`cimp.core.run.plan` (NLP and solver build times, the plan, the independent
+:func:`cimp.run.plan` (NLP and solver build times, the plan, the independent
 check). The solve is then repeated ``--repeats`` times:
 
 * single-phase pipelines with the ``standing`` warm start: the NLP is transcribed
@@ -105,24 +105,25 @@ def motion_figures(robot, plan, summary) -> dict:
 
 def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
     """Solve times and iteration counts of ``repeats`` solves (see the module docstring)."""
-    from cimp.core.pipeline import build_all
-    from cimp.core.run import plan
-    from cimp.core.warmstarts import Standing
+    from cimp.run import plan
+    from cimp.warmstarts.builtin import Standing
 
-    robot, terrain, task, pipeline = build_all(config)
+    robot, terrain, task, pipeline = config.robot, config.terrain, config.task, config.pipeline
     phases = pipeline.phases
     if len(phases) == 1 and isinstance(phases[0].warmstart, Standing):
         ph = phases[0]
         problem = ph.transcription.transcribe(robot, task, ph.terrain or terrain, ph.dynamics, ph.contact,
                                               ph.relaxation)
         nlp = problem.nlp
+        solver_data = ph.solver.create_data(nlp)
         times, iters = [], []
         for r in range(repeats + 1):  # the first solve builds the solver and is not counted
             guess = ph.warmstart.guess(problem, [], robot, task)
             x0, lx, lg, level = guess.x0, guess.lam_x0, guess.lam_g0, guess.level
             t = n = 0
             for eps in ph.relaxation.schedule():
-                res = ph.solver.solve(nlp, x0=x0, p=problem.params(eps=eps), lam_x0=lx, lam_g0=lg, warm=level)
+                res = ph.solver.solve(nlp, x0=x0, p=problem.params(task, eps=eps), lam_x0=lx, lam_g0=lg,
+                                      warm=level, data=solver_data)
                 t, n = t + res.solve_time, n + res.iterations
                 if not res.status.ok:
                     break
@@ -135,8 +136,9 @@ def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
                 iters.append(n)
         return times, iters, "re-solve on one NLP (built once)"
     times, iters = [], []
+    data = pipeline.create_data()
     for _ in range(repeats):
-        s = plan(config, None, log=None, plot=False, check=False).summary
+        s = plan(config, None, log=None, plot=False, check=False, data=data).summary
         times.append(sum(p["solve_time"] for p in s["phases"]))
         iters.append(sum(p["iterations"] for p in s["phases"]))
     return times, iters, "plan() per repeat"
@@ -144,7 +146,7 @@ def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
 
 def bench_goal(config_name: str, goal: float, solver: str | None, repeats: int) -> dict:
     from cimp.core.config import build, load
-    from cimp.core.run import plan
+    from cimp.run import plan
 
     config = load(config_name, overrides(goal, solver))
     robot = build("robots", config.robot, "robot")
@@ -176,9 +178,9 @@ def bench_goal(config_name: str, goal: float, solver: str | None, repeats: int) 
         "solve_time_median": statistics.median(times) if times else s["solve_time"],
         "plan_wall_time": wall,
         "cost": s["cost"],
-        "apex_trunk_height": s["apex_trunk_height"],
-        "apex_time": s["apex_time"],
-        "max_stance_trunk_height": s["max_stance_trunk_height"],
+        "apex_trunk_height": s["metrics"]["apex_trunk_height"],
+        "apex_time": s["metrics"]["apex_time"],
+        "max_stance_trunk_height": s["metrics"]["max_stance_trunk_height"],
         "flight": s["flight"],
         "contact_sequence": [(i["mode"], i["start"], i["end"]) for i in s["contact_sequence"]],
         "check_passed": chk.get("passed"),

@@ -30,7 +30,7 @@ VARIANTS = {  # SimOptions overrides (the default reference is trapezoid)
 
 def plan_dir(preset: str, goal: float, work: Path) -> Path:
     from cimp.core.config import load
-    from cimp.core.run import plan
+    from cimp.run import plan
 
     out = work / f"{preset}-{goal:.2f}"
     if not (out / "plan.json").is_file():

@@ -26,6 +26,10 @@ def _cmd_robot(args) -> int:
 
     robot = build("robots", {"kind": args.name}, "robot")
     s = robot.summary()
+    if robot.nu <= 3:  # the grid search of the jump task's stance limit
+        from cimp.tasks.jump import max_stance_trunk_height
+
+        s["max_stance_trunk_height"] = max_stance_trunk_height(robot)
     if args.json:
         print(json.dumps(s, indent=1))
         return 0
@@ -39,7 +43,8 @@ def _cmd_robot(args) -> int:
         print(f"  {name:<10} q in [{lo[i]}, {hi[i]}]  |v| <= {s['velocity_limits'][i]}")
     print(f"  effort limits: {s['effort_limits']}")
     print(f"  nominal q: {[round(x, 4) for x in s['nominal_q']]}; trunk height {s['nominal_trunk_height']:.4f} m")
-    print(f"  highest trunk height standing on the ground: {s['max_stance_trunk_height']:.4f} m")
+    if "max_stance_trunk_height" in s:
+        print(f"  highest trunk height standing on the ground: {s['max_stance_trunk_height']:.4f} m")
     return 0
 
 
@@ -83,21 +88,21 @@ def _cmd_presets(args) -> int:
 
 def _cmd_plan(args) -> int:
     from cimp.core.config import load
-    from cimp.core.run import plan
+    from cimp.run import plan
 
     overrides = list(args.set or [])
     if args.recipe:
         overrides.append(f"recipe={{kind: {args.recipe}}}")  # a recipe brings its own params
-    cfg = load(args.config, overrides)
-    if args.recipe and cfg.pipeline is not None:
+    setup = load(args.config, overrides)
+    if args.recipe and setup.config.pipeline is not None:
         raise CimpError("--recipe cannot be combined with a config that writes its pipeline by hand")
     log = None if args.quiet else (lambda s: print(s, flush=True))
-    outcome = plan(cfg, args.out, log=log, plot=not args.no_plot)
+    outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
     s = outcome.summary
     print(f"status: {s['status']}; {s['iterations']} iterations; solve {s['solve_time']:.3f} s, "
-          f"build {s['build_time']:.2f} s; cost {s['cost']:.6g}")
-    print(f"apex trunk height {s['apex_trunk_height']:.4f} m (goal {s['goal_height']}, highest standing "
-          f"{s['max_stance_trunk_height']:.4f} m); flight: {s['flight']}")
+          f"build {s['build_time']:.2f} s; cost {s['cost']:.6g}; flight: {s['flight']}")
+    if s["metrics"]:
+        print("metrics: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in s["metrics"].items()))
     ff = s.get("final_foothold")
     if ff:
         print(f"final foothold: {ff['surface']} at x = {ff['foothold'][0]:.4f} m, z = {ff['foothold'][2]:.4f} m")
@@ -111,8 +116,12 @@ def _cmd_plan(args) -> int:
     return 0
 
 
+def _fmt(value) -> str:
+    return f"{value:.4f}" if isinstance(value, float) else str(value)
+
+
 def _cmd_check(args) -> int:
-    from cimp.core.check import check_plan
+    from cimp.analysis.check import check_plan
     from cimp.core.plan import Plan
 
     path = Path(args.dir)

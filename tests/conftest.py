@@ -21,7 +21,7 @@ def hyl():
 def run_preset(name, overrides=(), out=None):
     """Plan a preset with overrides, quietly; return the Outcome."""
     from cimp.core.config import load
-    from cimp.core.run import plan
+    from cimp.run import plan
 
     return plan(load(name, list(overrides)), out, log=None, plot=out is not None)
 

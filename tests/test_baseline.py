@@ -16,6 +16,7 @@ from conftest import run_preset
 from cimp.baseline import kinematic_limit, time_optimal_stand_up
 from cimp.baseline.lift import Lift
 from cimp.core import registry
+from cimp.tasks.jump import max_stance_trunk_height
 
 
 def test_lift_is_registered_through_entry_points():
@@ -24,7 +25,7 @@ def test_lift_is_registered_through_entry_points():
 
 def test_placo_limit_matches_grid_search(hyl):
     lim = kinematic_limit(hyl)
-    assert lim.trunk_height == pytest.approx(hyl.max_stance_trunk_height(), abs=1e-3)
+    assert lim.trunk_height == pytest.approx(max_stance_trunk_height(hyl), abs=1e-3)
     assert lim.trunk_height == pytest.approx(0.762, abs=1e-3)
     assert lim.at_limits == ["kfe"]  # the knee at its -20 deg limit
     assert abs(lim.foot["foot"][2]) < 1e-12
@@ -39,7 +40,7 @@ def test_step_top_limits(hyl):
         lim = kinematic_limit(hyl, surface_height=top, foot_x=0.13)
         np.testing.assert_allclose(lim.foot["foot"][[0, 2]], [0.13, top], atol=1e-5)
         assert lim.trunk_height == pytest.approx(ground.trunk_height + top, abs=1e-6)
-        assert lim.trunk_height < hyl.max_stance_trunk_height() + top  # the offset foot costs reach
+        assert lim.trunk_height < max_stance_trunk_height(hyl) + top  # the offset foot costs reach
         assert "kfe" in lim.at_limits
     assert kinematic_limit(hyl, surface_height=0.10, foot_x=0.13).trunk_height == pytest.approx(0.8495, abs=1e-3)
 
@@ -62,9 +63,9 @@ def test_toppra_stand_up_time(hyl):
 
 def _problem(overrides):
     from cimp.core.config import load
-    from cimp.core.pipeline import build_all
-
-    robot, terrain, task, pipe = build_all(load("hyl-jump-lift", overrides))
+    
+    setup = load("hyl-jump-lift", overrides)
+    robot, terrain, task, pipe = setup.robot, setup.terrain, setup.task, setup.pipeline
     ph = pipe.phases[0]
     problem = ph.transcription.transcribe(robot, task, terrain, ph.dynamics, ph.contact, ph.relaxation)
     return robot, task, ph.warmstart, problem
@@ -99,7 +100,7 @@ def test_jump_from_lift_passes_the_check():
     outcome = run_preset("hyl-jump-lift", ["task.params.N=30"])
     assert outcome.ok, outcome.error
     s = outcome.summary
-    assert s["check"]["passed"] and s["flight"] and s["apex_trunk_height"] > 0.762
+    assert s["check"]["passed"] and s["flight"] and s["metrics"]["apex_trunk_height"] > 0.762
 
 
 def test_cli_baseline_json(capsys):

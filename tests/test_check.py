@@ -1,4 +1,4 @@
-"""Tests of the independent plan check (cimp.core.check), the contact sequence and the plan figure.
+"""Tests of the independent plan check (cimp.analysis.check), the contact sequence and the plan figure.
 
 Synthetic HyL plans are built here with pinocchio: joint torques and contact forces come
 from ``rnea(q, v, a) - J^T f`` (the contact Jacobian path), while the check applies the
@@ -14,10 +14,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from cimp.core.check import Tolerances, check_plan, terrain_distance, terrain_height
+from cimp.analysis.check import Tolerances, check_plan
+from cimp.core.geometry import terrain_distance, terrain_height
 from cimp.core.plan import ContactTrack, Plan
-from cimp.core.plotting import plot_plan, trunk_heights
-from cimp.core.sequence import contact_sequence
+from cimp.analysis.plotting import plot_plan
+from cimp.analysis.sequence import contact_sequence
 
 HYL_URDF = pathlib.Path(__file__).parents[1] / "cimp/robots/hyl/hyl.urdf"
 H = 0.025
@@ -353,19 +354,25 @@ def test_contact_sequence_stance_flight_stance():
     assert [(i.mode, i.start, i.end) for i in strict] == [("flight", 0, 14)]
 
 
-def test_plot_plan_writes_png(model, tmp_path):
+def test_plot_plan_writes_png(model, hyl, tmp_path):
+    """With the jump task the figure has the task's trunk panel; without a task, two panels."""
+    import matplotlib.pyplot as plt
+
+    from cimp.tasks.jump import JumpTask, trunk_heights
+
     plan = jump_plan(model)
-    np.testing.assert_allclose(trunk_heights(plan, HYL_URDF), plan.q[:, 0], atol=1e-15)
-    out = plot_plan(plan, tmp_path / "jump.png", goal=0.7, model_path=HYL_URDF)
+    np.testing.assert_allclose(trunk_heights(hyl, plan), plan.q[:, 0] + hyl.trunk_height(np.zeros(3)), atol=1e-12)
+    out = plot_plan(plan, tmp_path / "jump.png", task=JumpTask(goal_height=0.7), robot=hyl)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
-    out = plot_plan(_stance_flight_stance(), tmp_path / "step.png", goal=0.68)
+    assert plt.imread(out).shape[0] > plt.imread(plot_plan(plan, tmp_path / "bare.png")).shape[0] * 0.99
+    out = plot_plan(_stance_flight_stance(), tmp_path / "step.png")
     assert out.is_file()
 
 
 def test_declared_surface_sets_the_normal_but_not_the_gap():
     """A force the plan attributes to the ground, at a foot grazing a box's front face, is
     judged in the ground's friction cone; undeclared, the face's cone applies and fails."""
-    from cimp.core.check import _declared_normal
+    from cimp.analysis.check import _declared_normal
     from cimp.core.plan import ContactTrack
 
     track = ContactTrack(np.zeros((2, 3)), np.zeros((2, 3)), ["ground", "box0.front"])

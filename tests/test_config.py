@@ -87,7 +87,8 @@ def test_yaml_and_toml_load_the_same(tmp_path):
 
 def test_overrides_reach_params():
     cfg = load("hyl-step10", ["terrain.params.height=0.15", "terrain.params.edge_x=0.2"])
-    assert cfg.terrain.params["height"] == 0.15 and cfg.terrain.params["edge_x"] == 0.2
+    assert cfg.config.terrain.params["height"] == 0.15 and cfg.config.terrain.params["edge_x"] == 0.2
+    assert cfg.terrain.config.height == 0.15 and cfg.terrain.config.edge_x == 0.2  # built once, from them
 
 
 def test_schema_exports_components():
@@ -115,6 +116,7 @@ def test_cli_unknown_preset_fails_cleanly():
 
 def test_overrides_index_pipeline_phases():
     cfg = load("hyl-jump-polish", ["pipeline.1.solver.params.max_iter=7"])
-    assert cfg.pipeline[1].solver.params["max_iter"] == 7
+    assert cfg.config.pipeline[1].solver.params["max_iter"] == 7
+    assert cfg.pipeline.phases[1].solver.config.max_iter == 7
     with pytest.raises(ConfigError, match="not an index of a list of 2"):
         load("hyl-jump-polish", ["pipeline.5.solver.kind=ipopt"])

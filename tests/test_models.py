@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from cimp.core.dynamics import SymbolicRobot
+from cimp.dynamics.symbolic import SymbolicRobot
 from cimp.dynamics.centroidal import CentroidalDynamics
 from cimp.dynamics.full import FullDynamics
 

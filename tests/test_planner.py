@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import run_preset
 
-from cimp.core.check import check_plan
+from cimp.analysis.check import check_plan
 from cimp.core.plan import Plan
 
 
@@ -24,7 +24,7 @@ def test_jump_discovers_flight_and_lands_at_rest(jump):
     assert q["complementarity"]["value"] <= outcome.plan.eps + 1e-9
     modes = [i["mode"] for i in s["contact_sequence"]]
     assert modes == ["stance", "flight", "stance"], modes  # one jump, no second free fall
-    assert s["apex_trunk_height"] > 0.762  # above every standing posture
+    assert s["metrics"]["apex_trunk_height"] > 0.762  # above every standing posture
     assert s["final_foothold"]["surface"] == "ground"
     plan = outcome.plan
     assert np.abs(plan.v[-1]).max() < 1e-8 and plan.contacts["foot"].force[-1, 2] == pytest.approx(106.555, abs=1e-3)
@@ -135,7 +135,7 @@ def test_smoothing_relaxation_with_eps_continuation_passes_check():
                                       "recipe.params.eps=[1.0e-2, 1.0e-3, 1.0e-4]"])
     assert outcome.ok and outcome.summary["check"]["passed"]
     assert [p["eps"] for p in outcome.summary["phases"]] == [1e-2, 1e-3, 1e-4]
-    assert outcome.summary["apex_trunk_height"] > 0.762
+    assert outcome.summary["metrics"]["apex_trunk_height"] > 0.762
 
 
 @pytest.mark.xfail(strict=True, reason="the penalty relaxation poses no complementarity row: its jump "

@@ -7,7 +7,6 @@ import pytest
 from conftest import run_preset
 
 from cimp.core.config import build, load
-from cimp.core.pipeline import build_all
 from cimp.core.solver import WarmStart
 
 SHORT = ["task.params.N=30"]
@@ -25,15 +24,16 @@ def test_every_recipe_plans_a_short_jump(recipe):
 def test_same_structure_refeed_converges_at_once():
     """A converged full plan fed back through same_structure needs (almost) no iterations."""
     cfg = load("hyl-jump", SHORT)
-    robot, terrain, task, pipe = build_all(cfg)
+    robot, terrain, task, pipe = cfg.robot, cfg.terrain, cfg.task, cfg.pipeline
     phase = pipe.phases[0]
-    plan = phase.run(robot, task, terrain, [])
+    data = phase.create_data()
+    plan = phase.run(robot, task, terrain, [], data=data)
     ws = build("warmstarts", {"kind": "same_structure"}, "warmstart")
-    problem, built = phase.problem(robot, task, terrain)
+    problem, _, _, built = phase.problem(robot, task, terrain, data)
     assert not built  # the phase reuses its NLP
     guess = ws.guess(problem, [plan], robot, task)
     assert guess.level is WarmStart.PRIMAL_DUAL
-    p = problem.params(eps=1e-4, **task.parameters())
+    p = problem.params(task, eps=1e-4)
     cold = plan.solver[0]["iterations"]
     res = phase.solver.solve(problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0,
                              warm=guess.level)
@@ -50,9 +50,9 @@ def test_same_structure_refuses_a_different_nlp():
     from cimp.core.errors import ConfigError
 
     cfg = load("hyl-jump", ["task.params.N=30", "recipe.kind=hierarchical"])
-    robot, terrain, task, pipe = build_all(cfg)
+    robot, terrain, task, pipe = cfg.robot, cfg.terrain, cfg.task, cfg.pipeline
     centroidal = pipe.phases[0].run(robot, task, terrain, [])
-    problem, _ = pipe.phases[1].problem(robot, task, terrain)
+    problem, _, _, _ = pipe.phases[1].problem(robot, task, terrain, pipe.phases[1].create_data())
     with pytest.raises(ConfigError, match="same NLP"):
         build("warmstarts", {"kind": "same_structure"}, "w").guess(problem, [centroidal], robot, task)
 
@@ -62,12 +62,12 @@ def test_centroidal_to_full_keeps_motion_and_forces_and_balances_torques():
     dynamics: pinocchio's RNEA then leaves residuals only in the unactuated row."""
     import pinocchio as pin
 
-    from cimp.core.warmstarts import inverse_dynamics_torques
+    from cimp.dynamics.numeric import inverse_dynamics_torques
 
     cfg = load("hyl-jump", ["task.params.N=30", "recipe.kind=hierarchical"])
-    robot, terrain, task, pipe = build_all(cfg)
+    robot, terrain, task, pipe = cfg.robot, cfg.terrain, cfg.task, cfg.pipeline
     centroidal = pipe.phases[0].run(robot, task, terrain, [])
-    problem, _ = pipe.phases[1].problem(robot, task, terrain)
+    problem, _, _, _ = pipe.phases[1].problem(robot, task, terrain, pipe.phases[1].create_data())
     guess = build("warmstarts", {"kind": "centroidal_to_full"}, "w").guess(problem, [centroidal], robot, task)
     vals = problem.nlp.unpack(guess.x0)
     np.testing.assert_allclose(vals["q"], centroidal.q, atol=1e-12)
@@ -102,11 +102,10 @@ def test_discovery_finds_the_step_top_single_does_not(height, goal, tmp_path):
 
 
 def test_discovery_anchors_the_relaxed_terrain_at_the_initial_foot():
-    from cimp.core.pipeline import pipeline_context
 
     cfg = load("hyl-step10")
-    robot, terrain, task, pipe = build_all(cfg)
-    foot_x = pipeline_context(robot, task)["initial_contacts"]["foot"][0]
+    robot, terrain, task, pipe = cfg.robot, cfg.terrain, cfg.task, cfg.pipeline
+    foot_x = cfg.context.initial_contacts["foot"][0]
     explore = pipe.phases[0].terrain
     assert explore.relaxed and explore.config.anchor_x == pytest.approx(foot_x, abs=1e-12)
     assert abs(explore.distance(robot.frame_position(robot.nominal_q, "foot"))) < 1e-12

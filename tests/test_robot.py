@@ -14,7 +14,9 @@ def test_hyl_summary_matches_paper_era_data(hyl):
     assert abs(s["mass"] - 10.862) < 1e-3
     assert abs(s["weight"] - 106.555) < 1e-3
     assert abs(s["nominal_trunk_height"] - 0.5827) < 1e-3
-    assert abs(s["max_stance_trunk_height"] - 0.762) < 1e-3
+    from cimp.tasks.jump import max_stance_trunk_height
+
+    assert abs(max_stance_trunk_height(hyl) - 0.762) < 1e-3
     assert s["joint_names"] == ["slider", "hfe", "kfe"] and s["actuated_joints"] == ["hfe", "kfe"]
     np.testing.assert_allclose(s["position_limits"]["lower"][1:], [-0.872665, -2.443461], atol=1e-9)
     np.testing.assert_allclose(s["velocity_limits"][1:], [12.0, 12.0], atol=0)
@@ -30,7 +32,7 @@ def test_nominal_foot_on_ground_and_ahead_of_hip(hyl):
 
 def test_static_stance_torques(hyl):
     """At the nominal posture, carrying m g at the foot needs (9.330, 27.600) N m."""
-    sym = __import__("cimp.core.dynamics", fromlist=["x"]).SymbolicRobot(hyl)
+    sym = __import__("cimp.dynamics.symbolic", fromlist=["x"]).SymbolicRobot(hyl)
     f = np.array([[0.0], [0.0], [hyl.weight]])
     gen = np.array(sym.rnea(hyl.nominal_q, np.zeros(3), np.zeros(3), f)).reshape(-1)
     assert abs(gen[0]) < 1e-9  # the rail needs no force: lambda_n = m g balances the weight
@@ -66,7 +68,7 @@ def test_hyl_passes_robot_conformance(hyl):
 def test_robot_conformance_catches_a_bad_nominal_posture(tmp_path):
     import pytest
 
-    from cimp.core.robot import UrdfRobot
+    from cimp.robots.urdf import UrdfRobot
     from cimp.robots.hyl import HERE
     from cimp.testing import check_robot
 

@@ -19,9 +19,9 @@ def mujoco():
 def standing(tmp_path_factory):
     """HyL held in its nominal posture for 0.4 s (equilibrium torques), with its model file."""
     from cimp.core.config import build
-    from cimp.core.run import write_model
-    from cimp.core.sequence import contact_sequence
-    from cimp.core.warmstarts import standing_plan
+    from cimp.run import write_model
+    from cimp.analysis.sequence import contact_sequence
+    from cimp.warmstarts.builtin import standing_plan
 
     robot = build("robots", {"kind": "hyl"}, "robot")
     task = build("tasks", {"kind": "jump", "params": {"N": 20, "h": 0.02,
@@ -115,7 +115,7 @@ def test_standing_on_a_box_top(mujoco, standing, tmp_path):
     from dataclasses import replace
 
     from cimp.core.plan import ContactTrack
-    from cimp.core.sequence import contact_sequence
+    from cimp.analysis.sequence import contact_sequence
     from cimp.sim.simulate import SimOptions, simulate
 
     plan, out = standing

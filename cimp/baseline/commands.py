@@ -13,13 +13,12 @@ import json
 
 
 def baseline_report(cfg, *, foot_x: float | None = None, toppra: bool = True) -> dict:
-    """The baseline figures of a validated config (see the module docstring)."""
+    """The baseline figures of a built config (a :class:`~cimp.core.pipeline.PlanSetup`;
+see the module docstring)."""
     from cimp.baseline.kinematics import kinematic_limit
-    from cimp.core.config import build
+    from cimp.tasks.jump import max_stance_trunk_height
 
-    robot = build("robots", cfg.robot, "robot")
-    terrain = build("terrains", cfg.terrain, "terrain")
-    task = build("tasks", cfg.task, "task")
+    robot, terrain, task = cfg.robot, cfg.terrain, cfg.task
     geo = terrain.geometry()
     ground = float(geo.get("ground_height", 0.0))
     margin = float(getattr(terrain.config, "edge_margin", 0.0))
@@ -27,7 +26,7 @@ def baseline_report(cfg, *, foot_x: float | None = None, toppra: bool = True) ->
     stand_x = float(robot.frame_position(q0, robot.contact_frames[0])[0])
     out = {"robot": robot.name, "terrain": geo, "goal_height": task.parameters().get("goal_height"),
            "nominal_trunk_height": robot.trunk_height(q0),
-           "grid_search": robot.max_stance_trunk_height(ground=ground),
+           "grid_search": max_stance_trunk_height(robot, ground=ground),
            "ground": kinematic_limit(robot, surface_height=ground).to_dict(),
            "ground_foot_held": kinematic_limit(robot, surface_height=ground, foot_x=stand_x).to_dict(),
            "steps": []}

@@ -29,7 +29,7 @@ Velocities are the backward differences ``(q[k] - q[k-1]) / h`` (``v[0] = 0``), 
 backward-Euler transcription has them. Contact forces: ``weight`` puts the robot's
 weight (shared by the contacts) on stance knots and zero on flight knots;
 ``dynamics`` puts the vertical force balancing the base row of the inverse dynamics
-(``>= 0``) on stance knots. Torques: :func:`~cimp.core.warmstarts.inverse_dynamics_torques`
+(``>= 0``) on stance knots. Torques: :func:`~cimp.dynamics.numeric.inverse_dynamics_torques`
 (least squares), clipped to the torque limits. The guess is returned as a PRIMAL warm
 start.
 """
@@ -46,7 +46,8 @@ from cimp.core.errors import ConfigError
 from cimp.core.plan import ContactTrack, Plan
 from cimp.core.solver import WarmStart
 from cimp.core.warmstart import Guess, WarmStartMap
-from cimp.core.warmstarts import inverse_dynamics_torques, resample
+from cimp.dynamics.numeric import even_stance_forces, inverse_dynamics_torques
+from cimp.warmstarts.builtin import resample
 
 
 class Lift(WarmStartMap):
@@ -133,10 +134,11 @@ class Lift(WarmStartMap):
         v = np.zeros((N + 1, robot.nv))
         v[1:] = np.diff(q, axis=0) / h
         nc = len(robot.contact_frames)
+        split = even_stance_forces(robot)
         contacts = {}
-        for f in robot.contact_frames:
+        for i, f in enumerate(robot.contact_frames):
             force = np.zeros((N + 1, 3))
-            force[stance, 2] = robot.weight / nc
+            force[stance] = split[:, i]
             pos = np.array([robot.frame_position(qk, f) for qk in q])
             contacts[f] = ContactTrack(force, pos)
         plan = Plan(robot.name, robot.joint_names_v, list(robot.meta.actuated_joints), h,

@@ -36,17 +36,17 @@ TASKS = {
 RECIPES = ["single", "hierarchical", "discovery"]
 
 
-def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path):
-    from cimp.core.check import check_plan
+def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, data):
+    from cimp.analysis.check import check_plan
     from cimp.core.component import validate_params
     from cimp.core.errors import SolveFailed
-    from cimp.core.sequence import contact_sequence
+    from cimp.analysis.sequence import contact_sequence
 
     task = task_cls(validate_params(task_cls.Config, {**task_cfg, "goal_height": goal}, "task.params"))
     error = None
     t0 = time.perf_counter()
     try:
-        plans = pipeline.run(robot, task, terrain).plans
+        plans = pipeline.run(robot, task, terrain, data=data).plans
     except SolveFailed as exc:
         plans, error = exc.plans, str(exc)
     wall = time.perf_counter() - t0
@@ -74,10 +74,8 @@ def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path):
 def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print) -> dict:
     """Run the benchmark; return the JSON-friendly results (see the module docstring)."""
     from cimp.bench.machine import machine_info
-    from cimp.core.config import build, load
-    from cimp.core.pipeline import build_pipeline, pipeline_context
-    from cimp.core.registry import resolve
-    from cimp.core.run import write_model
+    from cimp.core.config import load
+    from cimp.run import write_model
 
     tasks = tasks or list(TASKS)
     recipes = recipes or list(RECIPES)
@@ -91,16 +89,14 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
         if quick:
             goals = goals[::3]
         for recipe in recipes:
-            cfg = load(preset, [f"recipe={{kind: {recipe}}}"])
-            robot = build("robots", cfg.robot, "robot")
-            terrain = build("terrains", cfg.terrain, "terrain")
-            task_cls = resolve("tasks", cfg.task.kind)
-            pipeline = build_pipeline(cfg, context=pipeline_context(robot, build("tasks", cfg.task, "task")))
+            setup = load(preset, [f"recipe={{kind: {recipe}}}"])
+            robot, terrain, pipeline = setup.robot, setup.terrain, setup.pipeline
+            data = pipeline.create_data()  # every goal and repeat re-solves the same NLPs
             model_path = write_model(robot, tmp / f"{task_name}_{recipe}.urdf")
             rows = []
             for goal in goals:
-                reps = [_run_one(robot, task_cls, cfg.task.params, goal, terrain, pipeline, model_path)
-                        for _ in range(repeats)]
+                reps = [_run_one(robot, type(setup.task), setup.config.task.params, goal, terrain, pipeline,
+                                 model_path, data) for _ in range(repeats)]
                 row = dict(reps[0])
                 row["solve_time"] = statistics.median(r["solve_time"] for r in reps)
                 row["solve_times"] = [r["solve_time"] for r in reps]

@@ -9,6 +9,8 @@ from pydantic import Field
 from cimp.core.contact import ContactModel
 
 EY = np.array([0.0, 1.0, 0.0])
+_HINT = ("the complementarity rows are the hardest to meet: start with a larger eps and continue "
+         "(relaxation.params.eps: [1.0e-2, 1.0e-4]) or use a hierarchical recipe.")
 
 
 def _tangents(n, axes):
@@ -104,21 +106,14 @@ class ComplementarityContact(ContactModel):
     @staticmethod
     def _relaxed(nlp, name, relaxed, k):
         if relaxed.rows:
-            nlp.constraint(name, ca.vertcat(*relaxed.rows), lb=relaxed.lb, ub=relaxed.ub, knot=k)
+            nlp.constraint(name, ca.vertcat(*relaxed.rows), lb=relaxed.lb, ub=relaxed.ub, knot=k, hint=_HINT)
         if not (isinstance(relaxed.cost, float) and relaxed.cost == 0.0):
             nlp.cost(name.split("[")[0], relaxed.cost)
 
     # -- guesses and extraction -----------------------------------------------------------
-    def _numeric_frames(self, robot, terrain):
-        """Numeric (gap, normal) evaluators per surface and face evaluators per solid,
-        built once per (robot, terrain) and cached on this model."""
-        cache = self.__dict__.setdefault("_frames", {})
-        key = (id(robot), id(terrain))
-        if key not in cache:
-            cache[key] = (robot, terrain, self._build_frames(robot, terrain))
-        return cache[key][2]
-
-    def _build_frames(self, robot, terrain):
+    def create_data(self, robot, terrain):
+        """Numeric (gap, normal, tangents, region) evaluators per surface and face evaluators
+        per solid: ``(surfaces, solids)``, lists of ``(surface, casadi.Function)``."""
         p = ca.SX.sym("p", 3)
         axes = robot.meta.contact_axes
         surf = []
@@ -131,8 +126,9 @@ class ComplementarityContact(ContactModel):
         sol = [(so, ca.Function("faces", [p], [ca.vertcat(*so.faces(p))])) for so in terrain.solids(axes)]
         return surf, sol
 
-    def guess(self, nlp, robot, terrain, forces, positions):
-        surf, sol = self._numeric_frames(robot, terrain)
+    def guess(self, nlp, robot, terrain, forces, positions, *, data=None):
+        """Each knot's force goes to the nearest surface whose region holds the point."""
+        surf, sol = data if data is not None else self.create_data(robot, terrain)
         mg = robot.weight
         out = {}
         for frame in robot.contact_frames:
@@ -160,8 +156,10 @@ class ComplementarityContact(ContactModel):
                 out[f"clearance[{frame}@{so.name}]"] = alpha
         return out
 
-    def extract(self, values, robot, terrain, positions):
-        surf, _ = self._numeric_frames(robot, terrain)
+    def extract(self, values, robot, terrain, positions, *, data=None):
+        """World forces summed over the surfaces; the carrying surface is the one with the
+        largest normal force."""
+        surf, _ = data if data is not None else self.create_data(robot, terrain)
         mg = robot.weight
         out = {}
         for frame in robot.contact_frames:

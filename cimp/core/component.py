@@ -7,6 +7,7 @@ fails loudly with the valid keys listed.
 
 from __future__ import annotations
 
+import abc
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
@@ -74,13 +75,16 @@ def _submodel(model, path):
     return cur
 
 
-class Component:
-    """Base class of all plugins.
+class Component(abc.ABC):
+    """Base class of all plugins (an :class:`abc.ABC`).
 
     Subclasses set ``group`` (the registry group) and a nested ``Config`` (a
     :class:`Params` subclass). ``Component(config)`` accepts a ``Config`` instance, a
     ``dict`` or keyword arguments, validates them, and stores the result as
-    ``self.config``. Components do not change after construction.
+    ``self.config``. Components do not change after construction: anything a component
+    builds for a particular robot or NLP (casadi Functions, solver instances) lives in a
+    separate data object that the caller keeps (see ``create_data`` of the interfaces),
+    and a class that leaves an ``@abstractmethod`` unimplemented cannot be instantiated.
     """
 
     group: ClassVar[str] = ""
@@ -98,6 +102,21 @@ class Component:
     def available(cls) -> tuple[bool, str]:
         """Whether the plugin can run on this machine, and why not if it cannot."""
         return True, ""
+
+    def key(self) -> str:
+        """A string identifying this component by value (class and config): equal keys
+        mean interchangeable components, so data built for one serves the other."""
+        import json
+
+        cls = type(self)
+        return json.dumps([f"{cls.__module__}:{cls.__qualname__}", self.config.model_dump(mode="json")],
+                          sort_keys=True, default=str)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Component) and self.key() == other.key()
+
+    def __hash__(self) -> int:
+        return hash(self.key())
 
     def spec(self) -> dict:
         """The ``{kind, params}`` dictionary that rebuilds this component."""

@@ -1,8 +1,10 @@
 """Configuration: pydantic models of a planning run, validated in two stages.
 
 Stage 1 checks the structure (this module's models, ``extra="forbid"``). Stage 2
-resolves every ``{kind, params}`` component through the registry and validates its
-``params`` with the plugin's own ``Config``. Errors name the location, the bad value
+resolves every ``{kind, params}`` component through the registry, validates its
+``params`` with the plugin's own ``Config`` and builds it — validation is construction:
+:func:`parse` and :func:`load` return the built components
+(:class:`~cimp.core.pipeline.PlanSetup`), each built once. Errors name the location, the bad value
 and the valid choices. Files are YAML or TOML; presets are shipped YAML files found by
 name.
 """
@@ -77,31 +79,29 @@ def build(group: str, spec: ComponentSpec | dict, location: str):
     return cls(params)
 
 
-def validate(config: PlanConfig) -> None:
-    """Stage 2: resolve and validate every component (raises :class:`ConfigError`)."""
-    for key in ("robot", "terrain", "task"):
-        build(GROUP_OF[key], getattr(config, key), key)
-    if config.recipe is not None and config.pipeline is not None:
-        raise ConfigError("recipe", "give either a recipe or a pipeline, not both")
-    if config.recipe is not None:
-        build("recipes", config.recipe, "recipe")
-    for i, phase in enumerate(config.pipeline or []):
-        for key in ("dynamics", "contact", "relaxation", "transcription", "solver", "warmstart", "terrain"):
-            spec = getattr(phase, key)
-            if spec is not None:
-                build(GROUP_OF[key], spec, f"pipeline[{i}].{key}")
+def parse(data: dict, *, source: str = "config"):
+    """Validate a plain dictionary and build its components: a
+    :class:`~cimp.core.pipeline.PlanSetup` (its ``config`` is the validated
+    :class:`PlanConfig`). Raises :class:`ConfigError` naming the first bad entry."""
+    return setup(parse_structure(data, source=source))
 
 
-def parse(data: dict, *, source: str = "config") -> PlanConfig:
-    """Stage 1 and 2 on a plain dictionary."""
+def parse_structure(data: dict, *, source: str = "config") -> PlanConfig:
+    """Stage 1 only: the structure of a config (no component is resolved)."""
     if not isinstance(data, dict):
         raise ConfigError(source, "a config must be a mapping", value=type(data).__name__)
     try:
-        cfg = PlanConfig.model_validate(data)
+        return PlanConfig.model_validate(data)
     except ValidationError as exc:
         raise config_error_from(exc, PlanConfig, "") from None
-    validate(cfg)
-    return cfg
+
+
+def setup(config: PlanConfig):
+    """Stage 2: resolve, validate and build every component of ``config`` once
+    (:func:`cimp.core.pipeline.build_setup`)."""
+    from cimp.core.pipeline import build_setup
+
+    return build_setup(config)
 
 
 def presets() -> list[str]:
@@ -166,8 +166,9 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     return data
 
 
-def load(source: str | Path, overrides: list[str] | None = None) -> PlanConfig:
-    """Load, override and validate a config file or preset."""
+def load(source: str | Path, overrides: list[str] | None = None):
+    """Load, override, validate and build a config file or preset: a
+    :class:`~cimp.core.pipeline.PlanSetup`."""
     return parse(apply_overrides(load_raw(source), overrides or []), source=str(source))
 
 

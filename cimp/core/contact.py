@@ -8,6 +8,8 @@ the relaxation and the ``eps`` parameter. It adds its own named variable and
 constraint blocks and returns, per knot, the world-frame force on every contact
 frame (N) for the dynamics. :meth:`ContactModel.guess` maps a plan's world forces
 and positions onto those blocks; :meth:`ContactModel.extract` maps a solution back.
+Both may use the numeric data :meth:`ContactModel.create_data` builds once for a
+(robot, terrain) pair; the caller (a transcribed problem) keeps it and passes it in.
 """
 
 from __future__ import annotations
@@ -31,13 +33,19 @@ class ContactModel(Component):
         gap is a number, and its pair reduces to :meth:`Relaxation.bound`.
         """
 
-    @abstractmethod
-    def guess(self, nlp, robot, terrain, forces: dict, positions: dict) -> dict:
-        """Initial values of this model's blocks from world forces/positions ``(n_knots, 3)`` per frame."""
+    def create_data(self, robot, terrain):
+        """Numeric helpers for :meth:`guess` and :meth:`extract` on ``(robot, terrain)``
+        (e.g. compiled surface evaluators); ``None`` by default."""
+        return None
 
     @abstractmethod
-    def extract(self, values: dict, robot, terrain, positions: dict) -> dict:
+    def guess(self, nlp, robot, terrain, forces: dict, positions: dict, *, data=None) -> dict:
+        """Initial values of this model's blocks from world forces/positions ``(n_knots, 3)``
+        per frame; ``data`` is :meth:`create_data`'s (built on the spot when ``None``)."""
+
+    @abstractmethod
+    def extract(self, values: dict, robot, terrain, positions: dict, *, data=None) -> dict:
         """World forces ``(n_knots, 3)`` and carrying-surface names per frame from block values.
 
-        Returns ``{frame: (force, surfaces)}``.
+        Returns ``{frame: (force, surfaces)}``; ``data`` as in :meth:`guess`.
         """

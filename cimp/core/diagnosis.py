@@ -1,4 +1,8 @@
-"""Why a solve did not succeed: the worst-violated constraint blocks, active bounds, a hint."""
+"""Why a solve did not succeed: the worst-violated constraint blocks, active bounds, a hint.
+
+The hint is the one the worst-violated constraint block carries (each plugin writes its
+own when it adds the block, see :meth:`~cimp.core.nlp.NLPBuilder.constraint`); this module
+names no solver and no plugin block."""
 
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ def diagnose(nlp, result, *, top: int = 5) -> dict:
     viol = nlp.constraint_violation(g)
     order = np.argsort(-viol)[:top]
     worst = [{"name": nlp.locate_constraint(int(i)), "violation": float(viol[i])} for i in order if viol[i] > 0]
+    hints = [b.hint for b in (nlp.constraint_block(int(i)) for i in order if viol[i] > 0) if b is not None and b.hint]
     by_block = {name: float(viol[b.rows].max()) for name, b in nlp.con_blocks.items() if b.size}
     by_block = dict(sorted(by_block.items(), key=lambda kv: -kv[1]))
     x = np.asarray(result.x, float)
@@ -40,28 +45,20 @@ def diagnose(nlp, result, *, top: int = 5) -> dict:
                            "side": "upper" if at_ub[b.rows][idx[0]] else "lower"})
     return {"status": result.status.value, "raw_status": result.raw_status,
             "worst_constraints": worst, "violation_by_block": by_block, "active_bounds": active,
-            "hint": _hint(nlp, worst, active, result)}
+            "hint": _hint(nlp, hints, result)}
 
 
-def _hint(nlp, worst, active, result) -> str:
-    names = [w["name"] for w in worst]
-    blocks = {a["block"] for a in active}
+def _hint(nlp, hints, result) -> str:
     n_knots = max((b.shape[0] for b in nlp.var_blocks.values()), default=0)
     if n_knots <= 3:
         return (f"the horizon has only {n_knots} knots: too short to move and come to rest; "
                 "increase task.params.N (the default is 50).")
-    if any(n.startswith(("dynamics", "linear_momentum")) for n in names) and "tau" in blocks:
-        return ("the dynamics cannot be met with the torques at their limits: the motion needs more effort "
-                "than robot.params.effort_limits allow, or the goal is beyond reach.")
-    if any(n.startswith("rest") for n in names):
-        return "the robot cannot come to rest by the end of the horizon: lengthen it (task.params.N) or lower the goal."
-    if any(n.startswith(("complementarity", "no_slip")) for n in names):
-        return ("the complementarity rows are the hardest to meet: start with a larger eps and continue "
-                "(relaxation.params.eps: [1.0e-2, 1.0e-4]) or use a hierarchical recipe.")
+    if hints:  # the hint of the worst-violated block that carries one
+        return hints[0]
     if result.status.value == "max_iter":
-        return "the iteration limit was reached while still improving: raise solver.params.max_iter."
+        return "the iteration limit was reached while still improving: raise the solver's iteration limit."
     if result.status.value == "infeasible":
-        return "IPOPT found the constraints locally infeasible: the goal or limits may be impossible."
+        return "the solver found the constraints locally infeasible: the goal or limits may be impossible."
     return "see the worst-violated constraints and active bounds above."
 
 

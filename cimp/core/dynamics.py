@@ -12,9 +12,15 @@ derived from the robot) and gives, for one knot,
 * :meth:`DynamicsModel.path` — algebraic rows that hold at every knot;
 * :meth:`DynamicsModel.configuration` — the configuration ``q`` (for kinematics, costs).
 
+* :meth:`DynamicsModel.velocity` and :meth:`DynamicsModel.torques` — where the joint
+  velocity ``v`` and the joint torques ``tau`` live among the blocks (a state of the full
+  model, a control of the centroidal one; no torques at all in the centroidal model), so
+  a transcription never guesses block names.
+
 The model knows nothing of contacts' complementarity, of the time grid or of solvers.
-Symbolic robot algorithms come from :class:`cimp.dynamics.spatial.SymbolicModel`,
-wrapped into named casadi Functions once per robot and cached.
+:meth:`DynamicsModel.create_data` returns the named casadi Functions of one robot
+(:class:`cimp.dynamics.symbolic.SymbolicRobot`): the model itself stays immutable and
+holds none of them.
 """
 
 from __future__ import annotations
@@ -41,20 +47,20 @@ class BlockSpec:
 
 @dataclass(frozen=True)
 class Defect:
-    """A named group of equality rows ``expr == 0``, divided by ``scale``."""
+    """A named group of equality rows ``expr == 0``, divided by ``scale``; ``hint`` is
+    what a user can change when these rows are the hardest to meet."""
 
     name: str
     expr: object
     scale: object = 1.0
     labels: list[str] | None = None
+    hint: str | None = None
 
 
 class DynamicsModel(Component):
     """Base class of dynamics models (``full``, ``centroidal``, ...). See the module docstring."""
 
     group = "dynamics"
-    #: whether the model has joint torques (a ``tau`` control block)
-    has_torques: bool = False
 
     @abstractmethod
     def state_blocks(self, robot) -> list[BlockSpec]:
@@ -91,54 +97,28 @@ class DynamicsModel(Component):
     def initial_values(self, robot, q, v) -> dict[str, np.ndarray]:
         """State and control block values of the robot at ``(q, v)`` (used for knot 0 and guesses)."""
 
+    @abstractmethod
+    def velocity(self, x: dict, u: dict):
+        """The joint velocity ``v`` (nv) among the state and control blocks of one knot."""
+
+    def torques(self, u: dict):
+        """The joint torques ``tau`` (nu) among the control blocks, or ``None`` when the
+        model has none (the default)."""
+        return None
+
+    @abstractmethod
+    def create_data(self, robot):
+        """The named casadi Functions of ``robot`` that this model and its callers use.
+
+        The returned object has at least ``rnea(q, v, a, f) -> tau``,
+        ``contact_points(q) -> p`` (3, n_contacts), ``com(q)``, ``centroidal_map(q)``,
+        ``trunk_height(q)``, ``difference_fn(q0, q1)``, ``integrate_fn(q, dv)`` and the
+        symbolic ``model`` (see :class:`cimp.dynamics.symbolic.SymbolicRobot`). Callers
+        keep it (a transcribed problem holds its own); the model stores nothing.
+        """
+
     def tangent(self, robot, name: str, prev, cur):
         """Difference ``cur - prev`` of one state block (``q`` uses the manifold difference)."""
         if name == "q":
-            return self.symbolic(robot).difference_fn(prev, cur)
+            return self.create_data(robot).difference_fn(prev, cur)
         return cur - prev
-
-    # -- shared symbolic robot, cached per robot -----------------------------------------
-    def symbolic(self, robot) -> SymbolicRobot:
-        """Named casadi Functions of ``robot`` (built on first use, cached on the robot)."""
-        cache = robot.__dict__.setdefault("_cimp_symbolic", None)
-        if cache is None:
-            cache = SymbolicRobot(robot)
-            robot.__dict__["_cimp_symbolic"] = cache
-        return cache
-
-
-class SymbolicRobot:
-    """Named casadi Functions of one robot, each built once.
-
-    Attributes (casadi.Function): ``rnea(q, v, a, f) -> tau`` where ``f`` stacks the
-    world forces (3 per contact frame, in ``robot.contact_frames`` order);
-    ``contact_points(q) -> p`` (3, n_contacts); ``com(q)``; ``centroidal_map(q)`` (6, nv);
-    ``trunk_height(q)``; ``difference_fn(q0, q1)``; ``integrate_fn(q, dv)``.
-    """
-
-    def __init__(self, robot):
-        import time
-
-        import casadi as ca
-
-        from cimp.dynamics.spatial import SymbolicModel
-
-        t0 = time.perf_counter()
-        m = SymbolicModel(robot.model)
-        self.model = m
-        nq, nv, nc = robot.nq, robot.nv, len(robot.contact_frames)
-        q, v, a = ca.SX.sym("q", nq), ca.SX.sym("v", nv), ca.SX.sym("a", nv)
-        f = ca.SX.sym("f", 3, nc)
-        q1, dv = ca.SX.sym("q1", nq), ca.SX.sym("dv", nv)
-        fext = {name: f[:, i] for i, name in enumerate(robot.contact_frames)}
-        self.rnea = ca.Function("rnea", [q, v, a, f], [m.rnea(q, v, a, fext)],
-                                ["q", "v", "a", "f"], ["tau"])
-        pts = ca.horzcat(*[m.frame_placement(q, name)[1] for name in robot.contact_frames])
-        self.contact_points = ca.Function("contact_points", [q], [pts], ["q"], ["p"])
-        self.com = ca.Function("com", [q], [m.com(q)], ["q"], ["com"])
-        self.centroidal_map = ca.Function("centroidal_map", [q], [m.centroidal_map(q)], ["q"], ["A"])
-        self.trunk_height = ca.Function(
-            "trunk_height", [q], [m.frame_placement(q, robot.meta.trunk_frame)[1][2]], ["q"], ["w"])
-        self.difference_fn = ca.Function("difference", [q, q1], [m.difference(q, q1)], ["q0", "q1"], ["dq"])
-        self.integrate_fn = ca.Function("integrate", [q, dv], [m.integrate(q, dv)], ["q", "dv"], ["q_next"])
-        self.build_time = time.perf_counter() - t0

@@ -32,6 +32,8 @@ class Block:
     knots: list[int] | None = None
     scale: np.ndarray | None = None
     labels: list[str] | None = None
+    #: for constraint blocks: what to try when this block is the hardest to meet
+    hint: str | None = None
 
     @property
     def size(self) -> int:
@@ -68,6 +70,7 @@ class NLPBuilder:
         self.con_blocks: dict[str, Block] = {}
         self._nx = self._np = self._ng = 0
         self._pending: dict[str, list] = {}
+        self._hints: dict[str, str] = {}
 
     # -- variables ------------------------------------------------------------------
     def variable(self, name: str, dim: int, *, knots: list[int] | None = None, lb=-np.inf, ub=np.inf,
@@ -92,8 +95,12 @@ class NLPBuilder:
             lst.append(arr)
         return sym * ca.DM(scale.T)
 
-    def parameter(self, name: str, dim: int = 1, *, value=0.0) -> ca.SX:
-        """Add a parameter block (changed between solves without rebuilding)."""
+    def parameter(self, name: str, dim: int = 1, *, value=None) -> ca.SX:
+        """Add a parameter block (changed between solves without rebuilding).
+
+        ``value`` is an optional default; a parameter without one must be given to every
+        :meth:`NLP.params` call (so a value cannot go stale in a reused NLP)."""
+        value = np.nan if value is None else value
         sym = ca.SX.sym(name, dim)
         self.par_blocks[name] = Block(name, slice(self._np, self._np + dim), (1, dim))
         self._np += dim
@@ -103,12 +110,16 @@ class NLPBuilder:
 
     # -- constraints ----------------------------------------------------------------
     def constraint(self, name: str, expr, *, lb=0.0, ub=0.0, knot: int | None = None, scale=1.0,
-                   labels: list[str] | None = None) -> None:
+                   labels: list[str] | None = None, hint: str | None = None) -> None:
         """Add rows ``lb <= expr / scale <= ub`` (bounds given in scaled units) to block ``name``.
 
         Rows added under the same name with different ``knot`` values form one block;
-        all additions to a block must have the same dimension.
+        all additions to a block must have the same dimension. ``hint`` says, in plain
+        language, what a user can change when this block is the hardest to meet (it is
+        quoted by the failure diagnosis); the first hint given for a block is kept.
         """
+        if hint is not None:
+            self._hints.setdefault(name, hint)
         expr = ca.vec(ca.SX(expr))
         dim = expr.shape[0]
         if dim == 0:
@@ -134,7 +145,7 @@ class NLPBuilder:
             n = dim * len(rows)
             self.con_blocks[name] = Block(name, slice(self._ng, self._ng + n), (len(rows), dim),
                                           knots if any(k is not None for k in knots) else None,
-                                          None, rows[0][4])
+                                          None, rows[0][4], self._hints.get(name))
             self._ng += n
             for expr, lb, ub, _, _ in rows:
                 self._g.append(expr)
@@ -206,25 +217,42 @@ class NLP:
         return x
 
     def params(self, values: dict[str, object] | None = None) -> np.ndarray:
-        """Parameter vector: defaults, updated by ``values`` (block name -> value)."""
+        """Parameter vector: defaults, updated by ``values`` (block name -> value).
+
+        Raises ``KeyError`` for an unknown name and ``ValueError`` when a parameter without
+        a default is not given."""
         p = self.p0.copy()
         for name, val in (values or {}).items():
             if name not in self.par_blocks:
                 raise KeyError(f"unknown NLP parameter {name!r}; parameters: {', '.join(self.par_blocks)}")
             p[self.par_blocks[name].rows] = val
+        missing = [n for n, b in self.par_blocks.items() if np.any(np.isnan(p[b.rows]))
+                   and not np.any(np.isnan(np.asarray((values or {}).get(n, 0.0), float)))]
+        if missing:
+            raise ValueError(f"NLP parameters without a value: {', '.join(missing)}")
         return p
+
+    def signature(self) -> tuple:
+        """Block layout: equal signatures mean iterates can be exchanged between the NLPs."""
+        return (tuple((n, b.shape) for n, b in self.var_blocks.items()),
+                tuple((n, b.shape) for n, b in self.con_blocks.items()))
 
     def constraint_violation(self, g: np.ndarray) -> np.ndarray:
         """Per-row violation ``max(lbg - g, g - ubg, 0)`` in scaled units."""
         g = np.asarray(g, float).reshape(-1)
         return np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0)
 
-    def locate_constraint(self, row: int) -> str:
-        """Name of constraint row ``row``, e.g. ``dynamics[23].kfe``."""
+    def constraint_block(self, row: int) -> Block | None:
+        """The constraint block holding row ``row`` (None when out of range)."""
         for b in self.con_blocks.values():
             if b.rows.start <= row < b.rows.stop:
-                return b.locate(row - b.rows.start)
-        return f"g[{row}]"
+                return b
+        return None
+
+    def locate_constraint(self, row: int) -> str:
+        """Name of constraint row ``row``, e.g. ``dynamics[23].kfe``."""
+        b = self.constraint_block(row)
+        return b.locate(row - b.rows.start) if b is not None else f"g[{row}]"
 
     def locate_variable(self, i: int) -> str:
         """Name of variable entry ``i``, e.g. ``tau[12].kfe``."""

@@ -1,21 +1,46 @@
-"""Phase and Pipeline: one optimization phase, and an ordered list of them.
+"""Phase: one optimization phase, and the workspace that holds what it builds.
 
 A :class:`Phase` is (dynamics, contact, relaxation with its eps schedule, terrain
 override, transcription, solver, warm start) — an "optimization phase" in the paper's
-sense. :meth:`Phase.run` transcribes it, takes its initial guess from the warm start,
-solves once per eps of the schedule (each solve warm-started primal-dual from the
-last, the NLP unchanged since eps is a parameter) and returns the Plan. A
-:class:`Pipeline` runs phases in order, each seeing the plans of those before it.
+sense. It is immutable; what running it builds (the transcribed :class:`Problem` for a
+robot, task structure and terrain, and the solver's data for that problem) lives in a
+:class:`PhaseData` that the caller keeps (:meth:`Phase.create_data`), so a later run with
+another goal reuses the NLP and the solver instance, and two callers never share state
+by accident.
+
+:meth:`Phase.run` transcribes (or reuses) the problem, takes its initial guess from the
+warm start, solves once per eps of the schedule (each solve warm-started primal-dual
+from the last, the NLP unchanged since eps is a parameter) and returns the Plan.
 """
 
 from __future__ import annotations
 
-import time
+import json
 from dataclasses import dataclass, field
 
+from cimp.core.component import validate_params
 from cimp.core.diagnosis import diagnose, format_diagnosis
 from cimp.core.errors import SolveFailed
 from cimp.core.solver import WarmStart
+
+
+class PhaseData:
+    """The workspace of one :class:`Phase`: problems by (robot, task structure, terrain)
+    key, each with its solver data and cost-term Function. Not thread-safe."""
+
+    def __init__(self):
+        self.problems: dict[str, tuple] = {}
+
+    def __len__(self) -> int:
+        return len(self.problems)
+
+
+def _structure_key(robot, task, terrain) -> str:
+    """Everything a transcribed problem depends on except the task's NLP parameters."""
+    params = task.parameters()
+    structure = {k: v for k, v in task.config.model_dump(mode="json").items() if k not in params}
+    return json.dumps([robot.key(), type(task).__module__ + ":" + type(task).__qualname__, structure,
+                       terrain.key()], sort_keys=True, default=str)
 
 
 @dataclass(frozen=True)
@@ -32,53 +57,56 @@ class Phase:
     terrain: object | None = None
     #: ``{N, h}`` overriding the task's grid for this phase
     grid: dict = field(default_factory=dict)
-    #: transcribed problems by (robot, task structure, terrain): a new goal is a new NLP
-    #: parameter value, not a new NLP
-    _problems: dict = field(default_factory=dict, compare=False, repr=False)
 
-    def problem(self, robot, task, terrain):
-        """``(problem, built)``: the transcribed problem of this phase, built once per robot, task
-        structure and terrain; ``built`` tells whether this call built it."""
-        import json
+    def create_data(self) -> PhaseData:
+        """A fresh, empty workspace for this phase."""
+        return PhaseData()
 
-        structure = {k: v for k, v in task.config.model_dump().items() if k not in task.parameters()}
-        key = (id(robot), type(task).__name__, json.dumps(structure, sort_keys=True, default=str),
-               type(terrain).__name__, json.dumps(terrain.config.model_dump(), sort_keys=True, default=str))
-        built = key not in self._problems
+    def task_for(self, task):
+        """``task`` on this phase's grid (itself when the phase keeps the task's grid)."""
+        if not self.grid:
+            return task
+        params = validate_params(type(task).Config, {**task.config.model_dump(), **self.grid},
+                                 f"phase {self.name!r} grid")
+        return type(task)(params)
+
+    def problem(self, robot, task, terrain, data: PhaseData):
+        """``(problem, solver_data, cost_terms, built)``: the transcribed problem of ``task``
+        (already on this phase's grid) from ``data``, built and stored there on first use,
+        with its solver data and cost-term Function."""
+        key = _structure_key(robot, task, terrain)
+        built = key not in data.problems
         if built:
-            t0 = time.perf_counter()
             prob = self.transcription.transcribe(robot, task, terrain, self.dynamics, self.contact,
                                                  self.relaxation)
-            prob.transcribe_time = time.perf_counter() - t0
-            self._problems[key] = (robot, prob)  # the robot is kept alive with its id
-        return self._problems[key][1], built
+            data.problems[key] = (prob, self.solver.create_data(prob.nlp), _cost_terms_function(prob.nlp))
+        return (*data.problems[key], built)
 
-    def run(self, robot, task, terrain, previous: list, *, log=None):
-        """Solve this phase; return its Plan (raises :class:`SolveFailed` keeping the last iterate)."""
-        from cimp.core.warmstarts import signature
+    def run(self, robot, task, terrain, previous: list, *, data: PhaseData | None = None, log=None):
+        """Solve this phase; return its Plan (raises :class:`SolveFailed` keeping the last iterate).
 
+        ``data`` is the phase's workspace (:meth:`create_data`); without it the problem is
+        built afresh and dropped afterwards.
+        """
         terrain = self.terrain or terrain
-        if self.grid:
-            from cimp.core.component import validate_params
-
-            params = validate_params(type(task).Config, {**task.config.model_dump(), **self.grid},
-                                     f"phase {self.name!r} grid")
-            task = type(task)(params)
-        problem, built = self.problem(robot, task, terrain)
+        task = self.task_for(task)
+        data = data if data is not None else self.create_data()
+        problem, solver_data, terms, built = self.problem(robot, task, terrain, data)
         build = problem.transcribe_time if built else 0.0
         nlp = problem.nlp
         if log:
             log(f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, built in {build:.2f} s")
         guess = self.warmstart.guess(problem, previous, robot, task)
         x0, lam_x, lam_g, level = guess.x0, guess.lam_x0, guess.lam_g0, guess.level
-        stats, result = [], None
+        stats, result, p = [], None, None
         for i, eps in enumerate(self.relaxation.schedule()):
             progress = None
             if log:
                 def progress(it, f, inf, eps=eps):
                     log(f"[{self.name} eps={eps:.0e}] it {it:4d}  cost {f: .6e}  inf {inf:.2e}")
-            p = problem.params(eps=eps, **task.parameters())
-            result = self.solver.solve(nlp, x0=x0, p=p, lam_x0=lam_x, lam_g0=lam_g, warm=level, progress=progress)
+            p = problem.params(task, eps=eps)
+            result = self.solver.solve(nlp, x0=x0, p=p, lam_x0=lam_x, lam_g0=lam_g, warm=level,
+                                       progress=progress, data=solver_data)
             stats.append({"phase": self.name, "eps": eps, "nlp_variables": nlp.nx, "nlp_constraints": nlp.ng,
                           "nlp_build_time": build if i == 0 else 0.0, **result.summary()})
             if log:
@@ -88,12 +116,13 @@ class Phase:
                 break
             x0, lam_x, lam_g, level = result.x, result.lam_x, result.lam_g, WarmStart.PRIMAL_DUAL
         plan = problem.reconstruct(result.x)
+        plan.task = task.describe()
         plan.eps = float(self.relaxation.schedule()[len(stats) - 1]) * robot.weight
         plan.solver = stats
         plan.metrics["cost"] = float(result.f)
-        plan.metrics["cost_terms"] = _cost_terms(nlp, result.x, p)
+        plan.metrics["cost_terms"] = _cost_terms(terms, result.x, p)
         plan.iterate = {"x": result.x, "lam_x": result.lam_x, "lam_g": result.lam_g,
-                        "signature": signature(nlp)}
+                        "signature": nlp.signature()}
         if not result.status.ok:
             d = diagnose(nlp, result)
             if log:
@@ -104,48 +133,21 @@ class Phase:
         return plan
 
 
-def _cost_terms(nlp, x, p) -> dict:
-    """Value of every named cost term at ``x``."""
+def _cost_terms_function(nlp):
+    """``(names, casadi.Function)`` evaluating every named cost term, or None without terms."""
     import casadi as ca
 
     names = list(nlp.cost_terms)
     if not names:
+        return None
+    return names, ca.Function("cost_terms", [nlp.x, nlp.p], [nlp.cost_terms[n] for n in names])
+
+
+def _cost_terms(terms, x, p) -> dict:
+    """Value of every named cost term at ``x``."""
+    if terms is None:
         return {}
-    fn = nlp.__dict__.get("_cost_terms_fn")
-    if fn is None:  # built once per NLP, reused by every solve of a cached problem
-        fn = ca.Function("cost_terms", [nlp.x, nlp.p], [nlp.cost_terms[n] for n in names])
-        nlp.__dict__["_cost_terms_fn"] = fn
+    names, fn = terms
     out = fn(x, p)
     out = out if isinstance(out, (list, tuple)) else [out]
     return {n: float(v) for n, v in zip(names, out)}
-
-
-@dataclass
-class PipelineResult:
-    """Plans of every phase, oldest first; ``plan`` is the last."""
-
-    plans: list = field(default_factory=list)
-
-    @property
-    def plan(self):
-        """The plan of the last phase."""
-        return self.plans[-1]
-
-
-@dataclass(frozen=True)
-class Pipeline:
-    """An ordered list of phases."""
-
-    phases: tuple
-
-    def run(self, robot, task, terrain, *, log=None) -> PipelineResult:
-        """Run the phases in order. On a failed phase, :class:`SolveFailed` carries the
-        plans of all phases so far (``exc.plans``), the failed one last."""
-        out = PipelineResult()
-        for phase in self.phases:
-            try:
-                out.plans.append(phase.run(robot, task, terrain, out.plans, log=log))
-            except SolveFailed as exc:
-                exc.plans = out.plans + [exc.plan]
-                raise
-        return out

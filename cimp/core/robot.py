@@ -1,8 +1,9 @@
 """Robot: a pinocchio model plus the metadata a planner needs.
 
 A robot is data: a URDF and a small YAML parameter file (contact frames, actuated
-joints, nominal posture, friction, ...). :class:`UrdfRobot` reads both; a robot plugin
-is usually a subclass that only says where its two files are.
+joints, nominal posture, friction, ...). A robot plugin is usually a subclass that only
+says where its two files are (``cimp.robots.hyl.HyL``); ``cimp.robots.urdf.UrdfRobot``
+takes both paths from its config.
 """
 
 from __future__ import annotations
@@ -70,8 +71,9 @@ class Robot(Component):
     """A pinocchio model plus metadata.
 
     Contract: :meth:`urdf_path` and :meth:`metadata_path` locate the two data files.
-    Everything else (model, limits, nominal posture, actuation matrix) is derived from
-    them once and cached. Limits may be narrowed through ``Config`` (e.g. to study a
+    Everything else (model, limits, nominal posture, actuation matrix) is a pure function
+    of them and of ``Config``, derived on first use (``functools.cached_property``); a
+    robot holds no other state, so two robots with equal :meth:`key` are interchangeable. Limits may be narrowed through ``Config`` (e.g. to study a
     weaker actuator) without editing the URDF.
     """
 
@@ -241,49 +243,6 @@ class Robot(Component):
         q[self.meta.base_height_index] -= lowest
         return q
 
-    def max_stance_trunk_height(self, *, ground: float = 0.0, samples: int = 121) -> float:
-        """Highest trunk height with every contact point on the ground, within joint limits.
-
-        A grid search over the actuated joints followed by coordinate refinement
-        (pinocchio forward kinematics); meant for robots with few actuated joints. The
-        result is cached per ``(ground, samples)``.
-        """
-        cache = self.__dict__.setdefault("_max_stance", {})
-        if (ground, samples) not in cache:
-            cache[(ground, samples)] = self._max_stance_search(ground, samples)
-        return cache[(ground, samples)]
-
-    def _max_stance_search(self, ground: float, samples: int) -> float:
-        lim = self.limits()
-        idx = [self.model.joints[self.model.getJointId(j)].idx_q for j in self.meta.actuated_joints]
-        if len(idx) > 3:
-            raise ModelError("max_stance_trunk_height searches a grid and supports at most 3 actuated joints")
-        q0 = self.nominal_q.copy()
-        q0[self.meta.base_height_index] = 0.0
-        trunk0 = self.trunk_height(q0)
-
-        def height(qa):
-            q = q0.copy()
-            q[idx] = qa
-            lowest = min(self.frame_position(q, f)[2] for f in self.contact_frames)
-            return trunk0 - lowest + ground
-
-        axes = [np.linspace(lim["q_lower"][i], lim["q_upper"][i], samples) for i in idx]
-        grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(idx))
-        best = max(grid, key=height)
-        step = np.array([(lim["q_upper"][i] - lim["q_lower"][i]) / samples for i in idx])
-        for _ in range(40):
-            improved = False
-            for d in range(len(idx)):
-                for s in (-1, 1):
-                    cand = best.copy()
-                    cand[d] = np.clip(cand[d] + s * step[d], lim["q_lower"][idx[d]], lim["q_upper"][idx[d]])
-                    if height(cand) > height(best):
-                        best, improved = cand, True
-            if not improved:
-                step /= 2
-        return float(height(best))
-
     def summary(self) -> dict:
         """A JSON-friendly description of the robot (``cimp robot NAME --json``)."""
         lim = self.limits()
@@ -311,24 +270,4 @@ class Robot(Component):
             "foot_radius": self.meta.foot_radius,
             "nominal_q": [float(x) for x in self.nominal_q],
             "nominal_trunk_height": self.trunk_height(self.nominal_q),
-            "max_stance_trunk_height": self.max_stance_trunk_height(),
         }
-
-
-class UrdfRobot(Robot):
-    """A robot given by explicit file paths in its config (no code needed).
-
-    Example config: ``{kind: urdf, params: {urdf: legs.urdf, metadata: legs.yaml}}``.
-    """
-
-    class Config(Robot.Config):
-        urdf: Path
-        """Path of the URDF."""
-        metadata: Path
-        """Path of the YAML parameter file (see :class:`RobotMetadata`)."""
-
-    def urdf_path(self) -> Path:
-        return Path(self.config.urdf).resolve()
-
-    def metadata_path(self) -> Path:
-        return Path(self.config.metadata).resolve()

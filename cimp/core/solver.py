@@ -6,8 +6,12 @@ Contract
 It receives the :class:`~cimp.core.nlp.NLP`, an initial point, the parameter vector
 and, for warm starts, the dual values and a :class:`WarmStart` level; each backend
 translates the level into its own options (IPOPT: ``warm_start_init_point``, a small
-``mu_init``, small bound pushes). Backends cache their compiled solver per NLP and
-option set. :meth:`Solver.available` reports whether the backend runs here.
+``mu_init``, small bound pushes). What a backend builds for an NLP (a casadi ``nlpsol``
+instance per option set) lives in a :class:`SolverData` made by
+:meth:`Solver.create_data` and kept by the caller: pass the same ``data`` to later solves
+of the same NLP to reuse it; without ``data`` a solve builds afresh. The solver object
+itself stays immutable. :meth:`Solver.available` reports whether the backend runs here.
+``cimp.solvers.nlpsol.NlpsolSolver`` is the public base of casadi-backed solvers.
 """
 
 from __future__ import annotations
@@ -76,13 +80,37 @@ class SolveResult:
                 "cost": self.f if math.isfinite(self.f) else None}
 
 
+class SolverData:
+    """The workspace of one solver on one NLP: backend instances by option key.
+
+    Not thread-safe: one solve at a time per data object.
+    """
+
+    def __init__(self, nlp):
+        self.nlp = nlp
+        self.instances: dict = {}
+
+    def get(self, key, build):
+        """The instance stored under ``key``, built by ``build()`` on first use; returns
+        ``(instance, build_time)`` with ``build_time`` 0 on reuse."""
+        if key in self.instances:
+            return self.instances[key], 0.0
+        t0 = time.perf_counter()
+        self.instances[key] = build()
+        return self.instances[key], time.perf_counter() - t0
+
+
 class Solver(Component):
     """Base class of NLP solvers. See the module docstring."""
 
     group = "solvers"
 
+    def create_data(self, nlp) -> SolverData:
+        """A fresh workspace of this solver for ``nlp``."""
+        return SolverData(nlp)
+
     def solve(self, nlp, *, x0, p, lam_x0=None, lam_g0=None, warm: WarmStart = WarmStart.COLD,
-              progress=None) -> SolveResult:
+              progress=None, data: SolverData | None = None) -> SolveResult:
         """Solve ``nlp`` from ``x0`` with parameters ``p``.
 
         Parameters
@@ -96,6 +124,8 @@ class Solver(Component):
         warm : WarmStart
         progress : callable, optional
             ``progress(iteration, objective, infeasibility)`` called every iteration.
+        data : SolverData, optional
+            The workspace of earlier solves of ``nlp`` (from :meth:`create_data`).
         """
         ok, why = self.available()
         if not ok:
@@ -108,11 +138,16 @@ class Solver(Component):
             raise ValueError(f"initial guess has non-finite entries: {', '.join(bad)}")
         if warm is WarmStart.PRIMAL_DUAL and (lam_x0 is None or lam_g0 is None):
             raise ValueError("a primal-dual warm start needs lam_x0 and lam_g0")
+        if data is None:
+            data = self.create_data(nlp)
+        elif data.nlp is not nlp:
+            raise ValueError("the solver data was made for another NLP")
         t0 = time.perf_counter()
-        res = self._solve(nlp, x0, np.asarray(p, float), lam_x0, lam_g0, warm, progress)
+        res = self._solve(data, x0, np.asarray(p, float), lam_x0, lam_g0, warm, progress)
         res.solve_time = time.perf_counter() - t0 - res.build_time
         return res
 
     @abstractmethod
-    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
-        """Backend solve; ``build_time`` must be set to the time spent creating the backend."""
+    def _solve(self, data: SolverData, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
+        """Backend solve of ``data.nlp``; ``build_time`` must be set to the time spent
+        creating the backend (0 when ``data`` already held it)."""

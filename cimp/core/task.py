@@ -7,6 +7,11 @@ NLP parameters (e.g. the goal height, so that a sweep never rebuilds the NLP) an
 adds its cost terms and task constraints to an NLP through :meth:`Task.add_to`. It
 speaks of the robot through ``w(q)`` features and knot variables only, never of a
 dynamics model's internals.
+
+A task also owns its meaning once a plan exists: :meth:`Task.metrics` reports what the
+task measures (a jump's apex, a hop's forward distance), written to ``summary.json``
+under ``metrics`` and printed by ``cimp plan``; :meth:`Task.plot` may draw a panel of its
+own in ``plot.png``. Nothing generic in cimp knows any task's notions.
 """
 
 from __future__ import annotations
@@ -72,3 +77,13 @@ class Task(Component):
     def describe(self) -> dict:
         """The task as recorded in ``plan.json``."""
         return self.spec()
+
+    def metrics(self, robot, plan) -> dict:
+        """What the task measures on a finished ``plan`` (JSON-friendly numbers, strings or
+        booleans by name); none by default."""
+        return {}
+
+    def plot(self, ax, robot, plan) -> bool:
+        """Draw the task's own panel on the matplotlib axes ``ax`` (time on the x axis);
+        return whether anything was drawn (the default draws nothing)."""
+        return False

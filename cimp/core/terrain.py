@@ -23,9 +23,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import casadi as ca
-import numpy as np
 
 from cimp.core.component import Component
+from cimp.core.geometry import terrain_distance, terrain_height
 
 
 @dataclass(frozen=True)
@@ -90,28 +90,11 @@ class Terrain(Component):
     # -- exact, numeric -----------------------------------------------------------
     def distance(self, p) -> float:
         """Exact signed distance (m) of point ``p`` (3,) to the solid, positive outside."""
-        return exact_distance(self.geometry(), p)
+        return terrain_distance(self.geometry(), p)[0]
 
     def height(self, x: float, y: float = 0.0) -> float:
         """Exact height of the terrain top at ``(x, y)`` (m)."""
-        geo = self.geometry()
-        h = geo["ground_height"]
-        for b in geo["boxes"]:
-            if b["min"][0] <= x <= b["max"][0] and b["min"][1] <= y <= b["max"][1]:
-                h = max(h, b["max"][2])
-        return h
-
-
-def exact_distance(geometry: dict, p) -> float:
-    """Signed distance of ``p`` to the union of the ground half-space and the boxes."""
-    p = np.asarray(p, float)
-    d = p[2] - geometry["ground_height"]
-    for b in geometry["boxes"]:
-        lo, hi = np.asarray(b["min"], float), np.asarray(b["max"], float)
-        c, half = (lo + hi) / 2, (hi - lo) / 2
-        q = np.abs(p - c) - half
-        d = min(d, float(np.linalg.norm(np.maximum(q, 0.0)) + min(q.max(), 0.0)))
-    return float(d)
+        return terrain_height(self.geometry(), x, y)
 
 
 AXIS = {"x": 0, "y": 1, "z": 2}

@@ -13,6 +13,7 @@ import casadi as ca
 import numpy as np
 
 from cimp.core.dynamics import BlockSpec, Defect, DynamicsModel
+from cimp.dynamics.symbolic import symbolic_robot
 from cimp.dynamics.full import robot_q_labels
 
 LINEAR = {"x": 0, "y": 1, "z": 2}
@@ -60,8 +61,16 @@ class CentroidalDynamics(DynamicsModel):
         vmax = robot.limits()["v_max"]
         return [BlockSpec("v", robot.nv, -vmax, vmax, 1.0, robot.joint_names_v)]
 
+    def create_data(self, robot):
+        """The robot's :class:`~cimp.dynamics.symbolic.SymbolicRobot` (shared per robot)."""
+        return symbolic_robot(robot)
+
+    def velocity(self, x, u):
+        """``v`` is a control block (the joint motion drives the centroidal state)."""
+        return u["v"]
+
     def defects(self, robot, x, dx, dt, u, forces):
-        sym = self.symbolic(robot)
+        sym = symbolic_robot(robot)
         lin, ang = _axes(robot)
         g = ca.DM(np.array(robot.model.gravity.linear))
         out = [Defect("kinematics", dx["q"] - dt * u["v"], 1.0, robot.joint_names_v)]
@@ -69,7 +78,9 @@ class CentroidalDynamics(DynamicsModel):
         if lin:
             out.append(Defect("com_kinematics", dx["com"] - dt * x["com_vel"]))
             rate = robot.mass * dx["com_vel"] / dt - (ftot + robot.mass * g)[lin]
-            out.append(Defect("linear_momentum", rate, robot.weight))
+            out.append(Defect("linear_momentum", rate, robot.weight,
+                              hint="the contact forces cannot move the centre of mass as asked: raise "
+                                   "contact.params.max_normal_force or lower the goal."))
         if ang:
             r = sym.com(x["q"])
             pts = sym.contact_points(x["q"])
@@ -79,7 +90,7 @@ class CentroidalDynamics(DynamicsModel):
         return out
 
     def path(self, robot, x, u):
-        sym = self.symbolic(robot)
+        sym = symbolic_robot(robot)
         lin, ang = _axes(robot)
         out = []
         if lin:
@@ -90,7 +101,7 @@ class CentroidalDynamics(DynamicsModel):
         return out
 
     def initial_values(self, robot, q, v):
-        sym = self.symbolic(robot)
+        sym = symbolic_robot(robot)
         lin, ang = _axes(robot)
         A = np.array(sym.centroidal_map(q))
         vals = {"q": np.asarray(q, float), "v": np.asarray(v, float)}

@@ -6,6 +6,8 @@ import casadi as ca
 import numpy as np
 
 from cimp.core.dynamics import BlockSpec, Defect, DynamicsModel
+from cimp.dynamics.numeric import even_stance_forces
+from cimp.dynamics.symbolic import symbolic_robot
 
 
 class FullDynamics(DynamicsModel):
@@ -17,8 +19,6 @@ class FullDynamics(DynamicsModel):
     * ``dynamics``: ``(ID(q, v, dv / dt, f) - S^T tau) / (m g) = 0``, with the contact
       forces entering the RNEA as external forces, so the mass matrix is never formed.
     """
-
-    has_torques = True
 
     class Config(DynamicsModel.Config):
         torque_scale: float = 100.0
@@ -36,22 +36,34 @@ class FullDynamics(DynamicsModel):
         return [BlockSpec("tau", robot.nu, -tmax, tmax, self.config.torque_scale,
                           list(robot.meta.actuated_joints))]
 
+    def create_data(self, robot):
+        """The robot's :class:`~cimp.dynamics.symbolic.SymbolicRobot` (shared per robot)."""
+        return symbolic_robot(robot)
+
+    def velocity(self, x, u):
+        """``v`` is a state block."""
+        return x["v"]
+
+    def torques(self, u):
+        """``tau`` is a control block."""
+        return u["tau"]
+
     def defects(self, robot, x, dx, dt, u, forces):
-        sym = self.symbolic(robot)
+        sym = symbolic_robot(robot)
         f = ca.horzcat(*[forces[name] for name in robot.contact_frames])
         tau_id = sym.rnea(x["q"], x["v"], dx["v"] / dt, f)
         S = ca.DM(robot.actuation)
         return [
             Defect("kinematics", dx["q"] - dt * x["v"], 1.0, robot.joint_names_v),
-            Defect("dynamics", tau_id - S.T @ u["tau"], robot.weight, robot.joint_names_v),
+            Defect("dynamics", tau_id - S.T @ u["tau"], robot.weight, robot.joint_names_v,
+                   hint="the dynamics cannot be met within the torque limits: the motion needs more "
+                        "effort than robot.params.effort_limits allow, or the goal is beyond reach."),
         ]
 
     def initial_values(self, robot, q, v):
-        sym = self.symbolic(robot)
+        sym = symbolic_robot(robot)
         # Torques holding the posture with the weight carried evenly by the contacts.
-        nc = len(robot.contact_frames)
-        f = np.zeros((3, nc))
-        f[2, :] = robot.weight / nc
+        f = even_stance_forces(robot)
         tau_id = np.array(sym.rnea(q, v, np.zeros(robot.nv), f)).reshape(-1)
         return {"q": np.asarray(q, float), "v": np.asarray(v, float), "tau": robot.actuation @ tau_id}
 

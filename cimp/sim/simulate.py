@@ -211,7 +211,7 @@ def planned_events(plan) -> dict:
     With backward Euler the force of knot k acts on ``(t[k-1], t[k]]``: a flight over knots
     ``a..b`` lifts off at ``t[a-1]`` and touches down at ``t[b]``.
     """
-    from cimp.core.sequence import contact_sequence
+    from cimp.analysis.sequence import contact_sequence
 
     seq = plan.contact_sequence or contact_sequence(plan)
     out = {}
@@ -229,8 +229,8 @@ def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
     """Metrics of a simulation against its plan (the ``sim.json`` content, see docs/simulation.md)."""
     import pinocchio as pin
 
-    from cimp.core.check import terrain_distance
-    from cimp.core.sequence import contact_sequence
+    from cimp.core.geometry import terrain_distance
+    from cimp.analysis.sequence import contact_sequence
 
     opt = res.options
     meta = _robot_meta(plan)

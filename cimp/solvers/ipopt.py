@@ -6,8 +6,8 @@ from typing import Any
 
 from pydantic import Field
 
-from cimp.core.solver import Solver, Status, WarmStart
-from cimp.solvers._casadi import _Progress, get_solver, run, solver_cache
+from cimp.core.solver import Status, WarmStart
+from cimp.solvers.nlpsol import NlpsolSolver
 
 _STATUS = {
     "Solve_Succeeded": Status.SUCCESS,
@@ -21,11 +21,7 @@ _STATUS = {
 }
 
 
-def _status(raw, stats):
-    return _STATUS.get(raw, Status.ERROR)
-
-
-class Ipopt(Solver):
+class Ipopt(NlpsolSolver):
     """IPOPT via ``casadi.nlpsol('ipopt')``.
 
     Warm starts: ``PRIMAL`` and ``PRIMAL_DUAL`` set ``warm_start_init_point`` with small
@@ -34,7 +30,10 @@ class Ipopt(Solver):
     warm start is pushed back into the interior and mostly wasted.
     """
 
-    class Config(Solver.Config):
+    plugin = "ipopt"
+    reports_progress = True
+
+    class Config(NlpsolSolver.Config):
         max_iter: int = Field(default=1000, ge=1)
         """Maximum IPOPT iterations."""
         tol: float = Field(default=1.0e-8, gt=0.0)
@@ -57,12 +56,6 @@ class Ipopt(Solver):
         options: dict[str, Any] = Field(default_factory=dict)
         """Further IPOPT options, passed through (e.g. ``{mu_strategy: adaptive}``)."""
 
-    @classmethod
-    def available(cls):
-        import casadi as ca
-
-        return (True, "") if ca.has_nlpsol("ipopt") else (False, "casadi was built without IPOPT")
-
     def ipopt_options(self, warm: WarmStart) -> dict:
         """The IPOPT options of one solve."""
         c = self.config
@@ -78,17 +71,14 @@ class Ipopt(Solver):
         opts.update(c.options)
         return opts
 
-    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress):
-        opts = {"ipopt": self.ipopt_options(warm), "print_time": False}
-        key = ("ipopt", repr(sorted(opts["ipopt"].items())), progress is not None)
-        cb = None
-        if progress is not None:
-            cbs = solver_cache(nlp).setdefault("_callbacks", {})
-            cb = cbs.get(key) or _Progress(nlp, progress)
-            cbs[key] = cb
-            cb.fn, cb.it = progress, 0
-            opts["iteration_callback"] = cb
-        fn, build = get_solver(nlp, "ipopt", opts, key)
-        if warm is WarmStart.PRIMAL:
-            lam_x0 = lam_g0 = None
-        return run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "ipopt", build)
+    def options(self, warm: WarmStart) -> dict:
+        """casadi's nlpsol options: :meth:`ipopt_options` under ``ipopt``."""
+        return {"ipopt": self.ipopt_options(warm), "print_time": False}
+
+    def status(self, raw, stats, result, nlp) -> Status:
+        """IPOPT's return status mapped onto :class:`~cimp.core.solver.Status`."""
+        return _STATUS.get(raw, Status.ERROR)
+
+    def duals(self, nlp, lam_x0, lam_g0, warm):
+        """Multipliers only with a primal-dual warm start."""
+        return (lam_x0, lam_g0) if warm is WarmStart.PRIMAL_DUAL else (None, None)

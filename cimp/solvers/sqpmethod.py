@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from cimp.core.solver import Solver, Status
-from cimp.solvers._casadi import get_solver, run
+from cimp.core.solver import Status, WarmStart
+from cimp.solvers.nlpsol import NlpsolSolver
 
 # Options silencing each QP subsolver (the option names differ per plugin; passing
 # qrqp's to another plugin is an "Unknown option" error). ``options.qpsol_options``
@@ -29,6 +29,7 @@ def _drop_small(lam, inequality, threshold):
 
 
 def _status(raw, stats):
+    """cimp's status of an sqpmethod solve."""
     if stats.get("success"):
         return Status.SUCCESS
     if "max_iter" in raw.lower() or "maximum" in raw.lower():
@@ -38,14 +39,16 @@ def _status(raw, stats):
     return Status.ERROR
 
 
-class SqpMethod(Solver):
+class SqpMethod(NlpsolSolver):
     """casadi ``sqpmethod``: exact-Hessian SQP with a line search.
 
     Works best as a polishing phase warm-started near a solution (it has no barrier to
     keep complementarity pairs apart); from a standing guess prefer IPOPT.
     """
 
-    class Config(Solver.Config):
+    plugin = "sqpmethod"
+
+    class Config(NlpsolSolver.Config):
         max_iter: int = Field(default=200, ge=1)
         """Maximum SQP iterations."""
         qpsol: str = "qrqp"
@@ -63,13 +66,8 @@ class SqpMethod(Solver):
         options: dict[str, Any] = Field(default_factory=dict)
         """Further sqpmethod options, passed through."""
 
-    @classmethod
-    def available(cls):
-        import casadi as ca
-
-        return (True, "") if ca.has_nlpsol("sqpmethod") else (False, "casadi has no sqpmethod plugin")
-
-    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress):
+    def options(self, warm: WarmStart) -> dict:
+        """sqpmethod's options, with a quiet QP subsolver (``options.qpsol_options`` merged in)."""
         c = self.config
         opts = {"max_iter": c.max_iter, "qpsol": c.qpsol, "tol_pr": c.tol_pr, "tol_du": c.tol_du,
                 "print_time": False, "print_header": False, "print_iteration": False, "print_status": False,
@@ -79,11 +77,16 @@ class SqpMethod(Solver):
         qp_opts.update(options.pop("qpsol_options", {}) or {})
         opts["qpsol_options"] = qp_opts
         opts.update(options)
-        key = ("sqpmethod", repr(sorted((k, repr(v)) for k, v in opts.items())))
-        fn, build = get_solver(nlp, "sqpmethod", opts, key)
+        return opts
+
+    def status(self, raw, stats, result, nlp) -> Status:
+        """From casadi's ``success`` flag and the raw status text."""
+        return _status(raw, stats)
+
+    def duals(self, nlp, lam_x0, lam_g0, warm):
+        """Every given multiplier, with the small ones of inequality rows and bounds dropped."""
         if lam_x0 is not None:
-            lam_x0 = _drop_small(lam_x0, nlp.lbx < nlp.ubx, c.dual_drop)
+            lam_x0 = _drop_small(lam_x0, nlp.lbx < nlp.ubx, self.config.dual_drop)
         if lam_g0 is not None:
-            lam_g0 = _drop_small(lam_g0, nlp.lbg < nlp.ubg, c.dual_drop)
-        res = run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "sqpmethod", build)
-        return res
+            lam_g0 = _drop_small(lam_g0, nlp.lbg < nlp.ubg, self.config.dual_drop)
+        return lam_x0, lam_g0

@@ -9,11 +9,10 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-import casadi as ca
 from pydantic import Field
 
-from cimp.core.solver import Solver, SolveResult, Status, WarmStart
-from cimp.solvers._casadi import get_solver, run
+from cimp.core.solver import Status, WarmStart
+from cimp.solvers.nlpsol import NlpsolSolver
 
 
 def _status(raw: str, stats: dict) -> Status:
@@ -29,7 +28,7 @@ def _status(raw: str, stats: dict) -> Status:
     return Status.ERROR
 
 
-class Uno(Solver):
+class Uno(NlpsolSolver):
     """Uno (Vanaret and Leyffer) via ``casadi.nlpsol('uno')``, shipped in the casadi wheel.
 
     A ``preset`` picks Uno's combination of ingredients: ``filtersqp`` (trust-region
@@ -47,7 +46,9 @@ class Uno(Solver):
     against Uno's option list.
     """
 
-    class Config(Solver.Config):
+    plugin = "uno"
+
+    class Config(NlpsolSolver.Config):
         preset: Literal["filtersqp", "ipopt", "funnelsqp", "filterslp"] = "filtersqp"
         """Uno preset (its combination of globalization and subproblem methods)."""
         max_iterations: int = Field(default=1000, ge=1)
@@ -65,11 +66,6 @@ class Uno(Solver):
         options: dict[str, Any] = Field(default_factory=dict)
         """Further Uno options, passed through (e.g. ``{TR_radius: 1.0}``)."""
 
-    @classmethod
-    def available(cls) -> tuple[bool, str]:
-        """Whether casadi has its Uno plugin."""
-        return (True, "") if ca.has_nlpsol("uno") else (False, "casadi was built without the Uno plugin")
-
     def uno_options(self, warm: WarmStart) -> dict:
         """The Uno options of one solve."""
         c = self.config
@@ -85,10 +81,10 @@ class Uno(Solver):
         opts.update(c.options)
         return opts
 
-    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
-        opts = self.uno_options(warm)
-        key = ("uno", repr(sorted((k, repr(v)) for k, v in opts.items())))
-        fn, build = get_solver(nlp, "uno", {"uno": opts, "print_time": False}, key)
-        if warm is not WarmStart.PRIMAL_DUAL:
-            lam_x0 = lam_g0 = None
-        return run(fn, nlp, x0, p, lam_x0, lam_g0, _status, "uno", build)
+    def options(self, warm: WarmStart) -> dict:
+        """casadi's nlpsol options: :meth:`uno_options` under ``uno``."""
+        return {"uno": self.uno_options(warm), "print_time": False}
+
+    def status(self, raw, stats, result, nlp) -> Status:
+        """From casadi's statistics (see :func:`_status`)."""
+        return _status(raw, stats)

@@ -28,6 +28,8 @@ import math
 import casadi as ca
 import numpy as np
 
+from cimp.dynamics.numeric import even_stance_forces, external_forces
+
 #: the solution of ``min (1 - x)^2 + 100 (y - x^2)^2  s.t.  x^2 + y^2 <= 1.5``
 ROSENBROCK_DISK_SOLUTION = (0.9072339605518595, 0.8227554562949053)
 
@@ -54,26 +56,13 @@ def _finite_random_q(robot, rng, n: int) -> list[np.ndarray]:
     return out
 
 
-def _even_stance_forces(robot) -> np.ndarray:
-    """World forces (3, nc) carrying the robot's weight evenly over its contact frames."""
-    nc = len(robot.contact_frames)
-    f = np.zeros((3, nc))
-    f[2, :] = robot.weight / nc
-    return f
-
-
 def _stance_is_balanced(robot, q, f, *, atol: float) -> bool:
     """Whether the unactuated rows of pinocchio's RNEA at rest vanish under forces ``f``."""
     import pinocchio as pin
 
     model, data = robot.model, robot.model.createData()
     pin.framesForwardKinematics(model, data, q)
-    fext = [pin.Force.Zero() for _ in range(model.njoints)]
-    for i, frame in enumerate(robot.contact_frames):
-        fid = model.getFrameId(frame)
-        p = np.array(data.oMf[fid].translation)
-        joint = model.frames[fid].parentJoint
-        fext[joint] += data.oMi[joint].actInv(pin.Force(f[:, i], np.cross(p, f[:, i])))
+    fext = external_forces(model, data, {frame: f[:, i] for i, frame in enumerate(robot.contact_frames)})
     tau = pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv), fext)
     unactuated = np.ones(robot.nv, bool)
     unactuated[robot.actuated_v_indices] = False
@@ -89,8 +78,8 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     * state blocks: unique names, the first is ``q`` of size ``nq``; control blocks:
       unique names distinct from the states'; every block has ``dim >= 1``, bounds and
       scales broadcastable to ``(dim,)``, ``lb <= ub``, positive scales and ``dim``
-      labels when it has labels; ``has_torques`` iff a control block ``tau`` of size
-      ``nu`` exists;
+      labels when it has labels; :meth:`velocity` gives an ``(nv,)`` expression and
+      :meth:`torques` an ``(nu,)`` one or ``None``;
     * :meth:`initial_values` at the nominal posture at rest gives every state block
       (and any control block it gives) with the block's size and finite values;
     * :meth:`defects` and :meth:`path` return named rows whose labels match their size,
@@ -151,10 +140,6 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
         assert np.all(sc > 0) and np.all(np.isfinite(sc)), f"{who}: block {b.name!r} has non-positive scales {sc}"
         if b.labels is not None:
             assert len(b.labels) == b.dim, f"{who}: block {b.name!r} has {len(b.labels)} labels for dim {b.dim}"
-    has_tau = any(b.name == "tau" and b.dim == robot.nu for b in controls)
-    assert bool(model.has_torques) == has_tau, (
-        f"{who}: has_torques is {model.has_torques} but a control block 'tau' of size nu = {robot.nu} "
-        f"{'exists' if has_tau else 'does not exist'}")
 
     q0, v0 = robot.nominal_q, np.zeros(robot.nv)
     init = model.initial_values(robot, q0, v0)
@@ -172,6 +157,11 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     u = {b.name: ca.SX.sym(b.name, b.dim) for b in controls}
     dt = ca.SX.sym("dt")
     fsym = {frame: ca.SX.sym(f"f_{frame}", 3) for frame in robot.contact_frames}
+    vel = ca.SX(model.velocity(x, u))
+    assert vel.shape == (robot.nv, 1), f"{who}: velocity(x, u) has shape {vel.shape}, not ({robot.nv}, 1)"
+    tau = model.torques(u)
+    assert tau is None or ca.SX(tau).shape == (robot.nu, 1), (
+        f"{who}: torques(u) has shape {ca.SX(tau).shape}, not ({robot.nu}, 1) (or None for a model without torques)")
     rows, labels = [], []
     for where, items in (("defects", model.defects(robot, x, dx, dt, u, fsym)), ("path", model.path(robot, x, u))):
         names = [d.name for d in items]
@@ -207,7 +197,7 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
         assert np.all(np.isfinite(jac)), f"{who}: non-finite Jacobian entries at random sample {k}"
 
     rest = None
-    f_even = _even_stance_forces(robot)
+    f_even = even_stance_forces(robot)
     if _stance_is_balanced(robot, q0, f_even, atol=1e-9):
         args = [np.asarray(init[b.name], float) for b in states]
         args += [np.zeros(a.shape[0]) for a in dx.values()] + [0.025]
@@ -230,7 +220,7 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
 
 # -- contact models ---------------------------------------------------------------------
 def _contact_nlp(contact, robot, terrain, relaxation, eps: float, n_knots: int):
-    from cimp.core.dynamics import SymbolicRobot
+    from cimp.dynamics.symbolic import SymbolicRobot
     from cimp.core.nlp import NLPBuilder
 
     sym = SymbolicRobot(robot)
@@ -334,7 +324,7 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
         viol = nlp.constraint_violation(np.array(g_fn(xk, p)).reshape(-1))
         return xk, values, positions, viol
 
-    f_even = _even_stance_forces(robot)
+    f_even = even_stance_forces(robot)
     def feasible(viol, what):
         """Largest violation, asserting it is within ``atol``."""
         worst = int(np.argmax(viol)) if viol.size else 0

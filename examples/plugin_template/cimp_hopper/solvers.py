@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import time
 from typing import Any, Literal
 
-import casadi as ca
 import numpy as np
 from pydantic import Field
 
-from cimp.core.solver import Solver, SolveResult, Status, WarmStart
+from cimp.core.solver import Status, WarmStart
+from cimp.solvers.nlpsol import NlpsolSolver
 
 #: SLEQP's final states (casadi's ``return_status``) that mean a limit was hit.
 _LIMITS = ("iteration limit", "time limit", "manual abort")
@@ -46,7 +45,7 @@ def _status(raw: str, violation: float, feas_tol: float) -> Status:
     return Status.ERROR
 
 
-class Sleqp(Solver):
+class Sleqp(NlpsolSolver):
     """SLEQP (Hansknecht) via ``casadi.nlpsol('sleqp')``, shipped in the casadi wheel.
 
     Each iteration solves a linear program in an L-infinity trust region (LP solver
@@ -72,7 +71,9 @@ class Sleqp(Solver):
     ``enable_restoration_phase``, ``max_newton_iterations``.
     """
 
-    class Config(Solver.Config):
+    plugin = "sleqp"
+
+    class Config(NlpsolSolver.Config):
         max_iter: int = Field(default=1000, ge=1)
         """Maximum SLEQP iterations."""
         feas_tol: float = Field(default=1.0e-8, gt=0.0)
@@ -93,15 +94,6 @@ class Sleqp(Solver):
         options: dict[str, Any] = Field(default_factory=dict)
         """Further SLEQP settings (the ``sleqp`` dictionary), passed through."""
 
-    @classmethod
-    def available(cls) -> tuple[bool, str]:
-        """Whether casadi has its SLEQP plugin."""
-        try:
-            ok = ca.has_nlpsol("sleqp")
-        except RuntimeError:
-            ok = False
-        return (True, "") if ok else (False, "casadi was built without the SLEQP plugin")
-
     def sleqp_options(self, warm: WarmStart) -> dict:
         """The casadi options (with the ``sleqp`` settings) of one solve."""
         c = self.config
@@ -115,32 +107,14 @@ class Sleqp(Solver):
             opts["max_wall_time"] = c.time_limit
         return opts
 
-    def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress) -> SolveResult:
-        opts = self.sleqp_options(warm)
-        key = ("sleqp", repr(sorted((k, repr(v)) for k, v in opts.items())))
-        cache = nlp.__dict__.setdefault("_cimp_hopper_sleqp", {})
-        build = 0.0
-        if key not in cache:
-            t0 = time.perf_counter()
-            prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
-            cache[key] = ca.nlpsol(nlp.name.replace("/", "_") + "_sleqp", "sleqp", prob, opts)
-            build = time.perf_counter() - t0
-        fn = cache[key]
-        # lam_x0 / lam_g0 are not passed: casadi's SLEQP interface does not use them.
-        args = {"x0": x0, "p": p, "lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg}
-        try:
-            sol = fn(**args)
-            stats = fn.stats()
-        except RuntimeError as exc:
-            return SolveResult(Status.ERROR, f"exception: {str(exc).splitlines()[-1]}", x0, np.zeros(nlp.nx),
-                               np.zeros(nlp.ng), float("nan"), np.full(nlp.ng, np.nan), 0, 0.0, build, "sleqp")
-        raw = str(stats.get("return_status", "unknown"))
-        x = np.array(sol["x"]).reshape(-1)
-        g = np.array(sol["g"]).reshape(-1)
-        f = float(sol["f"])
-        status = _status(raw, _violation(nlp, g, x), self.config.feas_tol)
-        if not (np.all(np.isfinite(x)) and np.isfinite(f)):
-            status = Status.ERROR
-        keep = {k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))}
-        return SolveResult(status, raw, x, np.array(sol["lam_x"]).reshape(-1), np.array(sol["lam_g"]).reshape(-1),
-                           f, g, int(stats.get("iter_count", 0)), 0.0, build, "sleqp", keep)
+    def options(self, warm: WarmStart) -> dict:
+        """casadi's nlpsol options of one solve (see :meth:`sleqp_options`)."""
+        return self.sleqp_options(warm)
+
+    def status(self, raw, stats, result, nlp) -> Status:
+        """From SLEQP's final state and the iterate's violation (see :func:`_status`)."""
+        return _status(raw, _violation(nlp, result.g, result.x), self.config.feas_tol)
+
+    def duals(self, nlp, lam_x0, lam_g0, warm):
+        """None: casadi's SLEQP interface does not use warm-start multipliers."""
+        return None, None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from cimp.core.tasks import JumpTask
+from cimp.tasks.jump import JumpTask
 
 
 class HopTask(JumpTask):
@@ -48,3 +48,10 @@ class HopTask(JumpTask):
             upright += self.h * c.upright_weight * rotation[0, 2] ** 2
         nlp.cost("goal_x", forward)
         nlp.cost("upright", upright)
+
+    def metrics(self, robot, plan) -> dict:
+        """The ``jump`` metrics, and ``goal_x`` with the trunk's final world x
+        (``final_trunk_x``, m) and the forward distance covered (``distance_x``, m)."""
+        x = [robot.frame_position(q, robot.meta.trunk_frame)[0] for q in plan.q]
+        return {**super().metrics(robot, plan), "goal_x": float(self.config.goal_x),
+                "final_trunk_x": float(x[-1]), "distance_x": float(x[-1] - x[0])}

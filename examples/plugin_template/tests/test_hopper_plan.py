@@ -8,7 +8,7 @@ import pytest
 from cimp_hopper import CONFIGS
 
 from cimp.core.config import load
-from cimp.core.run import plan
+from cimp.run import plan
 
 
 @pytest.fixture(scope="module")
@@ -28,5 +28,9 @@ def test_hopper_lands_on_the_box_and_passes_the_check(hop):
     assert foothold["surface"] == "box0.top"
     assert 0.15 < foothold["foothold"][0] < 1.15 and foothold["foothold"][2] == pytest.approx(0.2, abs=1e-3)
     # Standing on the ground the trunk cannot rise above 0.70 m; on the box it ends higher.
-    assert s["final_trunk_height"] > s["max_stance_trunk_height"]
+    m = s["metrics"]
+    assert m["final_trunk_height"] > m["max_stance_trunk_height"]
+    # The hop task reports its own forward goal and the distance reached.
+    assert m["goal_x"] == pytest.approx(0.45, abs=1e-12)
+    assert abs(m["final_trunk_x"] - m["goal_x"]) < 0.05
     assert json.loads((out / "summary.json").read_text())["ok"]

@@ -35,7 +35,9 @@ def test_hopper_robot(hopper):
     assert s["joint_names"] == ["base_x", "base_z", "base_pitch", "hip", "leg"]
     assert s["mass"] == pytest.approx(11.0, abs=1e-12)
     assert s["nominal_trunk_height"] == pytest.approx(0.5, abs=1e-12)
-    assert s["max_stance_trunk_height"] == pytest.approx(0.7, abs=1e-9)
+    from cimp.tasks.jump import max_stance_trunk_height
+
+    assert max_stance_trunk_height(hopper) == pytest.approx(0.7, abs=1e-9)
 
 
 @pytest.mark.parametrize("kind", ["full", "centroidal"])

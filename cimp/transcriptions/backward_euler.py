@@ -31,15 +31,19 @@ class BackwardEuler(Transcription):
 
 
 class BackwardEulerProblem(Problem):
-    """One phase transcribed with backward Euler; built in the constructor."""
+    """One phase transcribed with backward Euler; built in the constructor.
+
+    Besides the :class:`~cimp.core.transcription.Problem` attributes it holds ``sym``
+    (the dynamics model's data: the robot's casadi Functions) and ``contact_data`` (the
+    contact model's numeric evaluators).
+    """
 
     def __init__(self, robot, task, terrain, dynamics, contact, relaxation):
         t0 = time.perf_counter()
-        self.robot, self.task, self.terrain = robot, task, terrain
         self.dynamics, self.contact, self.relaxation = dynamics, contact, relaxation
         N, h = task.N, task.h
-        self.N, self.h = N, h
-        self.sym = sym = dynamics.symbolic(robot)
+        self.sym = sym = dynamics.create_data(robot)
+        self.contact_data = contact.create_data(robot, terrain)
         knots = list(range(N + 1))
         b = NLPBuilder(f"{registry.kind_name('dynamics', type(dynamics))}/backward_euler")
         q0, v0 = task.initial_state(robot)
@@ -58,9 +62,8 @@ class BackwardEulerProblem(Problem):
             u[spec.name] = b.variable(spec.name, spec.dim, knots=knots, lb=spec.lb, ub=spec.ub,
                                       init=np.tile(init.get(spec.name, 0.0), (N + 1, 1)), scale=spec.scale,
                                       labels=spec.labels)
-        eps = b.parameter("eps", value=relaxation.schedule()[-1])
-        params = {name: b.parameter(name, value=val) for name, val in task.parameters().items()}
-        self.param_names = list(params)
+        eps = b.parameter("eps")
+        params = {name: b.parameter(name) for name in task.parameters()}
 
         col = lambda blocks, k: {n: v[:, k] for n, v in blocks.items()}
         points = []
@@ -76,24 +79,18 @@ class BackwardEulerProblem(Problem):
             dx = {n: dynamics.tangent(robot, n, xp[n], xk[n]) for n in self.state_names}
             if k > 0 or task.initial_equilibrium:
                 for d in dynamics.defects(robot, xk, dx, h, uk, forces[k]):
-                    b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
+                    b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
             for d in dynamics.path(robot, xk, uk):
-                b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels)
-            vk = xk["v"] if "v" in xk else uk["v"]
-            task_knots.append(Knot(k, dynamics.configuration(xk), vk, uk.get("tau"), forces[k]))
+                b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
+            task_knots.append(Knot(k, dynamics.configuration(xk), dynamics.velocity(xk, uk),
+                                   dynamics.torques(uk), forces[k]))
         task.add_to(b, robot, sym, task_knots, params)
-        self.nlp = b.build()
-        self.nlp.build_time = time.perf_counter() - t0
-        self._force_fns = None
+        nlp = b.build()
+        nlp.build_time = time.perf_counter() - t0
+        super().__init__(robot=robot, task=task, terrain=terrain, nlp=nlp, N=N, h=h,
+                         transcribe_time=nlp.build_time)
 
     # -- maps ------------------------------------------------------------------------
-    def params(self, eps: float | None = None, **task_params) -> np.ndarray:
-        """NLP parameter vector (eps in body-weight metres)."""
-        values = dict(task_params)
-        if eps is not None:
-            values["eps"] = eps
-        return self.nlp.params(values)
-
     def initial_guess(self, plan: Plan) -> np.ndarray:
         """Put ``plan`` (same grid) onto the variables: q, v, tau, forces, model blocks."""
         robot, dyn = self.robot, self.dynamics
@@ -110,7 +107,7 @@ class BackwardEulerProblem(Problem):
         values["q"] = plan.q
         positions = {f: c.position for f, c in plan.contacts.items()}
         forces = {f: c.force for f, c in plan.contacts.items()}
-        values.update(self.contact.guess(self.nlp, robot, self.terrain, forces, positions))
+        values.update(self.contact.guess(self.nlp, robot, self.terrain, forces, positions, data=self.contact_data))
         return self.nlp.pack(values)
 
     def reconstruct(self, x) -> Plan:
@@ -125,7 +122,8 @@ class BackwardEulerProblem(Problem):
         from cimp.core.plan import ContactTrack
 
         contacts = {}
-        for frame, (F, names) in self.contact.extract(vals, robot, self.terrain, positions).items():
+        for frame, (F, names) in self.contact.extract(vals, robot, self.terrain, positions,
+                                                      data=self.contact_data).items():
             contacts[frame] = ContactTrack(F, positions[frame], names)
         return Plan(
             robot=robot.name, joint_names=robot.joint_names_v, actuated_joints=list(robot.meta.actuated_joints),

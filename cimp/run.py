@@ -1,6 +1,9 @@
-"""Run a config end to end and write its files (``plan.json``, ``model.urdf``, ``summary.json``, ``plot.png``).
+"""Run a config end to end: plan, check, summarize and write the files (``plan.json``,
+``model.urdf``, ``summary.json``, ``plot.png``).
 
-This is what ``cimp plan`` does, as a function for scripts and benchmarks.
+This is what ``cimp plan`` does, as a function for scripts and benchmarks. It sits above
+``cimp.core`` (it uses the independent check and the plotting of :mod:`cimp.analysis`),
+and nothing in ``cimp.core`` imports it.
 """
 
 from __future__ import annotations
@@ -8,30 +11,14 @@ from __future__ import annotations
 import json
 import time
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from cimp.core.config import PlanConfig
+from cimp.core.config import PlanConfig, setup
 from cimp.core.errors import SolveFailed
-from cimp.core.pipeline import build_all
+from cimp.core.pipeline import PlanSetup, RunResult
 
-
-@dataclass
-class Outcome:
-    """Result of :func:`plan`: the plans of every phase, the final one, its summary."""
-
-    plans: list
-    summary: dict
-    ok: bool
-    error: str | None = None
-    files: dict = field(default_factory=dict)
-
-    @property
-    def plan(self):
-        """The final plan (of the last phase run), or None when no phase ran."""
-        return self.plans[-1] if self.plans else None
 
 
 def write_model(robot, path: Path) -> Path:
@@ -48,11 +35,11 @@ def write_model(robot, path: Path) -> Path:
 
 
 def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
-    """Key figures of a pipeline run (the ``summary.json`` content)."""
-    from cimp.core.sequence import contact_sequence
+    """Key figures of a pipeline run (the ``summary.json`` content): solver figures, the
+    discovered contact sequence, the check, and the task's own ``metrics``."""
+    from cimp.analysis.sequence import contact_sequence
 
     plan = plans[-1]
-    trunk = np.array([robot.trunk_height(q) for q in plan.q])
     seq = plan.contact_sequence or contact_sequence(plan, force_tol=0.01 * robot.weight)
     final = [i for i in seq if i.mode == "stance" and i.end == plan.N]
     phases = [s for p in plans for s in p.solver]
@@ -66,11 +53,7 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
         "build_time": sum(s["nlp_build_time"] + s["build_time"] for s in phases),
         "cost": plan.metrics.get("cost"),
         "cost_terms": plan.metrics.get("cost_terms", {}),
-        "goal_height": task.parameters().get("goal_height"),
-        "apex_trunk_height": float(trunk.max()),
-        "apex_time": float(plan.t[int(trunk.argmax())]),
-        "final_trunk_height": float(trunk[-1]),
-        "max_stance_trunk_height": robot.max_stance_trunk_height(),
+        "metrics": task.metrics(robot, plan),
         "flight": any(i.mode == "flight" for i in seq),
         "contact_sequence": [i.to_dict() for i in seq],
         "final_foothold": final[-1].to_dict() if final else None,
@@ -85,21 +68,27 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
     return out
 
 
-def plan(config: PlanConfig, out: str | Path | None = None, *, log=None, plot: bool = True,
-         check: bool = True) -> Outcome:
-    """Plan ``config``; write the files to ``out`` if given. Never loses a computed plan:
-    on a failed phase the last iterate is written, with the diagnosis in the summary."""
-    from cimp.core.check import check_plan
-    from cimp.core.sequence import contact_sequence
+def plan(config: PlanSetup | PlanConfig, out: str | Path | None = None, *, log=None, plot: bool = True,
+         check: bool = True, data=None) -> RunResult:
+    """Plan ``config`` (a :class:`~cimp.core.pipeline.PlanSetup` from
+    :func:`cimp.core.config.load`, or a validated :class:`~cimp.core.config.PlanConfig`);
+    write the files to ``out`` if given. Never loses a computed plan: on a failed phase
+    the last iterate is written, with the diagnosis in the summary. ``data`` is the
+    pipeline's workspace (:meth:`~cimp.core.pipeline.Pipeline.create_data`) to reuse
+    between calls."""
+    from cimp.analysis.check import check_plan
+    from cimp.analysis.sequence import contact_sequence
 
-    robot, terrain, task, pipeline = build_all(config)
+    s = config if isinstance(config, PlanSetup) else setup(config)
+    robot, terrain, task = s.robot, s.terrain, s.task
     t0 = time.perf_counter()
     error = None
     try:
-        plans = pipeline.run(robot, task, terrain, log=log).plans
+        result = s.pipeline.run(robot, task, terrain, data=data, log=log)
     except SolveFailed as exc:
-        plans, error = exc.plans, str(exc)
+        result, error = RunResult(exc.plans), str(exc)
     wall = time.perf_counter() - t0
+    plans = result.plans
     final = plans[-1]
     final.terrain = terrain.geometry()
     final.contact_sequence = contact_sequence(final, force_tol=0.01 * robot.weight)
@@ -118,7 +107,7 @@ def plan(config: PlanConfig, out: str | Path | None = None, *, log=None, plot: b
             model_path = write_model(robot, tmp)
         report = check_plan(final, model_path)
     summary = summarize(robot, task, plans, check=report, wall_time=wall)
-    final.metrics.update({k: summary[k] for k in ("apex_trunk_height", "max_stance_trunk_height")})
+    final.metrics.update(summary["metrics"])
     ok = error is None and (report is None or report.passed)
     summary["ok"] = ok
     if error:
@@ -132,12 +121,11 @@ def plan(config: PlanConfig, out: str | Path | None = None, *, log=None, plot: b
         (out_dir / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
         files["summary"] = out_dir / "summary.json"
         if plot:
-            from cimp.core.plotting import plot_plan
+            from cimp.analysis.plotting import plot_plan
 
-            files["plot"] = plot_plan(final, out_dir / "plot.png", goal=summary["goal_height"],
-                                      trunk_frame=robot.meta.trunk_frame,
-                                      model_path=files["model"])
-    return Outcome(plans, summary, ok, summary.get("error"), files)
+            files["plot"] = plot_plan(final, out_dir / "plot.png", task=task, robot=robot)
+    result.summary, result.ok, result.error, result.files = summary, ok, summary.get("error"), files
+    return result
 
 
 def _json_default(o):

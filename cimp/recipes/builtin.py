@@ -26,7 +26,7 @@ class Single(Recipe):
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of the phase."""
 
-    def phases(self, terrain_spec, context):
+    def phases(self, terrain, context):
         c = self.config
         return [PhaseSpec(name="full", relaxation=ComponentSpec(kind=c.relaxation, params=_eps(c.eps)),
                           solver=c.solver)]
@@ -56,13 +56,11 @@ class Hierarchical(Recipe):
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of both phases."""
 
-    def phases(self, terrain_spec, context):
-        from cimp.core.config import build
-
+    def phases(self, terrain, context):
         c = self.config
         explore = None
         if c.relax_terrain:
-            relaxed = build("terrains", terrain_spec, "terrain").exploration(c.smoothing)
+            relaxed = terrain.exploration(c.smoothing)
             explore = ComponentSpec(**relaxed) if relaxed else None
         return [
             PhaseSpec(name="centroidal", dynamics=ComponentSpec(kind="centroidal"),
@@ -133,19 +131,16 @@ class Discovery(Recipe):
         warm-started by ``resample``: contact constraints then hold every ``refine_h``, so
         the foot cannot cut a box corner between coarse knots."""
 
-    def phases(self, terrain_spec, context):
-        from cimp.core.config import build
-
+    def phases(self, terrain, context):
         c = self.config
-        terrain = build("terrains", terrain_spec, "terrain")
         out = []
         for i, st in enumerate(c.stages):
             relaxed = terrain.exploration(st.smoothing)
             explore = None
             if relaxed:
                 anchor = st.anchor_x if st.anchor_x is not None else c.anchor_x
-                if anchor is None and context.get("initial_contacts"):
-                    anchor = max(float(p[0]) for p in context["initial_contacts"].values())
+                if anchor is None and context.initial_contacts:
+                    anchor = max(p[0] for p in context.initial_contacts.values())
                 extra = {"shift": st.shift, "profile": st.profile,
                          "anchor_x": anchor if st.profile == "logistic" else None}
                 explore = ComponentSpec(kind=relaxed["kind"], params={**relaxed["params"], **extra})
@@ -157,7 +152,7 @@ class Discovery(Recipe):
         out.append(PhaseSpec(name="full", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                              solver=c.solver, warmstart=ComponentSpec(kind="centroidal_to_full")))
         if c.refine_h is not None:
-            horizon = context.get("horizon")
+            horizon = context.horizon
             if horizon is None:
                 raise ValueError("refine_h needs the task's horizon in the recipe context")
             n = int(round(horizon / c.refine_h))

@@ -8,6 +8,7 @@ from cimp.core.errors import ConfigError
 from cimp.core.plan import ContactTrack, Plan
 from cimp.core.solver import WarmStart
 from cimp.core.warmstart import Guess, WarmStartMap
+from cimp.dynamics.numeric import even_stance_forces, external_forces, inverse_dynamics_torques
 
 
 def standing_plan(robot, task, terrain_geometry) -> Plan:
@@ -16,59 +17,25 @@ def standing_plan(robot, task, terrain_geometry) -> Plan:
 
     q0, v0 = task.initial_state(robot)
     N, h = task.N, task.h
-    nc = len(robot.contact_frames)
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q0)
-    contacts, fext = {}, [pin.Force.Zero() for _ in range(robot.model.njoints)]
-    for frame in robot.contact_frames:
-        fid = robot.model.getFrameId(frame)
-        p = np.array(data.oMf[fid].translation)
-        f = np.array([0.0, 0.0, robot.weight / nc])
-        contacts[frame] = ContactTrack(np.tile(f, (N + 1, 1)), np.tile(p, (N + 1, 1)))
-        _add_world_force(robot.model, data, fext, fid, f, p)
-    tau_id = pin.rnea(robot.model, data, q0, v0 * 0, v0 * 0, fext)
-    tau = robot.actuation @ tau_id
+    split = even_stance_forces(robot)
+    forces = {frame: split[:, i] for i, frame in enumerate(robot.contact_frames)}
+    contacts = {frame: ContactTrack(np.tile(forces[frame], (N + 1, 1)),
+                                    np.tile(robot.frame_position(q0, frame), (N + 1, 1)))
+                for frame in robot.contact_frames}
+    fext = external_forces(robot.model, data, forces)
+    tau = robot.actuation @ pin.rnea(robot.model, data, q0, v0 * 0, v0 * 0, fext)
     return Plan(robot.name, robot.joint_names_v, list(robot.meta.actuated_joints), h,
                 np.arange(N + 1) * h, np.tile(q0, (N + 1, 1)), np.zeros((N + 1, robot.nv)),
                 np.tile(tau, (N + 1, 1)), contacts, terrain_geometry)
-
-
-def _add_world_force(model, data, fext, frame_id, f, p):
-    """Accumulate a world force ``f`` at world point ``p`` into pinocchio's joint-local ``fext``."""
-    import pinocchio as pin
-
-    joint = model.frames[frame_id].parentJoint
-    world = pin.Force(f, np.cross(p, f))
-    fext[joint] += data.oMi[joint].actInv(world)
-
-
-def inverse_dynamics_torques(robot, plan: Plan) -> np.ndarray:
-    """Least-squares joint torques (N+1, nu) of a plan from pinocchio's RNEA.
-
-    Backward-Euler accelerations ``(v[k] - v[k-1]) / h`` (zero at knot 0) and the plan's
-    contact forces as external forces; the actuated rows of the generalized force are
-    the torques (the unactuated rows are what the plan leaves unbalanced).
-    """
-    import pinocchio as pin
-
-    model, data = robot.model, robot.model.createData()
-    out = np.zeros((plan.N + 1, robot.nu))
-    for k in range(plan.N + 1):
-        a = (plan.v[k] - plan.v[k - 1]) / plan.h if k > 0 else np.zeros(robot.nv)
-        pin.framesForwardKinematics(model, data, plan.q[k])
-        fext = [pin.Force.Zero() for _ in range(model.njoints)]
-        for frame, c in plan.contacts.items():
-            fid = model.getFrameId(frame)
-            _add_world_force(model, data, fext, fid, c.force[k], np.array(data.oMf[fid].translation))
-        tau = pin.rnea(model, data, plan.q[k], plan.v[k], a, fext)
-        out[k] = np.linalg.lstsq(robot.actuation.T, tau, rcond=None)[0]
-    return out
 
 
 class Standing(WarmStartMap):
     """The standing guess: the initial posture held still (no earlier phase needed)."""
 
     def guess(self, problem, previous, robot, task):
+        """The standing plan on the problem's grid, cold."""
         plan = standing_plan(robot, task, problem.terrain.geometry())
         return Guess(problem.initial_guess(plan), WarmStart.COLD)
 
@@ -123,13 +90,7 @@ class SameStructure(WarmStartMap):
     def guess(self, problem, previous, robot, task):
         prev = _latest(previous, "same_structure")
         it = prev.iterate
-        if it is None or it["signature"] != signature(problem.nlp):
+        if it is None or it["signature"] != problem.nlp.signature():
             raise ConfigError("warmstart.kind", "'same_structure' needs a previous phase with the same NLP "
                               "blocks; use 'resample' or 'centroidal_to_full' between different phases")
         return Guess(it["x"], WarmStart.PRIMAL_DUAL, it["lam_x"], it["lam_g"])
-
-
-def signature(nlp) -> tuple:
-    """Block layout of an NLP: equal signatures mean iterates can be exchanged."""
-    return (tuple((n, b.shape) for n, b in nlp.var_blocks.items()),
-            tuple((n, b.shape) for n, b in nlp.con_blocks.items()))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cimp.core.check import terrain_distance
+from cimp.core.geometry import terrain_distance
 from cimp.core.plan import Interval, Plan
 
 
@@ -12,7 +12,7 @@ def contact_sequence(plan: Plan, *, force_tol: float | None = None, gap_tol: flo
     """Maximal runs of stance and flight knots of every contact frame.
 
     A knot is in stance when the normal force (the plan's world-frame force projected on
-    the outward normal of the nearest terrain face, :func:`~cimp.core.check.terrain_distance`)
+    the outward normal of the nearest terrain face, :func:`~cimp.core.geometry.terrain_distance`)
     exceeds ``force_tol`` **and** the signed distance of the plan's contact position to the
     exact terrain is below ``gap_tol``; otherwise it is in flight.
 

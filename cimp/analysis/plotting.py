@@ -1,0 +1,62 @@
+"""Figure of a plan: the task's own panel, contact heights over the terrain and normal forces."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from cimp.core.geometry import terrain_distance, terrain_height
+from cimp.core.plan import Plan
+from cimp.analysis.sequence import contact_sequence
+
+
+def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
+    """Save a PNG of a plan over time and return its path.
+
+    Panels: the task's own panel when it draws one (:meth:`~cimp.core.task.Task.plot`
+    with ``robot``, e.g. the jump's trunk height and goal); the height of every contact
+    frame with the terrain height under it (:func:`~cimp.core.geometry.terrain_height`);
+    the normal contact force in N (projection on the nearest terrain face's normal).
+    Stance intervals (``plan.contact_sequence``, or
+    :func:`~cimp.analysis.sequence.contact_sequence` when empty) are shaded, each knot
+    widened by h/2 on both sides.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.asarray(plan.t, float)
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.0, 7.5), constrained_layout=True)
+    ax_task, ax_foot, ax_force = axes
+    if task is None or robot is None or not task.plot(ax_task, robot, plan):
+        fig.delaxes(ax_task)
+        axes = [ax_foot, ax_force]
+    for i, (frame, track) in enumerate(plan.contacts.items()):
+        pos, force = np.asarray(track.position, float), np.asarray(track.force, float)
+        ax_foot.plot(t, pos[:, 2], color=f"C{i + 1}", lw=2, label=frame)
+        ground = [terrain_height(plan.terrain, p[0], p[1]) for p in pos]
+        ax_foot.plot(t, ground, color="0.35", lw=1.2, drawstyle="steps-mid", label=f"terrain under {frame}")
+        ax_foot.fill_between(t, ground, min(np.min(ground), np.min(pos[:, 2])) - 0.01, step="mid", color="0.85")
+        normal = [f @ terrain_distance(plan.terrain, p)[2] for p, f in zip(pos, force)]
+        ax_force.plot(t, normal, color=f"C{i + 1}", lw=2, marker=".", label=frame)
+    intervals = plan.contact_sequence or contact_sequence(plan)
+    half = 0.5 * plan.h
+    for k, interval in enumerate(iv for iv in intervals if iv.mode == "stance"):
+        for ax in axes:
+            ax.axvspan(max(interval.t_start - half, t[0]), min(interval.t_end + half, t[-1]), color="C2",
+                       alpha=0.15, lw=0, label="stance" if k == 0 and ax is ax_force else None)
+    ax_foot.set_ylabel("contact height [m]")
+    ax_force.set_ylabel("normal force [N]")
+    ax_force.set_xlabel("time [s]")
+    axes[0].set_title(f"{plan.robot}: {plan.dynamics} dynamics, N = {plan.N}, h = {plan.h:g} s")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    ax_force.set_xlim(t[0], t[-1])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,1 @@
+"""Built-in tasks (the ``cimp.tasks`` entry-point group): ``jump`` (:mod:`cimp.tasks.jump`)."""

@@ -1,0 +1,165 @@
+"""Built-in tasks."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+from pydantic import Field, model_validator
+
+from cimp.core.errors import ModelError
+from cimp.core.task import Task
+
+
+class JumpTask(Task):
+    """Reach and keep a trunk height: the paper's jumping and step-jumping tasks (eq. 10).
+
+    Cost ``h sum_{k=1..N} [ Q (w(q[k]) - goal)^2 + R ||tau[k]||^2 + V ||v[k]||^2 ]``
+    plus the terminal posture term ``Q_T ||q_a[N] - q_a*||^2`` over the actuated joints
+    (``q_a*`` the nominal posture), where ``w(q)`` is the trunk-frame height. The robot
+    starts at rest in its nominal standing posture and must be at rest over the last
+    ``rest_knots`` knots (zero velocity: with backward Euler, two such knots mean zero
+    acceleration, so the contact forces carry the robot's weight — it ends standing).
+    A goal above the highest standing trunk height is only reached by jumping; on a
+    step it is only kept by standing on the step top.
+    """
+
+    class Config(Task.Config):
+        goal_height: float = Field(default=0.85, gt=0.0)
+        """Desired trunk height ``w*`` (m). An NLP parameter."""
+        goal_weight: float = Field(default=100.0, ge=0.0)
+        """``Q`` (1/m^2)."""
+        torque_weight: float = Field(default=1.0e-4, ge=0.0)
+        """``R`` (1/(N m)^2)."""
+        velocity_weight: float = Field(default=1.0e-3, ge=0.0)
+        """``V``: a small regularisation of the joint velocities."""
+        terminal_weight: float = Field(default=0.1, ge=0.0)
+        """``Q_T`` of the terminal posture term (1/rad^2)."""
+        rest_knots: int = Field(default=2, ge=0)
+        """Number of final knots at zero velocity."""
+        drop_height: float = Field(default=0.0, ge=0.0)
+        """Start this far (m) above the standing posture, at rest: a drop (no initial equilibrium)."""
+
+        @model_validator(mode="after")
+        def _long_enough(self):
+            need = self.rest_knots + 2
+            if self.N < need:
+                raise ValueError(f"a horizon of N = {self.N} intervals cannot leave the ground and come to "
+                                 f"rest over {self.rest_knots} final knots; use N >= {need} (default 50)")
+            return self
+
+    @property
+    def initial_equilibrium(self) -> bool:
+        return self.config.drop_height == 0.0
+
+    def initial_state(self, robot):
+        q = robot.nominal_q.copy()
+        q[robot.meta.base_height_index] += self.config.drop_height
+        return q, np.zeros(robot.nv)
+
+    def parameters(self):
+        return {"goal_height": self.config.goal_height}
+
+    def add_to(self, nlp, robot, symbolic, knots, params):
+        c = self.config
+        goal = params["goal_height"]
+        act = robot.actuated_v_indices
+        qi = [robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints]
+        h = self.h
+        track = effort = vel = 0
+        for kn in knots[1:]:
+            track += h * c.goal_weight * (symbolic.trunk_height(kn.q) - goal) ** 2
+            vel += h * c.velocity_weight * ca.sumsqr(kn.v[act])
+            if kn.tau is not None:
+                effort += h * c.torque_weight * ca.sumsqr(kn.tau)
+        nlp.cost("goal", track)
+        nlp.cost("velocity", vel)
+        if not isinstance(effort, int):
+            nlp.cost("effort", effort)
+        q_nom = robot.nominal_q
+        last = knots[-1]
+        nlp.cost("terminal_posture", c.terminal_weight * ca.sumsqr(last.q[qi] - ca.DM(q_nom[qi])))
+        for kn in knots[len(knots) - c.rest_knots:] if c.rest_knots else []:
+            nlp.constraint("rest", kn.v, knot=kn.k, labels=robot.joint_names_v,
+                           hint="the robot cannot come to rest by the end of the horizon: lengthen it "
+                                "(task.params.N) or lower the goal.")
+
+    # -- what the task measures ------------------------------------------------------
+    def metrics(self, robot, plan) -> dict:
+        """The jump's figures of a plan (heights in m, times in s).
+
+        ``goal_height``; ``apex_trunk_height`` and ``apex_time`` (highest trunk knot);
+        ``final_trunk_height``; ``max_stance_trunk_height`` (the highest trunk height with
+        the contacts on the ground, :func:`max_stance_trunk_height`); ``countermovement``
+        (how far the trunk first drops below its initial height before the apex).
+        """
+        z = trunk_heights(robot, plan)
+        apex = int(np.argmax(z))
+        return {
+            "goal_height": float(self.config.goal_height),
+            "apex_trunk_height": float(z[apex]),
+            "apex_time": float(plan.t[apex]),
+            "final_trunk_height": float(z[-1]),
+            "max_stance_trunk_height": max_stance_trunk_height(robot),
+            "countermovement": float(max(0.0, z[0] - z[: apex + 1].min())),
+        }
+
+    def plot(self, ax, robot, plan) -> bool:
+        """The trunk height over time with the goal as a dashed line."""
+        ax.plot(plan.t, trunk_heights(robot, plan), color="C0", lw=2, label="trunk")
+        ax.axhline(self.config.goal_height, color="k", ls="--", lw=1.2,
+                   label=f"goal {self.config.goal_height:.3f} m")
+        ax.set_ylabel("trunk height [m]")
+        return True
+
+
+def trunk_heights(robot, plan) -> np.ndarray:
+    """World height (m) of the robot's trunk frame at every knot of ``plan``, (N+1,)."""
+    return np.array([robot.trunk_height(q) for q in np.asarray(plan.q, float)])
+
+
+_STANCE: dict[tuple, float] = {}
+
+
+def max_stance_trunk_height(robot, *, ground: float = 0.0, samples: int = 121) -> float:
+    """Highest trunk height with every contact point on the ground, within joint limits.
+
+    A grid search over the actuated joints followed by coordinate refinement (pinocchio
+    forward kinematics); meant for robots with at most 3 actuated joints. Computed once
+    per robot key, ``ground`` and ``samples`` in this process.
+    """
+    key = (robot.key(), float(ground), int(samples))
+    if key not in _STANCE:
+        _STANCE[key] = _max_stance_search(robot, ground, samples)
+    return _STANCE[key]
+
+
+def _max_stance_search(robot, ground: float, samples: int) -> float:
+    lim = robot.limits()
+    idx = [robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints]
+    if len(idx) > 3:
+        raise ModelError("max_stance_trunk_height searches a grid and supports at most 3 actuated joints")
+    q0 = robot.nominal_q.copy()
+    q0[robot.meta.base_height_index] = 0.0
+    trunk0 = robot.trunk_height(q0)
+
+    def height(qa):
+        q = q0.copy()
+        q[idx] = qa
+        lowest = min(robot.frame_position(q, f)[2] for f in robot.contact_frames)
+        return trunk0 - lowest + ground
+
+    axes = [np.linspace(lim["q_lower"][i], lim["q_upper"][i], samples) for i in idx]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(idx))
+    best = max(grid, key=height)
+    step = np.array([(lim["q_upper"][i] - lim["q_lower"][i]) / samples for i in idx])
+    for _ in range(40):
+        improved = False
+        for d in range(len(idx)):
+            for s in (-1, 1):
+                cand = best.copy()
+                cand[d] = np.clip(cand[d] + s * step[d], lim["q_lower"][idx[d]], lim["q_upper"][idx[d]])
+                if height(cand) > height(best):
+                    best, improved = cand, True
+        if not improved:
+            step /= 2
+    return float(height(best))
