@@ -34,7 +34,7 @@ import numpy as np
 
 DEFAULT_GOALS = {
     0.10: [round(0.775 + 0.01 * i, 3) for i in range(8)],  # 0.775 .. 0.845 (top stance 0.8495)
-    0.15: [round(0.80 + 0.01 * i, 3) for i in range(8)],   # 0.80 .. 0.87 (top stance 0.8995)
+    0.15: [round(0.80 + 0.01 * i, 3) for i in range(8)],  # 0.80 .. 0.87 (top stance 0.8995)
 }
 
 
@@ -65,23 +65,39 @@ def run_one(args):
     from cimp.core.config import load
     from cimp.run import plan
 
-    sets = [f"terrain.params.height={step}", f"task.params.goal_height={goal}", f"recipe.kind={recipe}",
-            *overrides]
+    sets = [
+        f"terrain.params.height={step}",
+        f"task.params.goal_height={goal}",
+        f"recipe.kind={recipe}",
+        *overrides,
+    ]
     cfg = load("hyl-step10", sets)
-    res = plan(cfg, f"{out}/step{int(round(step * 100))}_goal{goal:.3f}" if out else None, plot=False)
+    res = plan(
+        cfg, f"{out}/step{int(round(step * 100))}_goal{goal:.3f}" if out else None, plot=False
+    )
     s = res.summary
     chk = s.get("check", {})
     failed = [k for k, v in chk.get("quantities", {}).items() if not v["passed"]]
-    tolerated = [k for k in failed if k == "friction" and chk["quantities"][k]["value"] < friction_tol]
+    tolerated = [
+        k for k in failed if k == "friction" and chk["quantities"][k]["value"] < friction_tol
+    ]
     check_ok = bool(chk) and len(failed) == len(tolerated)
     ff = s.get("final_foothold") or {}
     phases = s.get("phases", [])
     iters = "/".join(str(p["iterations"]) for p in phases)
     return {
-        "step": step, "goal": goal, "status": s.get("status"), "surface": ff.get("surface"),
-        "foothold_x": (ff.get("foothold") or [np.nan])[0], "check": check_ok,
-        "check_failed": failed, "iterations": iters, "iterations_total": s.get("iterations"),
-        "solve_time": s.get("solve_time"), "cost": s.get("cost"), "apex": s.get("metrics", {}).get("apex_trunk_height"),
+        "step": step,
+        "goal": goal,
+        "status": s.get("status"),
+        "surface": ff.get("surface"),
+        "foothold_x": (ff.get("foothold") or [np.nan])[0],
+        "check": check_ok,
+        "check_failed": failed,
+        "iterations": iters,
+        "iterations_total": s.get("iterations"),
+        "solve_time": s.get("solve_time"),
+        "cost": s.get("cost"),
+        "apex": s.get("metrics", {}).get("apex_trunk_height"),
         "final_trunk": s.get("metrics", {}).get("final_trunk_height"),
         "worst": {k: chk["quantities"][k]["value"] for k in failed},
         "discovered": s.get("status") in OK_STATUS and ff.get("surface") == "box0.top" and check_ok,
@@ -91,22 +107,34 @@ def run_one(args):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--recipe", default="hierarchical")
-    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="extra config override (repeatable), e.g. recipe.params.smoothing=0.1")
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="extra config override (repeatable), e.g. recipe.params.smoothing=0.1",
+    )
     ap.add_argument("--steps", type=float, nargs="+", default=[0.10, 0.15])
     ap.add_argument("--goals", type=float, nargs="+", default=None, help="goals (all step heights)")
     ap.add_argument("--jobs", type=int, default=1, help="parallel processes")
     ap.add_argument("--friction-tol", type=float, default=1.0e-3)
     ap.add_argument("--out", default=None, help="directory for the plan files of every run")
     ap.add_argument("--json", default=None, help="write the rows as JSON")
-    ap.add_argument("--top-stance", action="store_true", help="print the highest stance on each step top")
+    ap.add_argument(
+        "--top-stance", action="store_true", help="print the highest stance on each step top"
+    )
     a = ap.parse_args(argv)
 
     if a.top_stance:
         for st in a.steps:
-            print(f"highest stance on the {st * 100:.0f} cm step top: {top_stance_height(st):.4f} m")
-    jobs = [(st, g, a.recipe, a.set, a.friction_tol, a.out)
-            for st in a.steps for g in (a.goals or DEFAULT_GOALS.get(round(st, 2), DEFAULT_GOALS[0.10]))]
+            print(
+                f"highest stance on the {st * 100:.0f} cm step top: {top_stance_height(st):.4f} m"
+            )
+    jobs = [
+        (st, g, a.recipe, a.set, a.friction_tol, a.out)
+        for st in a.steps
+        for g in (a.goals or DEFAULT_GOALS.get(round(st, 2), DEFAULT_GOALS[0.10]))
+    ]
     if a.jobs > 1:
         with ProcessPoolExecutor(a.jobs) as ex:
             rows = list(ex.map(run_one, jobs))
@@ -114,20 +142,30 @@ def main(argv=None) -> int:
         rows = [run_one(j) for j in jobs]
 
     print(f"recipe {a.recipe} {' '.join(a.set)}")
-    hdr = f"{'step':>5} {'goal':>6} {'status':>10} {'final surface':>14} {'x':>7} {'check':>6} " \
-          f"{'iterations':>14} {'time s':>7} {'cost':>8} {'apex':>6}"
+    hdr = (
+        f"{'step':>5} {'goal':>6} {'status':>10} {'final surface':>14} {'x':>7} {'check':>6} "
+        f"{'iterations':>14} {'time s':>7} {'cost':>8} {'apex':>6}"
+    )
     print(hdr)
     for r in rows:
-        print(f"{r['step']:5.2f} {r['goal']:6.3f} {str(r['status']):>10} {str(r['surface']):>14} "
-              f"{r['foothold_x']:7.3f} {'pass' if r['check'] else 'FAIL':>6} {r['iterations']:>14} "
-              f"{r['solve_time']:7.2f} {r['cost']:8.4f} {r['apex']:6.3f}"
-              + ("" if r["check"] else "  (" + ", ".join(f"{k} {v:.1e}" for k, v in r["worst"].items()) + ")"))
+        print(
+            f"{r['step']:5.2f} {r['goal']:6.3f} {str(r['status']):>10} {str(r['surface']):>14} "
+            f"{r['foothold_x']:7.3f} {'pass' if r['check'] else 'FAIL':>6} {r['iterations']:>14} "
+            f"{r['solve_time']:7.2f} {r['cost']:8.4f} {r['apex']:6.3f}"
+            + (
+                ""
+                if r["check"]
+                else "  (" + ", ".join(f"{k} {v:.1e}" for k, v in r["worst"].items()) + ")"
+            )
+        )
     for st in a.steps:
         sub = [r for r in rows if r["step"] == st]
         n = sum(r["discovered"] for r in sub)
         med_t = statistics.median(r["solve_time"] for r in sub)
         med_i = statistics.median(r["iterations_total"] for r in sub)
-        print(f"step {st:.2f}: discovered {n}/{len(sub)}; median solve {med_t:.2f} s, median iterations {med_i:.0f}")
+        print(
+            f"step {st:.2f}: discovered {n}/{len(sub)}; median solve {med_t:.2f} s, median iterations {med_i:.0f}"
+        )
     if a.json:
         with open(a.json, "w") as f:
             json.dump(rows, f, indent=1, default=float)

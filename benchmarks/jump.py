@@ -51,12 +51,18 @@ def ipopt_version() -> str:
     """IPOPT's version from its banner (a tiny solve in a subprocess, whose stdout is read)."""
     import casadi
 
-    code = ("import casadi as ca; x = ca.SX.sym('x'); "
-            "f = ca.nlpsol('f', 'ipopt', {'x': x, 'f': x**2}, {'ipopt': {'print_level': 5, 'max_iter': 1}}); "
-            "f(x0=1)")
+    code = (
+        "import casadi as ca; x = ca.SX.sym('x'); "
+        "f = ca.nlpsol('f', 'ipopt', {'x': x, 'f': x**2}, {'ipopt': {'print_level': 5, 'max_iter': 1}}); "
+        "f(x0=1)"
+    )
     try:
-        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60).stdout
-        m = re.search(r"Ipopt version ([0-9][0-9.]*)(?:, running with linear solver ([^\n]+?)\.?\n)?", out)
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, timeout=60
+        ).stdout
+        m = re.search(
+            r"Ipopt version ([0-9][0-9.]*)(?:, running with linear solver ([^\n]+?)\.?\n)?", out
+        )
         if m:
             return m.group(1) + (f" ({m.group(2)})" if m.group(2) else "")
     except (OSError, subprocess.SubprocessError):
@@ -68,9 +74,16 @@ def machine() -> dict:
     import casadi
     import pinocchio
 
-    return {"platform": platform.platform(), "machine": platform.machine(), "python": platform.python_version(),
-            "cpu_count": os.cpu_count(), "cpu_model": cpu_model(), "casadi": casadi.__version__,
-            "pinocchio": pinocchio.__version__, "ipopt": ipopt_version()}
+    return {
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "cpu_count": os.cpu_count(),
+        "cpu_model": cpu_model(),
+        "casadi": casadi.__version__,
+        "pinocchio": pinocchio.__version__,
+        "ipopt": ipopt_version(),
+    }
 
 
 def overrides(goal: float, solver: str | None) -> list[str]:
@@ -94,13 +107,21 @@ def motion_figures(robot, plan, summary) -> dict:
         depth = float(q[0, h] - q[:takeoff, h].min())
     last = [i for i in seq if i["frame"] == foot][-1] if seq else None
     final_speed = float(np.abs(v[-1]).max())
-    ends_at_rest = bool(last is not None and last["mode"] == "stance" and last["end"] == plan.N
-                        and final_speed < 1e-3)
-    return {"takeoff_knot": takeoff, "takeoff_time": float(plan.t[takeoff]) if takeoff is not None else None,
-            "landing_knot": (flights[0]["end"] + 1) if flights else None,
-            "countermovement_depth": depth,
-            "countermovement": bool(depth is not None and depth > 1e-4),
-            "final_max_abs_velocity": final_speed, "ends_in_stance_at_rest": ends_at_rest}
+    ends_at_rest = bool(
+        last is not None
+        and last["mode"] == "stance"
+        and last["end"] == plan.N
+        and final_speed < 1e-3
+    )
+    return {
+        "takeoff_knot": takeoff,
+        "takeoff_time": float(plan.t[takeoff]) if takeoff is not None else None,
+        "landing_knot": (flights[0]["end"] + 1) if flights else None,
+        "countermovement_depth": depth,
+        "countermovement": bool(depth is not None and depth > 1e-4),
+        "final_max_abs_velocity": final_speed,
+        "ends_in_stance_at_rest": ends_at_rest,
+    }
 
 
 def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
@@ -112,8 +133,9 @@ def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
     phases = pipeline.phases
     if len(phases) == 1 and isinstance(phases[0].warmstart, Standing):
         ph = phases[0]
-        problem = ph.transcription.transcribe(robot, task, ph.terrain or terrain, ph.dynamics, ph.contact,
-                                              ph.relaxation)
+        problem = ph.transcription.transcribe(
+            robot, task, ph.terrain or terrain, ph.dynamics, ph.contact, ph.relaxation
+        )
         nlp = problem.nlp
         solver_data = ph.solver.create_data(nlp)
         times, iters = [], []
@@ -122,8 +144,15 @@ def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
             x0, lx, lg, level = guess.x0, guess.lam_x0, guess.lam_g0, guess.level
             t = n = 0
             for eps in ph.relaxation.schedule():
-                res = ph.solver.solve(nlp, x0=x0, p=problem.params(task, eps=eps), lam_x0=lx, lam_g0=lg,
-                                      warm=level, data=solver_data)
+                res = ph.solver.solve(
+                    nlp,
+                    x0=x0,
+                    p=problem.params(task, eps=eps),
+                    lam_x0=lx,
+                    lam_g0=lg,
+                    warm=level,
+                    data=solver_data,
+                )
                 t, n = t + res.solve_time, n + res.iterations
                 if not res.status.ok:
                     break
@@ -164,8 +193,23 @@ def bench_goal(config_name: str, goal: float, solver: str | None, repeats: int) 
         "status": s["status"],
         "raw_status": phases[-1]["raw_status"] if phases else None,
         "ok": out.ok,
-        "phases": [{k: p.get(k) for k in ("phase", "solver", "eps", "status", "raw_status", "iterations",
-                                          "solve_time", "build_time", "nlp_build_time")} for p in phases],
+        "phases": [
+            {
+                k: p.get(k)
+                for k in (
+                    "phase",
+                    "solver",
+                    "eps",
+                    "status",
+                    "raw_status",
+                    "iterations",
+                    "solve_time",
+                    "build_time",
+                    "nlp_build_time",
+                )
+            }
+            for p in phases
+        ],
         "nlp_variables": first["nlp_variables"],
         "nlp_constraints": first["nlp_constraints"],
         "nlp_build_time": sum(p["nlp_build_time"] for p in phases),
@@ -200,31 +244,67 @@ def _f(x, fmt):
 
 
 def table(rows: list[dict]) -> str:
-    head = ["goal (m)", "status", "vars", "cons", "NLP build (s)", "solver build (s)", "iters",
-            "solve median (s)", "apex (m)", "flight", "take-off knot", "countermove (m)", "ends at rest",
-            "check", "dyn resid (N, N m)", "penetration (m)", "compl (N m) / limit"]
+    head = [
+        "goal (m)",
+        "status",
+        "vars",
+        "cons",
+        "NLP build (s)",
+        "solver build (s)",
+        "iters",
+        "solve median (s)",
+        "apex (m)",
+        "flight",
+        "take-off knot",
+        "countermove (m)",
+        "ends at rest",
+        "check",
+        "dyn resid (N, N m)",
+        "penetration (m)",
+        "compl (N m) / limit",
+    ]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for r in rows:
-        cells = [f"{r['goal']:.2f}", r["status"], str(r["nlp_variables"]), str(r["nlp_constraints"]),
-                 _f(r["nlp_build_time"], ".2f"), _f(r["solver_build_time"], ".2f"), str(r["iterations"]),
-                 _f(r["solve_time_median"], ".3f"), _f(r["apex_trunk_height"], ".4f"),
-                 "yes" if r["flight"] else "no", _f(r["takeoff_knot"], "d"),
-                 _f(r["countermovement_depth"], ".4f"), "yes" if r["ends_in_stance_at_rest"] else "no",
-                 "PASS" if r["check_passed"] else "FAIL " + ",".join(r["check_failed"]),
-                 _f(r["dynamics_residual"], ".1e"), _f(r["penetration"], ".1e"),
-                 f"{_f(r['complementarity'], '.2e')} / {_f(r['complementarity_limit'], '.2e')}"]
+        cells = [
+            f"{r['goal']:.2f}",
+            r["status"],
+            str(r["nlp_variables"]),
+            str(r["nlp_constraints"]),
+            _f(r["nlp_build_time"], ".2f"),
+            _f(r["solver_build_time"], ".2f"),
+            str(r["iterations"]),
+            _f(r["solve_time_median"], ".3f"),
+            _f(r["apex_trunk_height"], ".4f"),
+            "yes" if r["flight"] else "no",
+            _f(r["takeoff_knot"], "d"),
+            _f(r["countermovement_depth"], ".4f"),
+            "yes" if r["ends_in_stance_at_rest"] else "no",
+            "PASS" if r["check_passed"] else "FAIL " + ",".join(r["check_failed"]),
+            _f(r["dynamics_residual"], ".1e"),
+            _f(r["penetration"], ".1e"),
+            f"{_f(r['complementarity'], '.2e')} / {_f(r['complementarity_limit'], '.2e')}",
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    ap.add_argument("--goals", type=float, nargs="+", default=DEFAULT_GOALS, help="goal trunk heights (m)")
-    ap.add_argument("--repeats", type=int, default=5, help="timed solves per goal (median reported)")
+    ap.add_argument(
+        "--goals", type=float, nargs="+", default=DEFAULT_GOALS, help="goal trunk heights (m)"
+    )
+    ap.add_argument(
+        "--repeats", type=int, default=5, help="timed solves per goal (median reported)"
+    )
     ap.add_argument("--out", type=Path, help="write the results as JSON to this file")
-    ap.add_argument("--solver", default=None,
-                    help="solver kind of the single recipe (e.g. ipopt, sqpmethod); default: the config's")
-    ap.add_argument("--config", default="hyl-jump", help="preset name or config file (default hyl-jump)")
+    ap.add_argument(
+        "--solver",
+        default=None,
+        help="solver kind of the single recipe (e.g. ipopt, sqpmethod); default: the config's",
+    )
+    ap.add_argument(
+        "--config", default="hyl-jump", help="preset name or config file (default hyl-jump)"
+    )
     args = ap.parse_args(argv)
 
     info = machine()
@@ -232,18 +312,30 @@ def main(argv=None) -> int:
     for g in args.goals:
         row = bench_goal(args.config, g, args.solver, args.repeats)
         rows.append(row)
-        print(f"goal {g:.2f}: {row['status']}, {row['iterations']} it, median solve {row['solve_time_median']:.3f} s,"
-              f" apex {row['apex_trunk_height']:.4f} m, check {'PASS' if row['check_passed'] else 'FAIL'}",
-              file=sys.stderr, flush=True)
+        print(
+            f"goal {g:.2f}: {row['status']}, {row['iterations']} it, median solve {row['solve_time_median']:.3f} s,"
+            f" apex {row['apex_trunk_height']:.4f} m, check {'PASS' if row['check_passed'] else 'FAIL'}",
+            file=sys.stderr,
+            flush=True,
+        )
     md = table(rows)
     print(md)
     print()
-    print(f"machine: {info['platform']}, {info['cpu_model']}, {info['cpu_count']} CPUs; casadi {info['casadi']}, "
-          f"pinocchio {info['pinocchio']}, IPOPT {info['ipopt']}")
+    print(
+        f"machine: {info['platform']}, {info['cpu_model']}, {info['cpu_count']} CPUs; casadi {info['casadi']}, "
+        f"pinocchio {info['pinocchio']}, IPOPT {info['ipopt']}"
+    )
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        result = {"config": args.config, "solver": args.solver or "config default", "repeats": args.repeats,
-                  "goals": args.goals, "machine": info, "results": rows, "table": md}
+        result = {
+            "config": args.config,
+            "solver": args.solver or "config default",
+            "repeats": args.repeats,
+            "goals": args.goals,
+            "machine": info,
+            "results": rows,
+            "table": md,
+        }
         args.out.write_text(json.dumps(result, indent=1, default=float))
     return 0
 

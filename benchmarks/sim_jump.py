@@ -44,12 +44,16 @@ def row(metrics: dict) -> dict:
     e = metrics["events"]["foot"]
     v = metrics["velocity"]
     return {
-        "apex_plan": metrics["apex"]["planned"], "apex_sim": metrics["apex"]["simulated"],
+        "apex_plan": metrics["apex"]["planned"],
+        "apex_sim": metrics["apex"]["simulated"],
         "apex_error": metrics["apex"]["error"],
-        "liftoff_error": e["liftoff_error"], "touchdown_error": e["touchdown_error"],
-        "touchdown_sim": e["touchdown"][:1], "touchdown_plan": e["planned_touchdown"][:1],
+        "liftoff_error": e["liftoff_error"],
+        "touchdown_error": e["touchdown_error"],
+        "touchdown_sim": e["touchdown"][:1],
+        "touchdown_plan": e["planned_touchdown"][:1],
         "rms": metrics["tracking_rms"],
-        "v_peak": {j: v[j]["max_abs"] for j in v}, "v_plan": {j: v[j]["planned_max_abs"] for j in v},
+        "v_peak": {j: v[j]["max_abs"] for j in v},
+        "v_plan": {j: v[j]["planned_max_abs"] for j in v},
         "v_ratio": max(v[j]["ratio"] for j in v),
         "standing": metrics["standing"],
     }
@@ -67,21 +71,33 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/sim_jump.json"))
     a = ap.parse_args(argv)
     results = []
-    print(f"{'preset':<18}{'goal':>5} {'variant':<13}{'apex plan':>10}{'sim':>8}{'err':>8}{'TD err':>8}"
-          f"{'rms z':>7}{'rms hfe':>8}{'rms kfe':>8}{'|v|hfe':>7}{'|v|kfe':>7}  standing")
+    print(
+        f"{'preset':<18}{'goal':>5} {'variant':<13}{'apex plan':>10}{'sim':>8}{'err':>8}{'TD err':>8}"
+        f"{'rms z':>7}{'rms hfe':>8}{'rms kfe':>8}{'|v|hfe':>7}{'|v|kfe':>7}  standing"
+    )
     for preset in a.presets:
         for goal in a.goals:
             d = plan_dir(preset, goal, a.work)
             plan = Plan.load(d)
             for name in a.variants:
                 m = simulate(plan, d / "model.urdf", SimOptions(**VARIANTS[name])).metrics
-                r = {"preset": preset, "goal": goal, "variant": name, "h": plan.h, "N": plan.N, **row(m)}
+                r = {
+                    "preset": preset,
+                    "goal": goal,
+                    "variant": name,
+                    "h": plan.h,
+                    "N": plan.N,
+                    **row(m),
+                }
                 results.append(r)
                 td = r["touchdown_error"]
-                print(f"{preset:<18}{goal:>5.2f} {name:<13}{r['apex_plan']:>10.4f}{r['apex_sim']:>8.4f}"
-                      f"{r['apex_error']:>+8.4f}{(f'{td:+.3f}' if td is not None else '-'):>8}"
-                      f"{r['rms']['slider']:>7.4f}{r['rms']['hfe']:>8.4f}{r['rms']['kfe']:>8.4f}"
-                      f"{r['v_peak']['hfe']:>7.2f}{r['v_peak']['kfe']:>7.2f}  {r['standing']}", flush=True)
+                print(
+                    f"{preset:<18}{goal:>5.2f} {name:<13}{r['apex_plan']:>10.4f}{r['apex_sim']:>8.4f}"
+                    f"{r['apex_error']:>+8.4f}{(f'{td:+.3f}' if td is not None else '-'):>8}"
+                    f"{r['rms']['slider']:>7.4f}{r['rms']['hfe']:>8.4f}{r['rms']['kfe']:>8.4f}"
+                    f"{r['v_peak']['hfe']:>7.2f}{r['v_peak']['kfe']:>7.2f}  {r['standing']}",
+                    flush=True,
+                )
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(results, indent=1))
     print(f"wrote {a.out}")

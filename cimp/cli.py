@@ -34,17 +34,27 @@ def _cmd_robot(args) -> int:
         print(json.dumps(s, indent=1))
         return 0
     print(f"robot {s['name']}: {s['urdf']}")
-    print(f"  mass {s['mass']:.4f} kg (m g = {s['weight']:.3f} N); nq={s['nq']} nv={s['nv']} nu={s['nu']}")
-    print(f"  joints (v order): {', '.join(s['joint_names'])}; actuated: {', '.join(s['actuated_joints'])}")
-    print(f"  contact frames: {', '.join(s['contact_frames'])} (foot radius {s['foot_radius']} m); "
-          f"friction {s['friction']}; free base axes: {', '.join(s['base_axes'])}")
+    print(
+        f"  mass {s['mass']:.4f} kg (m g = {s['weight']:.3f} N); nq={s['nq']} nv={s['nv']} nu={s['nu']}"
+    )
+    print(
+        f"  joints (v order): {', '.join(s['joint_names'])}; actuated: {', '.join(s['actuated_joints'])}"
+    )
+    print(
+        f"  contact frames: {', '.join(s['contact_frames'])} (foot radius {s['foot_radius']} m); "
+        f"friction {s['friction']}; free base axes: {', '.join(s['base_axes'])}"
+    )
     lo, hi = s["position_limits"]["lower"], s["position_limits"]["upper"]
     for i, name in enumerate(s["joint_names"]):
         print(f"  {name:<10} q in [{lo[i]}, {hi[i]}]  |v| <= {s['velocity_limits'][i]}")
     print(f"  effort limits: {s['effort_limits']}")
-    print(f"  nominal q: {[round(x, 4) for x in s['nominal_q']]}; trunk height {s['nominal_trunk_height']:.4f} m")
+    print(
+        f"  nominal q: {[round(x, 4) for x in s['nominal_q']]}; trunk height {s['nominal_trunk_height']:.4f} m"
+    )
     if "max_stance_trunk_height" in s:
-        print(f"  highest trunk height standing on the ground: {s['max_stance_trunk_height']:.4f} m")
+        print(
+            f"  highest trunk height standing on the ground: {s['max_stance_trunk_height']:.4f} m"
+        )
     return 0
 
 
@@ -60,11 +70,25 @@ def _cmd_plugins(args) -> int:
             ok, why = False, f"import failed: {exc}"
         rows.append((e.group, e.name, e.distribution, "yes" if ok else f"no ({why})", e.value))
     if args.json:
-        print(json.dumps([dict(zip(("group", "name", "distribution", "available", "target"), r)) for r in rows],
-                         indent=1))
+        print(
+            json.dumps(
+                [
+                    dict(zip(("group", "name", "distribution", "available", "target"), r))
+                    for r in rows
+                ],
+                indent=1,
+            )
+        )
         return 0
-    widths = [max(len(r[i]) for r in rows + [("group", "name", "distribution", "available", "")]) for i in range(4)]
-    print("  ".join(h.ljust(w) for h, w in zip(("group", "name", "distribution", "available"), widths)))
+    widths = [
+        max(len(r[i]) for r in rows + [("group", "name", "distribution", "available", "")])
+        for i in range(4)
+    ]
+    print(
+        "  ".join(
+            h.ljust(w) for h, w in zip(("group", "name", "distribution", "available"), widths)
+        )
+    )
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
     return 0
@@ -95,17 +119,23 @@ def _cmd_plan(args) -> int:
         overrides.append(f"recipe={{kind: {args.recipe}}}")  # a recipe brings its own params
     setup = load(args.config, overrides)
     if args.recipe and setup.config.pipeline is not None:
-        raise CimpError("--recipe cannot be combined with a config that writes its pipeline by hand")
+        raise CimpError(
+            "--recipe cannot be combined with a config that writes its pipeline by hand"
+        )
     log = None if args.quiet else (lambda s: print(s, flush=True))
     outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
     s = outcome.summary
-    print(f"status: {s['status']}; {s['iterations']} iterations; solve {s['solve_time']:.3f} s, "
-          f"build {s['build_time']:.2f} s; cost {s['cost']:.6g}; flight: {s['flight']}")
+    print(
+        f"status: {s['status']}; {s['iterations']} iterations; solve {s['solve_time']:.3f} s, "
+        f"build {s['build_time']:.2f} s; cost {s['cost']:.6g}; flight: {s['flight']}"
+    )
     if s["metrics"]:
         print("metrics: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in s["metrics"].items()))
     ff = s.get("final_foothold")
     if ff:
-        print(f"final foothold: {ff['surface']} at x = {ff['foothold'][0]:.4f} m, z = {ff['foothold'][2]:.4f} m")
+        print(
+            f"final foothold: {ff['surface']} at x = {ff['foothold'][0]:.4f} m, z = {ff['foothold'][2]:.4f} m"
+        )
     if "check" in s:
         print(f"independent check: {'PASS' if s['check']['passed'] else 'FAIL'}")
     if args.out:
@@ -128,7 +158,9 @@ def _cmd_check(args) -> int:
     plan = Plan.load(path)
     model = path / "model.urdf" if path.is_dir() else path.parent / "model.urdf"
     if not model.is_file():
-        raise CimpError(f"{model} is missing: the check needs the exact model written beside plan.json")
+        raise CimpError(
+            f"{model} is missing: the check needs the exact model written beside plan.json"
+        )
     report = check_plan(plan, model)
     print(json.dumps(report.to_dict(), indent=1) if args.json else report.table())
     return 0 if report.passed else 1
@@ -136,7 +168,9 @@ def _cmd_check(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every ``cimp`` subcommand."""
-    p = argparse.ArgumentParser(prog="cimp", description="Contact-implicit trajectory optimization for legged robots.")
+    p = argparse.ArgumentParser(
+        prog="cimp", description="Contact-implicit trajectory optimization for legged robots."
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("robot", help="describe a registered robot")
@@ -157,9 +191,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plan", help="plan a motion")
     pl.add_argument("config", help="config file (YAML/TOML) or preset name (see `cimp presets`)")
-    pl.add_argument("--out", default=None, help="directory for plan.json, model.urdf, summary.json, plot.png")
-    pl.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config entry (repeatable)")
-    pl.add_argument("--recipe", default=None, help="recipe name (see `cimp plugins --group recipes`)")
+    pl.add_argument(
+        "--out", default=None, help="directory for plan.json, model.urdf, summary.json, plot.png"
+    )
+    pl.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override a config entry (repeatable)"
+    )
+    pl.add_argument(
+        "--recipe", default=None, help="recipe name (see `cimp plugins --group recipes`)"
+    )
     pl.add_argument("--quiet", action="store_true", help="no progress output")
     pl.add_argument("--no-plot", action="store_true", help="skip plot.png")
     pl.set_defaults(fn=_cmd_plan)

@@ -20,11 +20,13 @@ from cimp.core.errors import SolveFailed
 from cimp.core.pipeline import PlanSetup, RunResult
 
 
-
 def write_model(robot, path: Path) -> Path:
     """Write the exact URDF used (limits overridden by the robot's config included)."""
     tree = ET.parse(robot.urdf_path())
-    overrides = {"effort": robot.config.effort_limits or {}, "velocity": robot.config.velocity_limits or {}}
+    overrides = {
+        "effort": robot.config.effort_limits or {},
+        "velocity": robot.config.velocity_limits or {},
+    }
     for joint in tree.getroot().iter("joint"):
         limit = joint.find("limit")
         for attr, table in overrides.items():
@@ -68,8 +70,15 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
     return out
 
 
-def plan(config: PlanSetup | PlanConfig, out: str | Path | None = None, *, log=None, plot: bool = True,
-         check: bool = True, data=None) -> RunResult:
+def plan(
+    config: PlanSetup | PlanConfig,
+    out: str | Path | None = None,
+    *,
+    log=None,
+    plot: bool = True,
+    check: bool = True,
+    data=None,
+) -> RunResult:
     """Plan ``config`` (a :class:`~cimp.core.pipeline.PlanSetup` from
     :func:`cimp.core.config.load`, or a validated :class:`~cimp.core.config.PlanConfig`);
     write the files to ``out`` if given. Never loses a computed plan: on a failed phase

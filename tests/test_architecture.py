@@ -28,8 +28,19 @@ def _interfaces():
     from cimp.core.transcription import Problem, Transcription
     from cimp.core.warmstart import WarmStartMap
 
-    return [Task, DynamicsModel, Relaxation, Solver, WarmStartMap, ContactModel, Terrain, Transcription,
-            Recipe, Robot, Problem]
+    return [
+        Task,
+        DynamicsModel,
+        Relaxation,
+        Solver,
+        WarmStartMap,
+        ContactModel,
+        Terrain,
+        Transcription,
+        Recipe,
+        Robot,
+        Problem,
+    ]
 
 
 @pytest.mark.parametrize("base", _interfaces(), ids=lambda c: c.__name__)
@@ -68,13 +79,23 @@ def test_every_builtin_lives_in_the_package_of_its_concept():
     """The entry-point table can be read off the tree: each group's built-ins live in the
     package named for the concept (relaxations and terrains with the contacts, the
     ``lift`` warm start with the kinematic baselines that make it)."""
-    home = {"robots": "cimp.robots", "dynamics": "cimp.dynamics", "contacts": "cimp.contacts",
-            "relaxations": "cimp.contacts", "terrains": "cimp.contacts", "transcriptions": "cimp.transcriptions",
-            "solvers": "cimp.solvers", "warmstarts": ("cimp.warmstarts", "cimp.baseline.lift"),
-            "recipes": "cimp.recipes", "tasks": "cimp.tasks"}
+    home = {
+        "robots": "cimp.robots",
+        "dynamics": "cimp.dynamics",
+        "contacts": "cimp.contacts",
+        "relaxations": "cimp.contacts",
+        "terrains": "cimp.contacts",
+        "transcriptions": "cimp.transcriptions",
+        "solvers": "cimp.solvers",
+        "warmstarts": ("cimp.warmstarts", "cimp.baseline.lift"),
+        "recipes": "cimp.recipes",
+        "tasks": "cimp.tasks",
+    }
     for group, table in _entry_points().items():
         for name, target in table.items():
-            assert target.startswith(home[group.removeprefix("cimp.")]), f"{group}.{name} -> {target}"
+            assert target.startswith(home[group.removeprefix("cimp.")]), (
+                f"{group}.{name} -> {target}"
+            )
 
 
 def _imports(path: Path) -> set[str]:
@@ -130,8 +151,10 @@ def test_the_check_shares_nothing_with_casadi():
     """The independent check and the numeric geometry it uses import no casadi at all."""
     for rel in ("analysis/check.py", "core/geometry.py", "dynamics/numeric.py"):
         assert "casadi" not in _imports(PACKAGE / rel), rel
-        assert not any(m.startswith(("cimp.dynamics.spatial", "cimp.dynamics.symbolic"))
-                       for m in _imports(PACKAGE / rel)), rel
+        assert not any(
+            m.startswith(("cimp.dynamics.spatial", "cimp.dynamics.symbolic"))
+            for m in _imports(PACKAGE / rel)
+        ), rel
 
 
 # -- parameters have one source of truth ----------------------------------------------------
@@ -175,8 +198,14 @@ def test_components_hold_no_hidden_state_after_a_run():
     setup = load("hyl-jump", ["task.params.N=30"])
     comps = [setup.robot, setup.task, setup.terrain]
     for phase in setup.pipeline.phases:
-        comps += [phase.dynamics, phase.contact, phase.relaxation, phase.transcription, phase.solver,
-                  phase.warmstart]
+        comps += [
+            phase.dynamics,
+            phase.contact,
+            phase.relaxation,
+            phase.transcription,
+            phase.solver,
+            phase.warmstart,
+        ]
     before = [set(vars(c)) for c in comps]
     setup.pipeline.run(setup.robot, setup.task, setup.terrain)
     # derived robot data (model, metadata, nominal posture) are pure functions of its config

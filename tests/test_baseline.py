@@ -42,7 +42,9 @@ def test_step_top_limits(hyl):
         assert lim.trunk_height == pytest.approx(ground.trunk_height + top, abs=1e-6)
         assert lim.trunk_height < max_stance_trunk_height(hyl) + top  # the offset foot costs reach
         assert "kfe" in lim.at_limits
-    assert kinematic_limit(hyl, surface_height=0.10, foot_x=0.13).trunk_height == pytest.approx(0.8495, abs=1e-3)
+    assert kinematic_limit(hyl, surface_height=0.10, foot_x=0.13).trunk_height == pytest.approx(
+        0.8495, abs=1e-3
+    )
 
 
 def test_toppra_stand_up_time(hyl):
@@ -63,11 +65,13 @@ def test_toppra_stand_up_time(hyl):
 
 def _problem(overrides):
     from cimp.core.config import load
-    
+
     setup = load("hyl-jump-lift", overrides)
     robot, terrain, task, pipe = setup.robot, setup.terrain, setup.task, setup.pipeline
     ph = pipe.phases[0]
-    problem = ph.transcription.transcribe(robot, task, terrain, ph.dynamics, ph.contact, ph.relaxation)
+    problem = ph.transcription.transcribe(
+        robot, task, terrain, ph.dynamics, ph.contact, ph.relaxation
+    )
     return robot, task, ph.warmstart, problem
 
 
@@ -80,7 +84,9 @@ def test_lift_plan_on_the_problem_grid():
     assert stance[0] and stance[-1] and not stance.all()  # a flight in the middle
     foot = plan.contacts["foot"]
     held = np.tile(foot.position[0, [0, 2]], (stance.sum(), 1))
-    np.testing.assert_allclose(foot.position[stance][:, [0, 2]], held, atol=1e-6)  # held where it stood
+    np.testing.assert_allclose(
+        foot.position[stance][:, [0, 2]], held, atol=1e-6
+    )  # held where it stood
     assert np.all(foot.position[~stance, 2] > 0)
     np.testing.assert_allclose(foot.force[stance, 2], robot.weight)
     assert np.all(foot.force[~stance] == 0)
@@ -112,5 +118,7 @@ def test_cli_baseline_json(capsys):
     assert args.fn(args) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["ground"]["trunk_height"] == pytest.approx(r["grid_search"], abs=1e-3)
-    assert r["steps"][0]["foot_x"] == pytest.approx(0.13) and r["steps"][0]["top"] == pytest.approx(0.15)
+    assert r["steps"][0]["foot_x"] == pytest.approx(0.13) and r["steps"][0]["top"] == pytest.approx(
+        0.15
+    )
     assert r["steps"][0]["trunk_height"] == pytest.approx(0.8995, abs=1e-3)

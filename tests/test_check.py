@@ -15,10 +15,10 @@ import pinocchio as pin
 import pytest
 
 from cimp.analysis.check import Tolerances, check_plan
-from cimp.core.geometry import terrain_distance, terrain_height
-from cimp.core.plan import ContactTrack, Plan
 from cimp.analysis.plotting import plot_plan
 from cimp.analysis.sequence import contact_sequence
+from cimp.core.geometry import terrain_distance, terrain_height
+from cimp.core.plan import ContactTrack, Plan
 
 HYL_URDF = pathlib.Path(__file__).parents[1] / "cimp/robots/hyl/hyl.urdf"
 H = 0.025
@@ -83,12 +83,25 @@ def make_plan(model, Q, *, stance, fx=None, terrain=FLAT, V=None, eps=0.0, balan
         if stance[k]:
             force[k] = [fx[k], 0.0, (b[0] - J[0, 0] * fx[k]) / J[2, 0]]
         gen = b - J.T @ force[k]
-        assert not balanced or abs(gen[0]) < 1e-9, "the slider row must balance (the synthetic plan is not consistent)"
+        assert not balanced or abs(gen[0]) < 1e-9, (
+            "the slider row must balance (the synthetic plan is not consistent)"
+        )
         tau[k] = gen[1:]
         pos[k] = foot(model, Q[k])
-    return Plan(robot="hyl", joint_names=["slider", "hfe", "kfe"], actuated_joints=["hfe", "kfe"], h=H,
-                t=H * np.arange(n), q=np.array(Q, float), v=V, tau=tau, contacts={"foot": ContactTrack(force, pos)},
-                terrain=terrain, eps=eps, friction=MU)
+    return Plan(
+        robot="hyl",
+        joint_names=["slider", "hfe", "kfe"],
+        actuated_joints=["hfe", "kfe"],
+        h=H,
+        t=H * np.arange(n),
+        q=np.array(Q, float),
+        v=V,
+        tau=tau,
+        contacts={"foot": ContactTrack(force, pos)},
+        terrain=terrain,
+        eps=eps,
+        friction=MU,
+    )
 
 
 def standing_plan(model, n=11, **kw) -> Plan:
@@ -105,9 +118,11 @@ def jump_plan(model, *, n=10, rise=0.03) -> Plan:
     Q, V = [q0, q1], [np.zeros(3), (q1 - q0) / H]
     data = model.createData()
     for _ in range(2, n):
+
         def slider_row(vs):
             v = np.array([vs, 0.0, 0.0])
             return pin.rnea(model, data, Q[-1] + H * v, v, (v - V[-1]) / H)[0]
+
         r0, r1 = slider_row(0.0), slider_row(1.0)  # affine in the slider velocity
         v = np.array([-r0 / (r1 - r0), 0.0, 0.0])
         V.append(v)
@@ -131,7 +146,9 @@ def test_standing_still_passes_with_static_torques(model):
 def test_ballistic_jump_passes(model):
     plan = jump_plan(model)
     g = np.linalg.norm(model.gravity.linear)
-    np.testing.assert_allclose(np.diff(plan.v[2:, 0]) / H, -g, atol=1e-9)  # free fall once the joints are locked
+    np.testing.assert_allclose(
+        np.diff(plan.v[2:, 0]) / H, -g, atol=1e-9
+    )  # free fall once the joints are locked
     np.testing.assert_allclose(plan.tau[3:], 0.0, atol=1e-9)  # no joint torque in free fall
     assert plan.contacts["foot"].force[1, 2] > 3 * weight(model)  # the push-off impulse
     assert np.all(plan.contacts["foot"].position[2:, 2] > 0.0)
@@ -153,11 +170,14 @@ def _corrupt_force(plan):
     plan.contacts["foot"].force[4, 2] += 2.0
 
 
-@pytest.mark.parametrize("corrupt, quantity, knots", [
-    (_corrupt_q, "kinematics", {5, 6}),
-    (_corrupt_tau, "dynamics", {3}),
-    (_corrupt_force, "dynamics", {4}),
-])
+@pytest.mark.parametrize(
+    "corrupt, quantity, knots",
+    [
+        (_corrupt_q, "kinematics", {5, 6}),
+        (_corrupt_tau, "dynamics", {3}),
+        (_corrupt_force, "dynamics", {4}),
+    ],
+)
 def test_corrupted_knot_fails(model, corrupt, quantity, knots):
     plan = standing_plan(model)
     corrupt(plan)
@@ -207,7 +227,9 @@ def test_pulling_on_the_ground_fails_negative_normal_force(model):
     q0 = standing_q(model)
     p0 = foot(model, q0)
     g = np.linalg.norm(model.gravity.linear)
-    heights = q0[0] - np.array([0, 0, 0, 2 * g * H * H, 4 * g * H * H])  # trunk accelerates down at 2 g
+    heights = q0[0] - np.array(
+        [0, 0, 0, 2 * g * H * H, 4 * g * H * H]
+    )  # trunk accelerates down at 2 g
     Q = np.array([ik(model, np.r_[z, q0[1:]], p0) for z in heights])
     plan = make_plan(model, Q, stance=[True] * 5)
     report = check_plan(plan, HYL_URDF)
@@ -216,14 +238,18 @@ def test_pulling_on_the_ground_fails_negative_normal_force(model):
 
 
 def test_position_limit_fails(model):
-    plan = make_plan(model, np.tile(standing_q(model, hfe=0.2, kfe=-0.3), (4, 1)), stance=[True] * 4)
+    plan = make_plan(
+        model, np.tile(standing_q(model, hfe=0.2, kfe=-0.3), (4, 1)), stance=[True] * 4
+    )
     report = check_plan(plan, HYL_URDF)
     assert report.failed() == ["position_limits"]
     assert report["position_limits"].where == "kfe"
 
 
-@pytest.mark.parametrize("attribute, quantity", [('effort="150.0"', "torque_limits"),
-                                                 ('velocity="12.0"', "velocity_limits")])
+@pytest.mark.parametrize(
+    "attribute, quantity",
+    [('effort="150.0"', "torque_limits"), ('velocity="12.0"', "velocity_limits")],
+)
 def test_actuator_limits_fail(model, tmp_path, attribute, quantity):
     plan = jump_plan(model)
     urdf = tmp_path / "weak.urdf"
@@ -248,7 +274,9 @@ def test_centroidal_plan_checks_unactuated_rows(model, tmp_path):
 def test_random_states_match_jacobian_path(model, rng):
     """Random postures, velocities and forces: fext in rnea equals rnea - J^T f."""
     n = 20
-    Q = np.column_stack([rng.uniform(0.4, 1.0, n), rng.uniform(-0.8, 1.2, n), rng.uniform(-2.4, -0.4, n)])
+    Q = np.column_stack(
+        [rng.uniform(0.4, 1.0, n), rng.uniform(-0.8, 1.2, n), rng.uniform(-2.4, -0.4, n)]
+    )
     V = rng.standard_normal((n, 3))
     Q[1:] = [pin.integrate(model, Q[k - 1], H * V[k]) for k in range(1, n)]
     plan = make_plan(model, Q, stance=[False] * n, V=V, balanced=False)
@@ -261,10 +289,21 @@ def test_random_states_match_jacobian_path(model, rng):
         full[k] = pin.rnea(model, data, Q[k], V[k], a) - J.T @ force[k]
     plan.tau = full[:, 1:]
     plan.contacts["foot"].force = force
-    report = check_plan(plan, HYL_URDF, tolerances=Tolerances(penetration=np.inf, complementarity=np.inf,
-                                                             slip=np.inf, friction=np.inf,
-                                                             negative_normal_force=np.inf, limits=np.inf))
-    np.testing.assert_allclose(report["dynamics"].value, np.max(np.abs(full[:, 0])), rtol=1e-9, atol=1e-9)
+    report = check_plan(
+        plan,
+        HYL_URDF,
+        tolerances=Tolerances(
+            penetration=np.inf,
+            complementarity=np.inf,
+            slip=np.inf,
+            friction=np.inf,
+            negative_normal_force=np.inf,
+            limits=np.inf,
+        ),
+    )
+    np.testing.assert_allclose(
+        report["dynamics"].value, np.max(np.abs(full[:, 0])), rtol=1e-9, atol=1e-9
+    )
     assert report["dynamics"].where == "slider"
 
 
@@ -284,22 +323,26 @@ def test_report_table_and_json(model):
 
 
 def test_terrain_distance_step_box():
-    cases = [((0.3, 0.0, 0.15), 0.05, "box0.top", (0, 0, 1)),       # above the top
-             ((0.05, 0.0, 0.08), 0.05, "box0.front", (-1, 0, 0)),    # beside the -x face
-             ((0.55, 0.0, 0.08), 0.05, "box0.back", (1, 0, 0)),      # beside the +x face
-             ((0.6, 0.0, 0.05), 0.05, "ground", (0, 0, 1)),          # the ground is nearer than the face
-             ((0.3, 1.03, 0.09), 0.03, "box0.right", (0, 1, 0)),
-             ((0.3, 0.0, 0.08), -0.02, "box0.top", (0, 0, 1)),       # inside the box, near the top
-             ((0.12, 0.0, 0.05), -0.02, "box0.front", (-1, 0, 0)),   # inside, near the front face
-             ((0.3, 0.0, -0.01), -0.11, "box0.top", (0, 0, 1)),      # under the box: out through its top
-             ((-0.5, 0.0, -0.02), -0.02, "ground", (0, 0, 1)),
-             ((0.3, 0.0, 0.1), 0.0, "box0.top", (0, 0, 1))]          # on the top
+    cases = [
+        ((0.3, 0.0, 0.15), 0.05, "box0.top", (0, 0, 1)),  # above the top
+        ((0.05, 0.0, 0.08), 0.05, "box0.front", (-1, 0, 0)),  # beside the -x face
+        ((0.55, 0.0, 0.08), 0.05, "box0.back", (1, 0, 0)),  # beside the +x face
+        ((0.6, 0.0, 0.05), 0.05, "ground", (0, 0, 1)),  # the ground is nearer than the face
+        ((0.3, 1.03, 0.09), 0.03, "box0.right", (0, 1, 0)),
+        ((0.3, 0.0, 0.08), -0.02, "box0.top", (0, 0, 1)),  # inside the box, near the top
+        ((0.12, 0.0, 0.05), -0.02, "box0.front", (-1, 0, 0)),  # inside, near the front face
+        ((0.3, 0.0, -0.01), -0.11, "box0.top", (0, 0, 1)),  # under the box: out through its top
+        ((-0.5, 0.0, -0.02), -0.02, "ground", (0, 0, 1)),
+        ((0.3, 0.0, 0.1), 0.0, "box0.top", (0, 0, 1)),
+    ]  # on the top
     for p, dist, name, normal in cases:
         d, s, n = terrain_distance(STEP, p)
         np.testing.assert_allclose(d, dist, atol=1e-12, err_msg=str(p))
         assert s == name, p
         np.testing.assert_allclose(n, normal, err_msg=str(p))
-    np.testing.assert_allclose(terrain_distance(STEP, (0.0, 0.0, 0.2))[0], np.hypot(0.1, 0.1), atol=1e-12)
+    np.testing.assert_allclose(
+        terrain_distance(STEP, (0.0, 0.0, 0.2))[0], np.hypot(0.1, 0.1), atol=1e-12
+    )
     floating = {"ground_height": -0.5, "boxes": [{"min": [-1, -1, 0.2], "max": [1, 1, 0.3]}]}
     d, s, n = terrain_distance(floating, (0.0, 0.0, 0.15))
     assert (s, tuple(n)) == ("box0.bottom", (0, 0, -1)) and np.isclose(d, 0.05)
@@ -309,14 +352,21 @@ def test_terrain_distance_step_box():
 def test_terrain_distance_is_exact_against_a_grid(rng):
     """Overlapping boxes, one sunk into the ground: |distance| is the distance to the
     nearest grid point of the other side (boxes span y, so the problem is planar)."""
-    terrain = {"ground_height": 0.0, "boxes": [{"min": [0.1, -5, -0.1], "max": [0.5, 5, 0.1]},
-                                               {"min": [0.3, -5, 0.0], "max": [0.7, 5, 0.25]}]}
+    terrain = {
+        "ground_height": 0.0,
+        "boxes": [
+            {"min": [0.1, -5, -0.1], "max": [0.5, 5, 0.1]},
+            {"min": [0.3, -5, 0.0], "max": [0.7, 5, 0.25]},
+        ],
+    }
     step = 0.0025
     x, z = np.meshgrid(np.arange(-0.6, 1.3, step), np.arange(-0.6, 0.7, step), indexing="ij")
     grid = np.column_stack([x.ravel(), z.ravel()])
     solid = grid[:, 1] < 0.0
     for b in terrain["boxes"]:
-        solid |= np.all((grid > np.array(b["min"])[[0, 2]]) & (grid < np.array(b["max"])[[0, 2]]), axis=1)
+        solid |= np.all(
+            (grid > np.array(b["min"])[[0, 2]]) & (grid < np.array(b["max"])[[0, 2]]), axis=1
+        )
     for p in rng.uniform([-0.1, 0.0, -0.2], [0.9, 0.0, 0.4], (40, 3)):
         d = terrain_distance(terrain, p)[0]
         other = grid[solid != (d < 0)]
@@ -335,15 +385,29 @@ def _stance_flight_stance() -> Plan:
     pos[9] = [0.3, 0.0, 0.1005]  # touching down without load is still flight
     q = np.zeros((n, 3))
     q[:, 0] = pos[:, 2] + 0.58
-    return Plan(robot="hyl", joint_names=["slider", "hfe", "kfe"], actuated_joints=["hfe", "kfe"], h=H,
-                t=H * np.arange(n), q=q, v=np.zeros((n, 3)), tau=np.full((n, 2), np.nan),
-                contacts={"foot": ContactTrack(force, pos)}, terrain=STEP, friction=MU)
+    return Plan(
+        robot="hyl",
+        joint_names=["slider", "hfe", "kfe"],
+        actuated_joints=["hfe", "kfe"],
+        h=H,
+        t=H * np.arange(n),
+        q=q,
+        v=np.zeros((n, 3)),
+        tau=np.full((n, 2), np.nan),
+        contacts={"foot": ContactTrack(force, pos)},
+        terrain=STEP,
+        friction=MU,
+    )
 
 
 def test_contact_sequence_stance_flight_stance():
     plan = _stance_flight_stance()
     seq = contact_sequence(plan)
-    assert [(i.mode, i.start, i.end) for i in seq] == [("stance", 0, 4), ("flight", 5, 9), ("stance", 10, 14)]
+    assert [(i.mode, i.start, i.end) for i in seq] == [
+        ("stance", 0, 4),
+        ("flight", 5, 9),
+        ("stance", 10, 14),
+    ]
     np.testing.assert_allclose(seq[0].foothold, [0.0, 0.0, 0.0], atol=1e-15)
     np.testing.assert_allclose(seq[2].foothold, [0.3, 0.0, 0.1], atol=1e-15)
     assert (seq[0].surface, seq[1].surface, seq[2].surface) == ("ground", None, "box0.top")
@@ -361,10 +425,15 @@ def test_plot_plan_writes_png(model, hyl, tmp_path):
     from cimp.tasks.jump import JumpTask, trunk_heights
 
     plan = jump_plan(model)
-    np.testing.assert_allclose(trunk_heights(hyl, plan), plan.q[:, 0] + hyl.trunk_height(np.zeros(3)), atol=1e-12)
+    np.testing.assert_allclose(
+        trunk_heights(hyl, plan), plan.q[:, 0] + hyl.trunk_height(np.zeros(3)), atol=1e-12
+    )
     out = plot_plan(plan, tmp_path / "jump.png", task=JumpTask(goal_height=0.7), robot=hyl)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
-    assert plt.imread(out).shape[0] > plt.imread(plot_plan(plan, tmp_path / "bare.png")).shape[0] * 0.99
+    assert (
+        plt.imread(out).shape[0]
+        > plt.imread(plot_plan(plan, tmp_path / "bare.png")).shape[0] * 0.99
+    )
     out = plot_plan(_stance_flight_stance(), tmp_path / "step.png")
     assert out.is_file()
 

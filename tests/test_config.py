@@ -14,12 +14,23 @@ from cimp.core.errors import ConfigError, PluginNotFoundError
 
 
 def test_builtins_registered_in_every_group():
-    for group, name in [("robots", "hyl"), ("dynamics", "full"), ("dynamics", "centroidal"),
-                        ("terrains", "step"), ("contacts", "complementarity"), ("relaxations", "scholtes"),
-                        ("relaxations", "penalty"), ("relaxations", "smoothing"),
-                        ("transcriptions", "backward_euler"), ("solvers", "ipopt"), ("solvers", "sqpmethod"),
-                        ("warmstarts", "same_structure"), ("recipes", "single"), ("recipes", "hierarchical"),
-                        ("tasks", "jump")]:
+    for group, name in [
+        ("robots", "hyl"),
+        ("dynamics", "full"),
+        ("dynamics", "centroidal"),
+        ("terrains", "step"),
+        ("contacts", "complementarity"),
+        ("relaxations", "scholtes"),
+        ("relaxations", "penalty"),
+        ("relaxations", "smoothing"),
+        ("transcriptions", "backward_euler"),
+        ("solvers", "ipopt"),
+        ("solvers", "sqpmethod"),
+        ("warmstarts", "same_structure"),
+        ("recipes", "single"),
+        ("recipes", "hierarchical"),
+        ("tasks", "jump"),
+    ]:
         assert name in registry.names(group), (group, name)
         assert registry.resolve(group, name).group == group
 
@@ -28,7 +39,12 @@ def test_unknown_kind_lists_choices():
     with pytest.raises(PluginNotFoundError) as e:
         registry.resolve("solvers", "ipopf", location="pipeline[0].solver.kind")
     msg = str(e.value)
-    assert "pipeline[0].solver.kind" in msg and "'ipopf'" in msg and "ipopt" in msg and "sqpmethod" in msg
+    assert (
+        "pipeline[0].solver.kind" in msg
+        and "'ipopf'" in msg
+        and "ipopt" in msg
+        and "sqpmethod" in msg
+    )
 
 
 def test_class_passes_through_resolve():
@@ -81,14 +97,20 @@ def test_recipe_and_pipeline_are_exclusive():
 
 def test_yaml_and_toml_load_the_same(tmp_path):
     (tmp_path / "a.yaml").write_text("task:\n  kind: jump\n  params: {goal_height: 0.9, N: 20}\n")
-    (tmp_path / "a.toml").write_text('[task]\nkind = "jump"\n[task.params]\ngoal_height = 0.9\nN = 20\n')
+    (tmp_path / "a.toml").write_text(
+        '[task]\nkind = "jump"\n[task.params]\ngoal_height = 0.9\nN = 20\n'
+    )
     assert load(tmp_path / "a.yaml") == load(tmp_path / "a.toml")
 
 
 def test_overrides_reach_params():
     cfg = load("hyl-step10", ["terrain.params.height=0.15", "terrain.params.edge_x=0.2"])
-    assert cfg.config.terrain.params["height"] == 0.15 and cfg.config.terrain.params["edge_x"] == 0.2
-    assert cfg.terrain.config.height == 0.15 and cfg.terrain.config.edge_x == 0.2  # built once, from them
+    assert (
+        cfg.config.terrain.params["height"] == 0.15 and cfg.config.terrain.params["edge_x"] == 0.2
+    )
+    assert (
+        cfg.terrain.config.height == 0.15 and cfg.terrain.config.edge_x == 0.2
+    )  # built once, from them
 
 
 def test_schema_exports_components():
@@ -97,7 +119,9 @@ def test_schema_exports_components():
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "cimp.cli", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "cimp.cli", *args], capture_output=True, text=True, timeout=120
+    )
 
 
 def test_cli_plugins_lists_builtins_with_distribution():
@@ -106,7 +130,9 @@ def test_cli_plugins_lists_builtins_with_distribution():
     rows = json.loads(r.stdout)
     solvers = {row["name"]: row for row in rows if row["group"] == "solvers"}
     assert {"ipopt", "sqpmethod"} <= set(solvers) and solvers["ipopt"]["available"] == "yes"
-    assert all(row["distribution"].startswith("cimp") for row in rows if row["name"] in ("hyl", "ipopt"))
+    assert all(
+        row["distribution"].startswith("cimp") for row in rows if row["name"] in ("hyl", "ipopt")
+    )
 
 
 def test_cli_unknown_preset_fails_cleanly():

@@ -38,7 +38,11 @@ def test_every_builtin_terrain_is_covered():
 def test_builtin_robots(kind):
     from cimp.robots.hyl import HERE
 
-    params = {"urdf": str(HERE / "hyl.urdf"), "metadata": str(HERE / "hyl.yaml")} if kind == "urdf" else {}
+    params = (
+        {"urdf": str(HERE / "hyl.urdf"), "metadata": str(HERE / "hyl.yaml")}
+        if kind == "urdf"
+        else {}
+    )
     errors = check_robot(build("robots", {"kind": kind, "params": params}, "robot"), n_samples=20)
     assert max(errors.values()) < 1e-9
 
@@ -53,8 +57,11 @@ def test_builtin_dynamics_models(kind, hyl):
 @pytest.mark.parametrize("terrain", sorted(TERRAINS))
 @pytest.mark.parametrize("kind", builtin("contacts"))
 def test_builtin_contact_models(kind, terrain, hyl):
-    out = check_contact_model(build("contacts", {"kind": kind}, "contact"), hyl,
-                              build("terrains", {"kind": terrain, "params": TERRAINS[terrain]}, "terrain"))
+    out = check_contact_model(
+        build("contacts", {"kind": kind}, "contact"),
+        hyl,
+        build("terrains", {"kind": terrain, "params": TERRAINS[terrain]}, "terrain"),
+    )
     assert out["stance_violation"] < 1e-8 and out["flight_violation"] < 1e-8
     assert out["penetration_violation"] == pytest.approx(0.05, abs=1e-9)  # the 5 cm ground gap row
 
@@ -108,13 +115,16 @@ def test_check_solver_rejects_a_wrong_answer_and_false_success():
             res = super()._solve(nlp, x0, p, lam_x0, lam_g0, warm, progress)
             return dataclasses.replace(res, x=res.x + 1e-3)
 
-    with pytest.raises(AssertionError, match=r"solver Shifted: Rosenbrock with a disk constraint: x = "):
+    with pytest.raises(
+        AssertionError, match=r"solver Shifted: Rosenbrock with a disk constraint: x = "
+    ):
         check_solver(Shifted())
 
     class AlwaysSucceeds(Ipopt):
         def _solve(self, nlp, x0, p, lam_x0, lam_g0, warm, progress):
-            return dataclasses.replace(super()._solve(nlp, x0, p, lam_x0, lam_g0, warm, progress),
-                                       status=Status.SUCCESS)
+            return dataclasses.replace(
+                super()._solve(nlp, x0, p, lam_x0, lam_g0, warm, progress), status=Status.SUCCESS
+            )
 
     with pytest.raises(AssertionError, match="an infeasible problem ended success"):
         check_solver(AlwaysSucceeds())
@@ -128,7 +138,9 @@ def test_check_dynamics_model_rejects_a_bad_layout(hyl):
         def state_blocks(self, robot):
             return [BlockSpec("v", robot.nv), BlockSpec("q", robot.nq)]
 
-    with pytest.raises(AssertionError, match=r"the first state block must be 'q', got \['v', 'q'\]"):
+    with pytest.raises(
+        AssertionError, match=r"the first state block must be 'q', got \['v', 'q'\]"
+    ):
         check_dynamics_model(VFirst(), hyl)
 
 
@@ -140,7 +152,9 @@ def test_check_dynamics_model_rejects_rows_not_at_rest(hyl):
         def path(self, robot, x, u):
             return [Defect("drift", x["v"] - 1.0)]
 
-    with pytest.raises(AssertionError, match=r"at rest in the nominal posture.*row drift\[0\] is -1"):
+    with pytest.raises(
+        AssertionError, match=r"at rest in the nominal posture.*row drift\[0\] is -1"
+    ):
         check_dynamics_model(Drifting(), hyl)
 
 
@@ -149,7 +163,10 @@ def test_check_contact_model_rejects_a_model_that_lets_points_into_the_ground(hy
 
     class NoGapRow(ComplementarityContact):
         def _surfaces(self, robot, terrain):
-            return [dataclasses.replace(s, nonnegative_gap=False) for s in super()._surfaces(robot, terrain)]
+            return [
+                dataclasses.replace(s, nonnegative_gap=False)
+                for s in super()._surfaces(robot, terrain)
+            ]
 
     with pytest.raises(AssertionError, match="5 cm inside the terrain violate no constraint"):
         check_contact_model(NoGapRow(), hyl, build("terrains", {"kind": "flat"}, "terrain"))

@@ -54,12 +54,16 @@ def undocumented(module) -> list[str]:
             if member.startswith("_"):
                 continue
             if isinstance(raw, property):
-                docs = [getattr(b.__dict__.get(member), "__doc__", None) for b in obj.__mro__
-                        if isinstance(b.__dict__.get(member), property)]
+                docs = [
+                    getattr(b.__dict__.get(member), "__doc__", None)
+                    for b in obj.__mro__
+                    if isinstance(b.__dict__.get(member), property)
+                ]
                 if not any((d or "").strip() for d in docs):
                     out.append(f"{name}.{attr}.{member}")
-            elif (inspect.isfunction(raw) or isinstance(raw, (staticmethod, classmethod))) and not _documented(
-                    getattr(obj, member)):
+            elif (
+                inspect.isfunction(raw) or isinstance(raw, (staticmethod, classmethod))
+            ) and not _documented(getattr(obj, member)):
                 out.append(f"{name}.{attr}.{member}")
     return out
 
@@ -87,9 +91,26 @@ def _owner(dotted: str) -> str:
 @pytest.mark.skipif(importlib.util.find_spec("sphinx") is None, reason="sphinx is not installed")
 def test_docs_build_without_warnings(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q", "-d", str(tmp_path / "doctrees"),
-         str(ROOT / "docs"), str(tmp_path / "html")],
-        check=False, capture_output=True, text=True, cwd=ROOT, timeout=600)
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-W",
+            "--keep-going",
+            "-b",
+            "html",
+            "-q",
+            "-d",
+            str(tmp_path / "doctrees"),
+            str(ROOT / "docs"),
+            str(tmp_path / "html"),
+        ],
+        check=False,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     assert proc.returncode == 0, f"sphinx-build -W failed:\n{proc.stderr[-5000:]}"
     html = (tmp_path / "html" / "api.html").read_text()
     assert 'id="cimp.testing.components.check_solver"' in html

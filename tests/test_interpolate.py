@@ -20,8 +20,18 @@ def _plan(rng, N=12, h=0.025):
         q[k] = q[k - 1] + h * v[k]
     tau = rng.normal(size=(N + 1, 2))
     force = rng.normal(size=(N + 1, 3))
-    return Plan("test", ["slider", "hfe", "kfe"], ["hfe", "kfe"], h, np.arange(N + 1) * h, q, v, tau,
-                {"foot": ContactTrack(force, np.zeros((N + 1, 3)))}, {"ground_height": 0.0, "boxes": []})
+    return Plan(
+        "test",
+        ["slider", "hfe", "kfe"],
+        ["hfe", "kfe"],
+        h,
+        np.arange(N + 1) * h,
+        q,
+        v,
+        tau,
+        {"foot": ContactTrack(force, np.zeros((N + 1, 3)))},
+        {"ground_height": 0.0, "boxes": []},
+    )
 
 
 def test_hermite_reproduces_every_knot(rng):
@@ -41,7 +51,9 @@ def test_positions_are_c1(rng, method):
     for k in range(1, p.N):
         before, after = sample(p, p.t[k] - d, method), sample(p, p.t[k] + d, method)
         np.testing.assert_allclose(before["q"], after["q"], atol=1e-5)
-        np.testing.assert_allclose(before["v"], after["v"], atol=1e-4)  # velocity continuous at knots
+        np.testing.assert_allclose(
+            before["v"], after["v"], atol=1e-4
+        )  # velocity continuous at knots
     # the velocity is the derivative of the position (central differences inside intervals)
     t = np.linspace(p.t[0] + 1e-3, p.t[-1] - 1e-3, 97)
     e = 1e-7  # (the acceleration jumps at knots: keep the stencil short)

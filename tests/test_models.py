@@ -5,9 +5,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from cimp.dynamics.symbolic import SymbolicRobot
 from cimp.dynamics.centroidal import CentroidalDynamics
 from cimp.dynamics.full import FullDynamics
+from cimp.dynamics.symbolic import SymbolicRobot
 
 
 def _random_state(hyl, rng):
@@ -52,7 +52,10 @@ def test_centroidal_defects_need_the_weight(hyl):
     dx = {k: ca.DM.zeros(*x[k].shape) for k in x}
     u = {"v": ca.DM.zeros(3)}
     for fz, zero in ((hyl.weight, True), (0.9 * hyl.weight, False)):
-        rows = {d.name: np.array(ca.DM(d.expr)) for d in model.defects(hyl, x, dx, 0.025, u, {"foot": ca.DM([0, 0, fz])})}
+        rows = {
+            d.name: np.array(ca.DM(d.expr))
+            for d in model.defects(hyl, x, dx, 0.025, u, {"foot": ca.DM([0, 0, fz])})
+        }
         assert (abs(rows["linear_momentum"]).max() < 1e-9) == zero
     for d in model.path(hyl, x, u):
         np.testing.assert_allclose(np.array(ca.DM(d.expr)), 0.0, atol=1e-12)

@@ -27,30 +27,47 @@ def test_jump_discovers_flight_and_lands_at_rest(jump):
     assert s["metrics"]["apex_trunk_height"] > 0.762  # above every standing posture
     assert s["final_foothold"]["surface"] == "ground"
     plan = outcome.plan
-    assert np.abs(plan.v[-1]).max() < 1e-8 and plan.contacts["foot"].force[-1, 2] == pytest.approx(106.555, abs=1e-3)
+    assert np.abs(plan.v[-1]).max() < 1e-8 and plan.contacts["foot"].force[-1, 2] == pytest.approx(
+        106.555, abs=1e-3
+    )
     for name in ("plan.json", "model.urdf", "summary.json", "plot.png"):
         assert (out / name).is_file()
 
 
 def test_cli_check_passes_and_catches_corruption(jump, tmp_path):
     _, out = jump
-    ok = subprocess.run([sys.executable, "-m", "cimp.cli", "check", str(out), "--json"], capture_output=True,
-                        text=True, timeout=120)
+    ok = subprocess.run(
+        [sys.executable, "-m", "cimp.cli", "check", str(out), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert ok.returncode == 0 and json.loads(ok.stdout)["passed"]
     plan = Plan.load(out)
     plan.q[20, 1] += 1e-3  # bend the hip at one knot
     plan.save(tmp_path)
     (tmp_path / "model.urdf").write_text((out / "model.urdf").read_text())
-    bad = subprocess.run([sys.executable, "-m", "cimp.cli", "check", str(tmp_path)], capture_output=True,
-                         text=True, timeout=120)
+    bad = subprocess.run(
+        [sys.executable, "-m", "cimp.cli", "check", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert bad.returncode == 1 and "FAIL" in bad.stdout
 
 
 def test_standing_needs_the_weight(hyl):
     """Goal = the standing height: the robot stays put on lambda_n = m g and the static torques
     (with a tight eps; a loose one lets the foot hover by up to eps / lambda_n)."""
-    outcome = run_preset("hyl-jump", ["task.params.goal_height=0.5827148544304133", "task.params.N=10",
-                                      "task.params.torque_weight=0.0", "recipe.params.eps=1.0e-8"])
+    outcome = run_preset(
+        "hyl-jump",
+        [
+            "task.params.goal_height=0.5827148544304133",
+            "task.params.N=10",
+            "task.params.torque_weight=0.0",
+            "recipe.params.eps=1.0e-8",
+        ],
+    )
     assert outcome.ok
     plan = outcome.plan
     np.testing.assert_allclose(plan.contacts["foot"].force[:, 2], 106.555, atol=1e-3)
@@ -60,8 +77,9 @@ def test_standing_needs_the_weight(hyl):
     import pinocchio as pin
 
     data = hyl.model.createData()
-    J = pin.computeFrameJacobian(hyl.model, data, hyl.nominal_q, hyl.model.getFrameId("foot"),
-                                 pin.LOCAL_WORLD_ALIGNED)
+    J = pin.computeFrameJacobian(
+        hyl.model, data, hyl.nominal_q, hyl.model.getFrameId("foot"), pin.LOCAL_WORLD_ALIGNED
+    )
     fx = plan.contacts["foot"].force[:, 0]
     expected = np.array([9.330, 27.600]) - np.outer(fx, J[0, 1:])
     np.testing.assert_allclose(plan.tau, expected, atol=2e-3)
@@ -73,10 +91,16 @@ def test_drop_reaches_ground_at_ballistic_time(hyl):
     z_k = z_0 - g h^2 k (k + 1) / 2 and lands at the first knot where that law would pass
     the ground (knot 3 here; the continuous-time fall takes 2.55 knots)."""
     drop, h, g = 0.02, 0.025, 9.81
-    outcome = run_preset("hyl-jump", [f"task.params.drop_height={drop}", "task.params.goal_height=0.5827",
-                                      "robot.params.velocity_limits={hfe: 0.0, kfe: 0.0}",
-                                      # a tight eps: no force at a distance cushions the fall
-                                      "recipe.params.eps=1.0e-9"])
+    outcome = run_preset(
+        "hyl-jump",
+        [
+            f"task.params.drop_height={drop}",
+            "task.params.goal_height=0.5827",
+            "robot.params.velocity_limits={hfe: 0.0, kfe: 0.0}",
+            # a tight eps: no force at a distance cushions the fall
+            "recipe.params.eps=1.0e-9",
+        ],
+    )
     assert outcome.ok, outcome.error
     plan = outcome.plan
     z = plan.q[:, 0] - plan.q[0, 0]
@@ -98,10 +122,19 @@ def test_too_short_horizon_is_a_config_error():
     assert "task.params" in str(e.value) and "N >= 4" in str(e.value)
 
 
-@pytest.mark.parametrize("overrides, block", [
-    (["robot.params.effort_limits={hfe: 1.0, kfe: 1.0}"], "dynamics"),
-    (["task.params.goal_height=0.9", "recipe.params.solver={kind: ipopt, params: {max_iter: 5}}"], None),
-])
+@pytest.mark.parametrize(
+    "overrides, block",
+    [
+        (["robot.params.effort_limits={hfe: 1.0, kfe: 1.0}"], "dynamics"),
+        (
+            [
+                "task.params.goal_height=0.9",
+                "recipe.params.solver={kind: ipopt, params: {max_iter: 5}}",
+            ],
+            None,
+        ),
+    ],
+)
 def test_infeasible_requests_fail_with_diagnosis(tmp_path, overrides, block):
     outcome = run_preset("hyl-jump", overrides, out=tmp_path)
     assert not outcome.ok
@@ -116,9 +149,24 @@ def test_infeasible_requests_fail_with_diagnosis(tmp_path, overrides, block):
 
 
 def test_cli_plan_exit_status_on_failure(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "cimp.cli", "plan", "hyl-jump", "--quiet", "--no-plot",
-                        "--set", "robot.params.effort_limits={hfe: 1.0, kfe: 1.0}", "--out", str(tmp_path)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cimp.cli",
+            "plan",
+            "hyl-jump",
+            "--quiet",
+            "--no-plot",
+            "--set",
+            "robot.params.effort_limits={hfe: 1.0, kfe: 1.0}",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 2 and "error:" in r.stderr and "hint" in r.stderr
     assert (tmp_path / "plan.json").is_file()
 
@@ -131,15 +179,20 @@ def test_reconstructed_plan_passes_check_on_step_terrain(tmp_path):
 
 
 def test_smoothing_relaxation_with_eps_continuation_passes_check():
-    outcome = run_preset("hyl-jump", ["recipe.params.relaxation=smoothing",
-                                      "recipe.params.eps=[1.0e-2, 1.0e-3, 1.0e-4]"])
+    outcome = run_preset(
+        "hyl-jump",
+        ["recipe.params.relaxation=smoothing", "recipe.params.eps=[1.0e-2, 1.0e-3, 1.0e-4]"],
+    )
     assert outcome.ok and outcome.summary["check"]["passed"]
     assert [p["eps"] for p in outcome.summary["phases"]] == [1e-2, 1e-3, 1e-4]
     assert outcome.summary["metrics"]["apex_trunk_height"] > 0.762
 
 
-@pytest.mark.xfail(strict=True, reason="the penalty relaxation poses no complementarity row: its jump "
-                   "plans slip in stance beyond eps and fail the independent check (DESIGN.md §6.16)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="the penalty relaxation poses no complementarity row: its jump "
+    "plans slip in stance beyond eps and fail the independent check (DESIGN.md §6.16)",
+)
 def test_penalty_relaxation_jump_passes_check():
     outcome = run_preset("hyl-jump", ["recipe.params.relaxation=penalty"])
     assert outcome.summary["check"]["passed"]

@@ -35,14 +35,17 @@ def test_same_structure_refeed_converges_at_once():
     assert guess.level is WarmStart.PRIMAL_DUAL
     p = problem.params(task, eps=1e-4)
     cold = plan.solver[0]["iterations"]
-    res = phase.solver.solve(problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0,
-                             warm=guess.level)
+    res = phase.solver.solve(
+        problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0, warm=guess.level
+    )
     assert res.status.ok and res.iterations <= 10 < cold  # default barrier restart mu = 1e-6
     np.testing.assert_allclose(res.f, plan.metrics["cost"], rtol=1e-6)
     from cimp.solvers.ipopt import Ipopt
 
     tight = Ipopt(warm_dual_mu_init=1e-9, warm_bound_push=1e-9)  # restart at the final barrier
-    res = tight.solve(problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0, warm=guess.level)
+    res = tight.solve(
+        problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0, warm=guess.level
+    )
     assert res.status.ok and res.iterations <= 3
 
 
@@ -54,7 +57,9 @@ def test_same_structure_refuses_a_different_nlp():
     centroidal = pipe.phases[0].run(robot, task, terrain, [])
     problem, _, _, _ = pipe.phases[1].problem(robot, task, terrain, pipe.phases[1].create_data())
     with pytest.raises(ConfigError, match="same NLP"):
-        build("warmstarts", {"kind": "same_structure"}, "w").guess(problem, [centroidal], robot, task)
+        build("warmstarts", {"kind": "same_structure"}, "w").guess(
+            problem, [centroidal], robot, task
+        )
 
 
 def test_centroidal_to_full_keeps_motion_and_forces_and_balances_torques():
@@ -68,7 +73,9 @@ def test_centroidal_to_full_keeps_motion_and_forces_and_balances_torques():
     robot, terrain, task, pipe = cfg.robot, cfg.terrain, cfg.task, cfg.pipeline
     centroidal = pipe.phases[0].run(robot, task, terrain, [])
     problem, _, _, _ = pipe.phases[1].problem(robot, task, terrain, pipe.phases[1].create_data())
-    guess = build("warmstarts", {"kind": "centroidal_to_full"}, "w").guess(problem, [centroidal], robot, task)
+    guess = build("warmstarts", {"kind": "centroidal_to_full"}, "w").guess(
+        problem, [centroidal], robot, task
+    )
     vals = problem.nlp.unpack(guess.x0)
     np.testing.assert_allclose(vals["q"], centroidal.q, atol=1e-12)
     np.testing.assert_allclose(vals["v"], centroidal.v, atol=1e-12)
@@ -95,7 +102,11 @@ def test_discovery_finds_the_step_top_single_does_not(height, goal, tmp_path):
     found = run_preset("hyl-step10", over, out=tmp_path)
     assert found.ok and found.summary["check"]["passed"]
     ff = found.summary["final_foothold"]
-    assert ff["surface"] == "box0.top" and ff["foothold"][0] > 0.125 and abs(ff["foothold"][2] - height) < 1e-3
+    assert (
+        ff["surface"] == "box0.top"
+        and ff["foothold"][0] > 0.125
+        and abs(ff["foothold"][2] - height) < 1e-3
+    )
     single = run_preset("hyl-step10", over + ["recipe={kind: single}"])
     assert single.summary["final_foothold"]["surface"] == "ground"
     assert found.summary["cost"] < single.summary["cost"]

@@ -47,13 +47,30 @@ def test_limit_override_changes_model():
 
 
 def test_cli_robot_json():
-    r = subprocess.run([sys.executable, "-m", "cimp.cli", "robot", "hyl", "--json"], capture_output=True,
-                       text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "cimp.cli", "robot", "hyl", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout)
-    for key in ("name", "urdf", "mass", "nq", "nv", "joint_names", "actuated_joints", "contact_frames",
-                "position_limits", "velocity_limits", "effort_limits", "nominal_q", "nominal_trunk_height",
-                "max_stance_trunk_height"):
+    for key in (
+        "name",
+        "urdf",
+        "mass",
+        "nq",
+        "nv",
+        "joint_names",
+        "actuated_joints",
+        "contact_frames",
+        "position_limits",
+        "velocity_limits",
+        "effort_limits",
+        "nominal_q",
+        "nominal_trunk_height",
+        "max_stance_trunk_height",
+    ):
         assert key in s
     assert s["urdf"].startswith("/") and s["urdf"].endswith("hyl.urdf")
 
@@ -68,11 +85,13 @@ def test_hyl_passes_robot_conformance(hyl):
 def test_robot_conformance_catches_a_bad_nominal_posture(tmp_path):
     import pytest
 
-    from cimp.robots.urdf import UrdfRobot
     from cimp.robots.hyl import HERE
+    from cimp.robots.urdf import UrdfRobot
     from cimp.testing import check_robot
 
-    (tmp_path / "bad.yaml").write_text((HERE / "hyl.yaml").read_text().replace("kfe: -1.5", "kfe: -0.1"))
+    (tmp_path / "bad.yaml").write_text(
+        (HERE / "hyl.yaml").read_text().replace("kfe: -1.5", "kfe: -0.1")
+    )
     robot = UrdfRobot(urdf=HERE / "hyl.urdf", metadata=tmp_path / "bad.yaml")
     with pytest.raises(AssertionError, match="outside the limits"):
         check_robot(robot, n_samples=2)

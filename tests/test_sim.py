@@ -18,14 +18,17 @@ def mujoco():
 @pytest.fixture(scope="module")
 def standing(tmp_path_factory):
     """HyL held in its nominal posture for 0.4 s (equilibrium torques), with its model file."""
+    from cimp.analysis.sequence import contact_sequence
     from cimp.core.config import build
     from cimp.run import write_model
-    from cimp.analysis.sequence import contact_sequence
     from cimp.warmstarts.builtin import standing_plan
 
     robot = build("robots", {"kind": "hyl"}, "robot")
-    task = build("tasks", {"kind": "jump", "params": {"N": 20, "h": 0.02,
-                                                      "goal_height": 0.5827148544304133}}, "task")
+    task = build(
+        "tasks",
+        {"kind": "jump", "params": {"N": 20, "h": 0.02, "goal_height": 0.5827148544304133}},
+        "task",
+    )
     terrain = build("terrains", {"kind": "flat"}, "terrain")
     plan = standing_plan(robot, task, terrain.geometry())
     plan.friction = robot.friction
@@ -69,7 +72,9 @@ def test_mjcf_matches_pinocchio(mujoco, standing):
     np.testing.assert_allclose(d.qfrc_bias, pin.rnea(model, data, q, v, np.zeros(3)), atol=1e-12)
     pin.framesForwardKinematics(model, data, q)
     site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "foot")
-    np.testing.assert_allclose(d.site_xpos[site], data.oMf[model.getFrameId("foot")].translation, atol=1e-12)
+    np.testing.assert_allclose(
+        d.site_xpos[site], data.oMf[model.getFrameId("foot")].translation, atol=1e-12
+    )
 
 
 def test_standing_plan_stays_standing(mujoco, standing):
@@ -89,7 +94,9 @@ def test_plan_without_torques_or_feedback_falls(mujoco, standing):
     from cimp.sim.simulate import SimOptions, simulate
 
     plan, out = standing
-    m = simulate(plan, out / "model.urdf", SimOptions(settle=0.3, ff_scale=0.0, gain_scale=0.0)).metrics
+    m = simulate(
+        plan, out / "model.urdf", SimOptions(settle=0.3, ff_scale=0.0, gain_scale=0.0)
+    ).metrics
     assert not m["standing"]
     assert m["final_trunk_height"]["simulated"] < m["final_trunk_height"]["threshold"]
 
@@ -100,12 +107,27 @@ def test_simulate_command(mujoco, standing, tmp_path):
     plan, out = standing
     p = argparse.ArgumentParser()
     add_parsers(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(["simulate", str(out), "--out", str(tmp_path), "--no-gif", "--settle", "0.2"])
+    args = p.parse_args(
+        ["simulate", str(out), "--out", str(tmp_path), "--no-gif", "--settle", "0.2"]
+    )
     assert args.fn(args) == 0
     assert (tmp_path / "sim.json").is_file() and (tmp_path / "sim.png").is_file()
     assert not (tmp_path / "sim.gif").exists()
-    args = p.parse_args(["simulate", str(out), "--out", str(tmp_path), "--no-gif", "--settle", "0.2",
-                         "--ff-scale", "0", "--gain-scale", "0"])
+    args = p.parse_args(
+        [
+            "simulate",
+            str(out),
+            "--out",
+            str(tmp_path),
+            "--no-gif",
+            "--settle",
+            "0.2",
+            "--ff-scale",
+            "0",
+            "--gain-scale",
+            "0",
+        ]
+    )
     assert args.fn(args) == 1
 
 
@@ -114,16 +136,23 @@ def test_standing_on_a_box_top(mujoco, standing, tmp_path):
     import shutil
     from dataclasses import replace
 
-    from cimp.core.plan import ContactTrack
     from cimp.analysis.sequence import contact_sequence
+    from cimp.core.plan import ContactTrack
     from cimp.sim.simulate import SimOptions, simulate
 
     plan, out = standing
     up = np.array([0.1, 0.0, 0.0])
     c = plan.contacts["foot"]
-    box = replace(plan, q=plan.q + up, terrain={"ground_height": 0.0,
-                                                 "boxes": [{"min": [0.0, -1.0, 0.0], "max": [1.0, 1.0, 0.1]}]},
-                  contacts={"foot": ContactTrack(c.force, c.position + [0.0, 0.0, 0.1])}, contact_sequence=[])
+    box = replace(
+        plan,
+        q=plan.q + up,
+        terrain={
+            "ground_height": 0.0,
+            "boxes": [{"min": [0.0, -1.0, 0.0], "max": [1.0, 1.0, 0.1]}],
+        },
+        contacts={"foot": ContactTrack(c.force, c.position + [0.0, 0.0, 0.1])},
+        contact_sequence=[],
+    )
     box.contact_sequence = contact_sequence(box, force_tol=1.0)
     shutil.copy(out / "model.urdf", tmp_path / "model.urdf")
     m = simulate(box, tmp_path / "model.urdf", SimOptions(settle=0.2)).metrics
@@ -146,7 +175,9 @@ def test_step_jump_plan_lands_on_the_step_top_in_simulation(mujoco, tmp_path):
     assert outcome.ok and outcome.summary["final_foothold"]["surface"] == "box0.top"
     p = argparse.ArgumentParser()
     add_parsers(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(["simulate", str(tmp_path / "plan"), "--out", str(tmp_path / "sim"), "--no-gif"])
+    args = p.parse_args(
+        ["simulate", str(tmp_path / "plan"), "--out", str(tmp_path / "sim"), "--no-gif"]
+    )
     assert args.fn(args) == 0
     sim = json.loads((tmp_path / "sim" / "sim.json").read_text())
     foot = sim["final_foothold"]["foot"]

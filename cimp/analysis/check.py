@@ -15,12 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from cimp.core.geometry import FACES, axis_vector, terrain_distance, terrain_height
+from cimp.core.geometry import FACES, axis_vector, terrain_distance
 from cimp.core.plan import Plan
 from cimp.dynamics.numeric import external_forces
 
 #: limits beyond this magnitude mean none (pinocchio puts +-max float on free-flyers)
 _UNBOUNDED = 1e10
+
 
 def _declared_normal(track, k: int):
     """Outward normal of the exact face a plan names as carrying the force at knot ``k``
@@ -104,20 +105,45 @@ class CheckReport:
     def to_dict(self) -> dict:
         """JSON-friendly dictionary (non-finite numbers become None)."""
         num = lambda x: float(x) if x is not None and np.isfinite(x) else None
-        return {"passed": self.passed, "notes": list(self.notes),
-                "quantities": {name: {**asdict(item), "value": num(item.value), "limit": num(item.limit),
-                                      "passed": item.passed} for name, item in self.items.items()}}
+        return {
+            "passed": self.passed,
+            "notes": list(self.notes),
+            "quantities": {
+                name: {
+                    **asdict(item),
+                    "value": num(item.value),
+                    "limit": num(item.limit),
+                    "passed": item.passed,
+                }
+                for name, item in self.items.items()
+            },
+        }
 
     def table(self) -> str:
         """Aligned text table, one row per quantity, with a PASS/FAIL column."""
         head = ("quantity", "value", "limit", "unit", "knot", "where", "status")
-        rows = [(i.name, f"{i.value:.3e}", f"{i.limit:.3e}", i.unit, "-" if i.knot is None else str(i.knot),
-                 i.where or "-", "PASS" if i.passed else "FAIL") for i in self.items.values()]
+        rows = [
+            (
+                i.name,
+                f"{i.value:.3e}",
+                f"{i.limit:.3e}",
+                i.unit,
+                "-" if i.knot is None else str(i.knot),
+                i.where or "-",
+                "PASS" if i.passed else "FAIL",
+            )
+            for i in self.items.values()
+        ]
         widths = [max(len(r[c]) for r in [head, *rows]) for c in range(len(head))]
-        line = lambda r: "  ".join(s.rjust(w) if c in (1, 2, 4) else s.ljust(w)
-                                   for c, (s, w) in enumerate(zip(r, widths))).rstrip()
-        out = [line(head), "  ".join("-" * w for w in widths), *map(line, rows),
-               f"overall: {'PASS' if self.passed else 'FAIL'}"]
+        line = lambda r: "  ".join(
+            s.rjust(w) if c in (1, 2, 4) else s.ljust(w) for c, (s, w) in enumerate(zip(r, widths))
+        ).rstrip()
+        out = [
+            line(head),
+            "  ".join("-" * w for w in widths),
+            *map(line, rows),
+            f"overall: {'PASS' if self.passed else 'FAIL'}",
+        ]
         return "\n".join(out + [f"note: {n}" for n in self.notes])
 
     def __str__(self) -> str:
@@ -127,7 +153,11 @@ class CheckReport:
 def _load_model(model_path):
     import pinocchio as pin
 
-    return model_path if isinstance(model_path, pin.Model) else pin.buildModelFromUrdf(str(Path(model_path)))
+    return (
+        model_path
+        if isinstance(model_path, pin.Model)
+        else pin.buildModelFromUrdf(str(Path(model_path)))
+    )
 
 
 def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) -> CheckReport:
@@ -181,10 +211,22 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     names = list(model.names)[1:]
     if list(plan.joint_names) != names:
         raise ValueError(f"plan joints {list(plan.joint_names)} differ from the model's {names}")
-    Q, V, tau, h, N = np.asarray(plan.q, float), np.asarray(plan.v, float), np.asarray(plan.tau, float), plan.h, plan.N
+    Q, V, tau, h, N = (
+        np.asarray(plan.q, float),
+        np.asarray(plan.v, float),
+        np.asarray(plan.tau, float),
+        plan.h,
+        plan.N,
+    )
     if Q.shape != (N + 1, model.nq) or V.shape != (N + 1, model.nv):
-        raise ValueError(f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots and nq, nv = {model.nq}, {model.nv}")
-    v_labels = [n if j.nv == 1 else f"{n}.{i}" for n, j in zip(names, list(model.joints)[1:]) for i in range(j.nv)]
+        raise ValueError(
+            f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots and nq, nv = {model.nq}, {model.nv}"
+        )
+    v_labels = [
+        n if j.nv == 1 else f"{n}.{i}"
+        for n, j in zip(names, list(model.joints)[1:])
+        for i in range(j.nv)
+    ]
     act = [model.joints[model.getJointId(j)].idx_v for j in plan.actuated_joints]
     S = np.zeros((len(act), model.nv))
     S[range(len(act)), act] = 1.0
@@ -205,31 +247,49 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             worst[key] = (value, knot, where)
 
     def limit_violation(key, x, lo, hi, labels, knot):
-        lo, hi = np.where(np.abs(lo) > _UNBOUNDED, -np.inf, lo), np.where(np.abs(hi) > _UNBOUNDED, np.inf, hi)
+        lo, hi = (
+            np.where(np.abs(lo) > _UNBOUNDED, -np.inf, lo),
+            np.where(np.abs(hi) > _UNBOUNDED, np.inf, hi),
+        )
         with np.errstate(invalid="ignore"):
-            viol = np.maximum(np.nan_to_num((lo - x) / np.maximum(np.abs(lo), 1.0), nan=0.0, neginf=0.0),
-                              np.nan_to_num((x - hi) / np.maximum(np.abs(hi), 1.0), nan=0.0, neginf=0.0))
+            viol = np.maximum(
+                np.nan_to_num((lo - x) / np.maximum(np.abs(lo), 1.0), nan=0.0, neginf=0.0),
+                np.nan_to_num((x - hi) / np.maximum(np.abs(hi), 1.0), nan=0.0, neginf=0.0),
+            )
         viol = np.where(np.isnan(x), np.nan, np.maximum(viol, 0.0))
         if viol.size:
             i = int(np.argmax(np.nan_to_num(viol, nan=np.inf)))
             bump(key, viol[i], knot, labels[i])
 
-    q_labels = [n if j.nq == 1 else f"{n}.{i}" for n, j in zip(names, list(model.joints)[1:]) for i in range(j.nq)]
+    q_labels = [
+        n if j.nq == 1 else f"{n}.{i}"
+        for n, j in zip(names, list(model.joints)[1:])
+        for i in range(j.nq)
+    ]
     act_labels = list(plan.actuated_joints)
-    vmax, tmax = (np.where(lim > 0, lim, np.inf) for lim in (np.array(model.velocityLimit)[act],
-                                                              np.array(model.effortLimit)[act]))
+    vmax, tmax = (
+        np.where(lim > 0, lim, np.inf)
+        for lim in (np.array(model.velocityLimit)[act], np.array(model.effortLimit)[act])
+    )
     no_lower = np.full(len(act), -np.inf)
     previous = {}
     for k in range(N + 1):
         q, v = Q[k], V[k]
         a = np.zeros(model.nv) if k == 0 else (V[k] - V[k - 1]) / h
         pin.framesForwardKinematics(model, data, q)
-        fext = external_forces(model, data, {name: track.force[k] for name, track in plan.contacts.items()})
+        fext = external_forces(
+            model, data, {name: track.force[k] for name, track in plan.contacts.items()}
+        )
         for name, track in plan.contacts.items():
             fid, jid = frames[name]
             p = np.array(data.oMf[fid].translation)
             f = np.asarray(track.force[k], float)
-            bump("contact_position", np.linalg.norm(p - np.asarray(track.position[k], float)), k, name)
+            bump(
+                "contact_position",
+                np.linalg.norm(p - np.asarray(track.position[k], float)),
+                k,
+                name,
+            )
             dist, _, n = terrain_distance(plan.terrain, p)
             declared = _declared_normal(track, k)
             if declared is not None:  # the plan names the face carrying the force
@@ -256,27 +316,44 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             e = np.abs(np.array(pin.difference(model, Q[k - 1], q)) - h * v)
             i = int(np.argmax(e))
             bump("kinematics", e[i], k, v_labels[i])
-        limit_violation("position_limits", q, np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit),
-                        q_labels, k)
+        limit_violation(
+            "position_limits",
+            q,
+            np.array(model.lowerPositionLimit),
+            np.array(model.upperPositionLimit),
+            q_labels,
+            k,
+        )
         limit_violation("velocity_limits", np.abs(v[act]), no_lower, vmax, act_labels, k)
         if not centroidal:
             limit_violation("torque_limits", np.abs(tau[k]), no_lower, tmax, act_labels, k)
 
     eps = float(plan.eps)
-    spec = {"dynamics": ("N, N m", tol.dynamics), "kinematics": ("m, rad", tol.kinematics),
-            "contact_position": ("m", tol.contact_position), "penetration": ("m", tol.penetration),
-            "complementarity": ("N m", eps + tol.complementarity), "slip": ("N m", eps + tol.slip),
-            "friction": ("N", tol.friction), "negative_normal_force": ("N", tol.negative_normal_force),
-            "position_limits": ("rel", tol.limits), "velocity_limits": ("rel", tol.limits),
-            "torque_limits": ("rel", tol.limits)}
+    spec = {
+        "dynamics": ("N, N m", tol.dynamics),
+        "kinematics": ("m, rad", tol.kinematics),
+        "contact_position": ("m", tol.contact_position),
+        "penetration": ("m", tol.penetration),
+        "complementarity": ("N m", eps + tol.complementarity),
+        "slip": ("N m", eps + tol.slip),
+        "friction": ("N", tol.friction),
+        "negative_normal_force": ("N", tol.negative_normal_force),
+        "position_limits": ("rel", tol.limits),
+        "velocity_limits": ("rel", tol.limits),
+        "torque_limits": ("rel", tol.limits),
+    }
     items = {}
     for key, (unit, limit) in spec.items():
         value, knot, where = worst.get(key, (0.0, None, ""))
-        items[key] = CheckItem(key, value, limit, unit, *((knot, where) if value != 0.0 else (None, "")))
+        items[key] = CheckItem(
+            key, value, limit, unit, *((knot, where) if value != 0.0 else (None, ""))
+        )
     notes = []
     if centroidal:
-        notes.append("tau is NaN (centroidal-phase plan): dynamics checks only the unactuated rows "
-                     f"({', '.join(v_labels[i] for i in rows) or 'none'}); torque limits are not checked")
+        notes.append(
+            "tau is NaN (centroidal-phase plan): dynamics checks only the unactuated rows "
+            f"({', '.join(v_labels[i] for i in rows) or 'none'}); torque limits are not checked"
+        )
     if not plan.contacts:
         notes.append("the plan has no contact frames")
     return CheckReport(items, notes)

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.analysis.sequence import contact_sequence
 from cimp.core.geometry import terrain_distance, terrain_height
 from cimp.core.plan import Plan
-from cimp.analysis.sequence import contact_sequence
 
 
 def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
@@ -37,16 +37,26 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
         pos, force = np.asarray(track.position, float), np.asarray(track.force, float)
         ax_foot.plot(t, pos[:, 2], color=f"C{i + 1}", lw=2, label=frame)
         ground = [terrain_height(plan.terrain, p[0], p[1]) for p in pos]
-        ax_foot.plot(t, ground, color="0.35", lw=1.2, drawstyle="steps-mid", label=f"terrain under {frame}")
-        ax_foot.fill_between(t, ground, min(np.min(ground), np.min(pos[:, 2])) - 0.01, step="mid", color="0.85")
+        ax_foot.plot(
+            t, ground, color="0.35", lw=1.2, drawstyle="steps-mid", label=f"terrain under {frame}"
+        )
+        ax_foot.fill_between(
+            t, ground, min(np.min(ground), np.min(pos[:, 2])) - 0.01, step="mid", color="0.85"
+        )
         normal = [f @ terrain_distance(plan.terrain, p)[2] for p, f in zip(pos, force)]
         ax_force.plot(t, normal, color=f"C{i + 1}", lw=2, marker=".", label=frame)
     intervals = plan.contact_sequence or contact_sequence(plan)
     half = 0.5 * plan.h
     for k, interval in enumerate(iv for iv in intervals if iv.mode == "stance"):
         for ax in axes:
-            ax.axvspan(max(interval.t_start - half, t[0]), min(interval.t_end + half, t[-1]), color="C2",
-                       alpha=0.15, lw=0, label="stance" if k == 0 and ax is ax_force else None)
+            ax.axvspan(
+                max(interval.t_start - half, t[0]),
+                min(interval.t_end + half, t[-1]),
+                color="C2",
+                alpha=0.15,
+                lw=0,
+                label="stance" if k == 0 and ax is ax_force else None,
+            )
     ax_foot.set_ylabel("contact height [m]")
     ax_force.set_ylabel("normal force [N]")
     ax_force.set_xlabel("time [s]")

@@ -8,7 +8,9 @@ from cimp.core.geometry import terrain_distance
 from cimp.core.plan import Interval, Plan
 
 
-def contact_sequence(plan: Plan, *, force_tol: float | None = None, gap_tol: float = 1e-3) -> list[Interval]:
+def contact_sequence(
+    plan: Plan, *, force_tol: float | None = None, gap_tol: float = 1e-3
+) -> list[Interval]:
     """Maximal runs of stance and flight knots of every contact frame.
 
     A knot is in stance when the normal force (the plan's world-frame force projected on
@@ -46,8 +48,14 @@ def contact_sequence(plan: Plan, *, force_tol: float | None = None, gap_tol: flo
         start = 0
         for k in range(1, len(stance) + 1):
             if k == len(stance) or stance[k] != stance[start]:
-                interval = Interval(frame, "stance" if stance[start] else "flight", start, k - 1,
-                                    float(t[start]), float(t[k - 1]))
+                interval = Interval(
+                    frame,
+                    "stance" if stance[start] else "flight",
+                    start,
+                    k - 1,
+                    float(t[start]),
+                    float(t[k - 1]),
+                )
                 if stance[start]:
                     foothold = pos[start:k].mean(axis=0)
                     interval.foothold = foothold.tolist()

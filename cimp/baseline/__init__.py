@@ -12,5 +12,11 @@ placo and toppra are imported only when these run.
 from cimp.baseline.kinematics import KinematicLimit, TrunkHeightIK, kinematic_limit
 from cimp.baseline.timing import StandUp, stance_path, time_optimal_stand_up
 
-__all__ = ["KinematicLimit", "StandUp", "TrunkHeightIK", "kinematic_limit", "stance_path",
-           "time_optimal_stand_up"]
+__all__ = [
+    "KinematicLimit",
+    "StandUp",
+    "TrunkHeightIK",
+    "kinematic_limit",
+    "stance_path",
+    "time_optimal_stand_up",
+]

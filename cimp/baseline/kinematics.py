@@ -53,10 +53,15 @@ class KinematicLimit:
 
     def to_dict(self) -> dict:
         """JSON-friendly dictionary of the limit."""
-        return {"trunk_height": self.trunk_height, "q": [float(x) for x in self.q],
-                "foot": {k: [float(x) for x in v] for k, v in self.foot.items()},
-                "surface_height": self.surface_height, "foot_x": self.foot_x,
-                "iterations": self.iterations, "at_limits": list(self.at_limits)}
+        return {
+            "trunk_height": self.trunk_height,
+            "q": [float(x) for x in self.q],
+            "foot": {k: [float(x) for x in v] for k, v in self.foot.items()},
+            "surface_height": self.surface_height,
+            "foot_x": self.foot_x,
+            "iterations": self.iterations,
+            "at_limits": list(self.at_limits),
+        }
 
 
 class PlacoModel:
@@ -131,8 +136,15 @@ def _contact_targets(robot, pm: PlacoModel, surface_height, foot_x):
     return out
 
 
-def kinematic_limit(robot, *, surface_height: float = 0.0, foot_x: float | None = None,
-                    q_start=None, tol: float = 1.0e-10, max_steps: int = 600) -> KinematicLimit:
+def kinematic_limit(
+    robot,
+    *,
+    surface_height: float = 0.0,
+    foot_x: float | None = None,
+    q_start=None,
+    tol: float = 1.0e-10,
+    max_steps: int = 600,
+) -> KinematicLimit:
     """Highest trunk height with every contact point on a horizontal surface, within the
     joint position limits, found with placo.
 
@@ -186,8 +198,11 @@ def kinematic_limit(robot, *, surface_height: float = 0.0, foot_x: float | None 
     q[pm.base] -= lowest - surface_height
     feet = {f: robot.frame_position(q, f) for f in targets}
     lim = robot.limits()
-    at = [n for n, i in zip(pm.joints, pm.idx_q)
-          if abs(q[i] - lim["q_lower"][i]) < 1e-6 or abs(q[i] - lim["q_upper"][i]) < 1e-6]
+    at = [
+        n
+        for n, i in zip(pm.joints, pm.idx_q)
+        if abs(q[i] - lim["q_lower"][i]) < 1e-6 or abs(q[i] - lim["q_upper"][i]) < 1e-6
+    ]
     return KinematicLimit(robot.trunk_height(q), q, feet, surface_height, foot_x, steps, at)
 
 

@@ -88,8 +88,10 @@ class Lift(WarmStartMap):
         N, h = problem.N, problem.h
         if self.config.source == "previous":
             if not previous:
-                raise ConfigError("warmstart.params.source", "'previous' needs an earlier phase; "
-                                  "use source: ballistic for the first phase")
+                raise ConfigError(
+                    "warmstart.params.source",
+                    "'previous' needs an earlier phase; use source: ballistic for the first phase",
+                )
             plan = resample(previous[-1], N, h)
             return np.array([robot.trunk_height(q) for q in plan.q]), None
         q0, _ = task.initial_state(robot)
@@ -113,8 +115,12 @@ class Lift(WarmStartMap):
         q0, _ = task.initial_state(robot)
         feet = {f: robot.frame_position(q0, f) for f in robot.contact_frames}
         xs = {round(float(p[0]), 12) for p in feet.values()}
-        top = kinematic_limit(robot, surface_height=min(p[2] for p in feet.values()),
-                              foot_x=xs.pop() if len(xs) == 1 else None, q_start=q0)
+        top = kinematic_limit(
+            robot,
+            surface_height=min(p[2] for p in feet.values()),
+            foot_x=xs.pop() if len(xs) == 1 else None,
+            q_start=q0,
+        )
         reach = top.trunk_height
         z, flight = self.trunk_heights(problem, previous, robot, task, reach)
         stance = z <= reach - c.reach_tolerance if flight is None else ~flight
@@ -127,7 +133,9 @@ class Lift(WarmStartMap):
                 q[k], _ = ik.solve(float(z[k]))
         q[0] = q0
         self._blend_flights(robot, q, stance, h)
-        q[:, base] += z - np.array([robot.trunk_height(qk) for qk in q])  # the trunk follows z exactly
+        q[:, base] += z - np.array(
+            [robot.trunk_height(qk) for qk in q]
+        )  # the trunk follows z exactly
         q[0] = q0
         lim = robot.limits()
         q = np.clip(q, lim["q_lower"], lim["q_upper"])
@@ -141,15 +149,28 @@ class Lift(WarmStartMap):
             force[stance] = split[:, i]
             pos = np.array([robot.frame_position(qk, f) for qk in q])
             contacts[f] = ContactTrack(force, pos)
-        plan = Plan(robot.name, robot.joint_names_v, list(robot.meta.actuated_joints), h,
-                    np.arange(N + 1) * h, q, v, np.zeros((N + 1, robot.nu)), contacts,
-                    problem.terrain.geometry())
+        plan = Plan(
+            robot.name,
+            robot.joint_names_v,
+            list(robot.meta.actuated_joints),
+            h,
+            np.arange(N + 1) * h,
+            q,
+            v,
+            np.zeros((N + 1, robot.nu)),
+            contacts,
+            problem.terrain.geometry(),
+        )
         if c.forces == "dynamics":
             fz = np.clip(_base_force(robot, plan), 0.0, None)
             for f in robot.contact_frames:
                 plan.contacts[f].force[:, 2] = np.where(stance, fz / nc, 0.0)
         plan.tau = np.clip(inverse_dynamics_torques(robot, plan), -lim["tau_max"], lim["tau_max"])
-        plan.metrics["lift"] = {"trunk_heights": z.tolist(), "stance": stance.tolist(), "reach": reach}
+        plan.metrics["lift"] = {
+            "trunk_heights": z.tolist(),
+            "stance": stance.tolist(),
+            "reach": reach,
+        }
         return plan
 
     def guess(self, problem, previous, robot, task):
@@ -220,10 +241,13 @@ def ballistic_heights(N: int, h: float, z0: float, reach: float, goal: float, c)
     T = c.push_time
     if goal <= cap:  # within reach: rise to the goal (smoothstep over push_time), then stay
         tau = np.clip((t - c.start) / T, 0.0, 1.0)
-        return z0 + (goal - z0) * (3 * tau ** 2 - 2 * tau ** 3), np.zeros(N + 1, bool)
+        return z0 + (goal - z0) * (3 * tau**2 - 2 * tau**3), np.zeros(N + 1, bool)
     if cap <= z0:
-        raise ConfigError("warmstart.params.takeoff_margin", "the take-off height is below the start height",
-                          value=c.takeoff_margin)
+        raise ConfigError(
+            "warmstart.params.takeoff_margin",
+            "the take-off height is below the start height",
+            value=c.takeoff_margin,
+        )
     # constant acceleration from rest over T to (z_to, v_to) with the apex at the goal
     v_to = 0.5 * (-g * T + np.sqrt((g * T) ** 2 + 8.0 * g * (goal - z0)))
     z_to = z0 + 0.5 * v_to * T
@@ -233,8 +257,8 @@ def ballistic_heights(N: int, h: float, z0: float, reach: float, goal: float, c)
     acc = v_to / T
     v_td = np.sqrt(2.0 * g * (goal - cap))  # touchdown with the leg extended
     d_land = min(c.land_distance, cap - z0)
-    t1 = c.start + T                      # take-off
-    t2 = t1 + (v_to + v_td) / g           # touchdown
+    t1 = c.start + T  # take-off
+    t2 = t1 + (v_to + v_td) / g  # touchdown
     t3 = t2 + (2.0 * d_land / v_td if v_td > 0 else 0.0)  # landing low point, at rest
     t4 = t3 + c.settle_time
     low = cap - d_land
@@ -246,13 +270,13 @@ def ballistic_heights(N: int, h: float, z0: float, reach: float, goal: float, c)
             z[k] = z0 + 0.5 * acc * (tk - c.start) ** 2
         elif tk <= t2:
             s = tk - t1
-            z[k] = z_to + v_to * s - 0.5 * g * s ** 2
+            z[k] = z_to + v_to * s - 0.5 * g * s**2
         elif tk <= t3:
             s = t3 - tk
-            z[k] = low + 0.5 * (v_td ** 2 / (2.0 * d_land)) * s ** 2
+            z[k] = low + 0.5 * (v_td**2 / (2.0 * d_land)) * s**2
         elif tk <= t4:
             tau = (tk - t3) / c.settle_time
-            z[k] = low + (final - low) * (3 * tau ** 2 - 2 * tau ** 3)
+            z[k] = low + (final - low) * (3 * tau**2 - 2 * tau**3)
         else:
             z[k] = final
     return z, (t > t1) & (t < t2)

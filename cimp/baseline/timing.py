@@ -72,10 +72,15 @@ class StandUp:
 
     def to_dict(self) -> dict:
         """JSON-friendly dictionary of the stand-up result."""
-        return {"duration": self.duration, "velocity_bound": self.velocity_bound,
-                "start_height": self.start_height, "end_height": self.end_height,
-                "path_length": self.path_length.tolist(), "peak_torque": self.peak_torque.tolist(),
-                "peak_velocity": self.peak_velocity.tolist()}
+        return {
+            "duration": self.duration,
+            "velocity_bound": self.velocity_bound,
+            "start_height": self.start_height,
+            "end_height": self.end_height,
+            "path_length": self.path_length.tolist(),
+            "peak_torque": self.peak_torque.tolist(),
+            "peak_velocity": self.peak_velocity.tolist(),
+        }
 
 
 def stance_path(robot, end_height: float | None = None, *, samples: int = 61):
@@ -88,8 +93,11 @@ def stance_path(robot, end_height: float | None = None, *, samples: int = 61):
     z0 = robot.trunk_height(q0)
     if end_height is None:
         xs = {round(float(p[0]), 12) for p in feet.values()}
-        top = kinematic_limit(robot, surface_height=min(p[2] for p in feet.values()),
-                              foot_x=xs.pop() if len(xs) == 1 else None)
+        top = kinematic_limit(
+            robot,
+            surface_height=min(p[2] for p in feet.values()),
+            foot_x=xs.pop() if len(xs) == 1 else None,
+        )
         end_height = top.trunk_height
     heights = np.linspace(z0, end_height, samples)
     ik = TrunkHeightIK(robot, feet, q0)
@@ -97,15 +105,18 @@ def stance_path(robot, end_height: float | None = None, *, samples: int = 61):
     for z in heights:
         q, err = ik.solve(float(z))
         if err > 1e-6:
-            raise ModelError(f"the feet cannot stay put with the trunk at {z:.4f} m (error {err:.2e} m)")
+            raise ModelError(
+                f"the feet cannot stay put with the trunk at {z:.4f} m (error {err:.2e} m)"
+            )
         Q.append(q)
     Q = np.array(Q)
     Q[0] = q0
     return heights, Q
 
 
-def time_optimal_stand_up(robot, *, end_height: float | None = None, samples: int = 61,
-                          gridpoints: int = 401) -> StandUp:
+def time_optimal_stand_up(
+    robot, *, end_height: float | None = None, samples: int = 61, gridpoints: int = 401
+) -> StandUp:
     """Time-optimal rise along :func:`stance_path` under the joint velocity limits, the
     torque limits and a unilateral vertical contact force (see the module docstring)."""
     import pinocchio as pin
@@ -144,9 +155,15 @@ def time_optimal_stand_up(robot, *, end_height: float | None = None, samples: in
     tau_lim[base] = [0.0, big]
     vmax = np.where(np.isfinite(lim["v_max"]), lim["v_max"], big)
     vlim = np.stack([-vmax, vmax], axis=1)
-    cons = [constraint.JointVelocityConstraint(vlim),
-            constraint.JointTorqueConstraint(inv_dyn, tau_lim, np.zeros(nv),
-                                             discretization_scheme=constraint.DiscretizationType.Collocation)]
+    cons = [
+        constraint.JointVelocityConstraint(vlim),
+        constraint.JointTorqueConstraint(
+            inv_dyn,
+            tau_lim,
+            np.zeros(nv),
+            discretization_scheme=constraint.DiscretizationType.Collocation,
+        ),
+    ]
     grid = np.linspace(0.0, s[-1], gridpoints)
     inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
     traj = inst.compute_trajectory(0.0, 0.0)
@@ -160,5 +177,16 @@ def time_optimal_stand_up(robot, *, end_height: float | None = None, samples: in
     dense = path(np.linspace(0.0, s[-1], 2001))
     length = np.abs(np.diff(dense[:, act], axis=0)).sum(axis=0)
     vb = float(np.max(length / lim["v_max"][act]))
-    return StandUp(T, vb, float(heights[0]), float(heights[-1]), length, t, q, tau, fz,
-                   np.abs(tau).max(axis=0), np.abs(v[:, act]).max(axis=0))
+    return StandUp(
+        T,
+        vb,
+        float(heights[0]),
+        float(heights[-1]),
+        length,
+        t,
+        q,
+        tau,
+        fz,
+        np.abs(tau).max(axis=0),
+        np.abs(v[:, act]).max(axis=0),
+    )

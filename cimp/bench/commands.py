@@ -24,6 +24,12 @@ def _cmd_table1(args) -> int:
     bad = [t for t in args.tasks or [] if t not in TASKS]
     if bad:
         raise SystemExit(f"cimp: error: unknown task(s) {bad}; valid: {', '.join(TASKS)}")
-    main(args.out, repeats=args.repeats, quick=args.quick, tasks=args.tasks, recipes=args.recipes,
-         log=lambda s: print(s, flush=True))
+    main(
+        args.out,
+        repeats=args.repeats,
+        quick=args.quick,
+        tasks=args.tasks,
+        recipes=args.recipes,
+        log=lambda s: print(s, flush=True),
+    )
     return 0

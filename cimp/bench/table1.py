@@ -22,8 +22,10 @@ from pathlib import Path
 import numpy as np
 
 #: the paper's Table I (time and cost reduction in %, median / average)
-PAPER = {"jump": {"time": (10.36, 0.0), "cost": (0.0, 1.44)},
-         "step": {"time": (48.29, 30.46), "cost": (0.0, 12.91)}}
+PAPER = {
+    "jump": {"time": (10.36, 0.0), "cost": (0.0, 1.44)},
+    "step": {"time": (48.29, 30.46), "cost": (0.0, 12.91)},
+}
 
 #: task -> (preset, goals). Jump goals lie above the highest standing trunk height
 #: (0.762 m); step goals between it and the highest stance on the step top
@@ -38,11 +40,13 @@ RECIPES = ["single", "hierarchical", "discovery"]
 
 def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, data):
     from cimp.analysis.check import check_plan
+    from cimp.analysis.sequence import contact_sequence
     from cimp.core.component import validate_params
     from cimp.core.errors import SolveFailed
-    from cimp.analysis.sequence import contact_sequence
 
-    task = task_cls(validate_params(task_cls.Config, {**task_cfg, "goal_height": goal}, "task.params"))
+    task = task_cls(
+        validate_params(task_cls.Config, {**task_cfg, "goal_height": goal}, "task.params")
+    )
     error = None
     t0 = time.perf_counter()
     try:
@@ -57,9 +61,13 @@ def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, dat
     report = check_plan(plan, model_path)
     phases = [s for p in plans for s in p.solver]
     return {
-        "goal": goal, "ok": error is None, "error": error, "check": report.passed,
+        "goal": goal,
+        "ok": error is None,
+        "error": error,
+        "check": report.passed,
         "check_failed": report.failed(),
-        "iterations": [s["iterations"] for s in phases], "phases": [s["phase"] for s in phases],
+        "iterations": [s["iterations"] for s in phases],
+        "phases": [s["phase"] for s in phases],
         "solve_time": sum(s["solve_time"] for s in phases),
         "phase_solve_times": [s["solve_time"] for s in phases],
         "build_time": sum(s["nlp_build_time"] + s["build_time"] for s in phases),
@@ -81,7 +89,13 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
     recipes = recipes or list(RECIPES)
     if "single" not in recipes:
         recipes = ["single", *recipes]
-    results = {"machine": machine_info(), "repeats": repeats, "quick": quick, "recipes": recipes, "runs": {}}
+    results = {
+        "machine": machine_info(),
+        "repeats": repeats,
+        "quick": quick,
+        "recipes": recipes,
+        "runs": {},
+    }
     t_start = time.perf_counter()
     tmp = Path(tempfile.mkdtemp())
     for task_name in tasks:
@@ -95,17 +109,30 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
             model_path = write_model(robot, tmp / f"{task_name}_{recipe}.urdf")
             rows = []
             for goal in goals:
-                reps = [_run_one(robot, type(setup.task), setup.config.task.params, goal, terrain, pipeline,
-                                 model_path, data) for _ in range(repeats)]
+                reps = [
+                    _run_one(
+                        robot,
+                        type(setup.task),
+                        setup.config.task.params,
+                        goal,
+                        terrain,
+                        pipeline,
+                        model_path,
+                        data,
+                    )
+                    for _ in range(repeats)
+                ]
                 row = dict(reps[0])
                 row["solve_time"] = statistics.median(r["solve_time"] for r in reps)
                 row["solve_times"] = [r["solve_time"] for r in reps]
                 row["build_time"] = max(r["build_time"] for r in reps)
                 rows.append(row)
-                log(f"{task_name:<7} {recipe:<13} goal {goal:.2f}: {'ok' if row['ok'] else 'FAIL'}"
+                log(
+                    f"{task_name:<7} {recipe:<13} goal {goal:.2f}: {'ok' if row['ok'] else 'FAIL'}"
                     f"{'' if row['check'] else ' (check failed)'}  it {row['iterations']}  "
                     f"solve {row['solve_time']:.3f} s  cost {row['cost']:.4f}  apex {row['apex']:.3f}"
-                    f"  final {row['final_surface']}")
+                    f"  final {row['final_surface']}"
+                )
             results["runs"].setdefault(task_name, {})[recipe] = rows
     results["wall_time"] = time.perf_counter() - t_start
     results["table"] = table(results)
@@ -128,8 +155,11 @@ def table(results: dict) -> dict:
             dc = [100 * (b["cost"] - r["cost"]) / b["cost"] for b, r in pairs]
             its = [sum(r["iterations"]) for r in rows]
             out.setdefault(task_name, {})[recipe] = {
-                "time_reduction": _stats(dt), "cost_reduction": _stats(dc), "compared": len(pairs),
-                "success": sum(good(r) for r in rows), "goals": len(rows),
+                "time_reduction": _stats(dt),
+                "cost_reduction": _stats(dc),
+                "compared": len(pairs),
+                "success": sum(good(r) for r in rows),
+                "goals": len(rows),
                 "on_step_top": sum(r["final_surface"] == "box0.top" for r in rows),
                 "median_solve_time": float(np.median([r["solve_time"] for r in rows])),
                 "median_iterations": float(np.median(its)),
@@ -141,13 +171,17 @@ def markdown(results: dict) -> str:
     """``table1.md``: the table beside the paper's, then the per-goal runs."""
     m = results["machine"]
     fmt = lambda x: "–" if x is None else f"{x:.1f}"
-    lines = ["# Table I: hierarchical vs single full-dynamics solve", "",
-             f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
-             f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "
-             f"total wall time {results['wall_time']:.0f} s.", "",
-             "| task | recipe | time red. Md. [%] | time red. Av. [%] | cost red. Md. [%] | cost red. Av. [%] "
-             "| paper time Md./Av. | paper cost Md./Av. | success | on step top | median solve [s] | median iterations |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Table I: hierarchical vs single full-dynamics solve",
+        "",
+        f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
+        f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "
+        f"total wall time {results['wall_time']:.0f} s.",
+        "",
+        "| task | recipe | time red. Md. [%] | time red. Av. [%] | cost red. Md. [%] | cost red. Av. [%] "
+        "| paper time Md./Av. | paper cost Md./Av. | success | on step top | median solve [s] | median iterations |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for task_name, by_recipe in results["table"].items():
         paper = PAPER["jump" if task_name == "jump" else "step"]
         for recipe, t in by_recipe.items():
@@ -156,16 +190,25 @@ def markdown(results: dict) -> str:
                 f"| {task_name} | {recipe} | {fmt(t['time_reduction'][0])} | {fmt(t['time_reduction'][1])} | "
                 f"{fmt(t['cost_reduction'][0])} | {fmt(t['cost_reduction'][1])} | "
                 f"{paper['time'][0]} / {paper['time'][1]} | {paper['cost'][0]} / {paper['cost'][1]} | "
-                f"{t['success']}/{t['goals']} | {top} | {t['median_solve_time']:.3f} | {t['median_iterations']:.0f} |")
-    lines += ["", "Reductions are vs `single` over the goals where both succeeded and passed `cimp check`.", "",
-              "## Runs", "", "| task | recipe | goal | ok | check | iterations | solve [s] | cost | apex [m] | final |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+                f"{t['success']}/{t['goals']} | {top} | {t['median_solve_time']:.3f} | {t['median_iterations']:.0f} |"
+            )
+    lines += [
+        "",
+        "Reductions are vs `single` over the goals where both succeeded and passed `cimp check`.",
+        "",
+        "## Runs",
+        "",
+        "| task | recipe | goal | ok | check | iterations | solve [s] | cost | apex [m] | final |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for task_name, by_recipe in results["runs"].items():
         for recipe, rows in by_recipe.items():
             for r in rows:
-                lines.append(f"| {task_name} | {recipe} | {r['goal']:.2f} | {r['ok']} | {r['check']} | "
-                             f"{'+'.join(map(str, r['iterations']))} | {r['solve_time']:.3f} | {r['cost']:.4f} | "
-                             f"{r['apex']:.3f} | {r['final_surface']} |")
+                lines.append(
+                    f"| {task_name} | {recipe} | {r['goal']:.2f} | {r['ok']} | {r['check']} | "
+                    f"{'+'.join(map(str, r['iterations']))} | {r['solve_time']:.3f} | {r['cost']:.4f} | "
+                    f"{r['apex']:.3f} | {r['final_surface']} |"
+                )
     return "\n".join(lines) + "\n"
 
 
@@ -200,7 +243,9 @@ def plot(results: dict, path: Path) -> Path:
     return path
 
 
-def main(out: str | Path, *, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print) -> dict:
+def main(
+    out: str | Path, *, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print
+) -> dict:
     """Run and write ``table1.json``, ``table1.md`` and ``table1.png`` into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

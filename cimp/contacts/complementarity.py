@@ -9,8 +9,10 @@ from pydantic import Field
 from cimp.core.contact import ContactModel
 
 EY = np.array([0.0, 1.0, 0.0])
-_HINT = ("the complementarity rows are the hardest to meet: start with a larger eps and continue "
-         "(relaxation.params.eps: [1.0e-2, 1.0e-4]) or use a hierarchical recipe.")
+_HINT = (
+    "the complementarity rows are the hardest to meet: start with a larger eps and continue "
+    "(relaxation.params.eps: [1.0e-2, 1.0e-4]) or use a hierarchical recipe."
+)
 
 
 def _tangents(n, axes):
@@ -64,10 +66,14 @@ class ComplementarityContact(ContactModel):
         for frame in robot.contact_frames:
             for s in surfaces:
                 nt = len(axes) - 1
-                lam = nlp.variable(f"force[{frame}@{s.name}]", 1 + nt, knots=knots,
-                                   lb=[0.0] + [-np.inf] * nt,
-                                   ub=[self.config.max_normal_force] + [np.inf] * nt,
-                                   labels=["n"] + [f"t{i}" for i in range(nt)])
+                lam = nlp.variable(
+                    f"force[{frame}@{s.name}]",
+                    1 + nt,
+                    knots=knots,
+                    lb=[0.0] + [-np.inf] * nt,
+                    ub=[self.config.max_normal_force] + [np.inf] * nt,
+                    labels=["n"] + [f"t{i}" for i in range(nt)],
+                )
                 for i, k in enumerate(knots):
                     p = points[i][frame]
                     n = s.normal(p)
@@ -78,35 +84,68 @@ class ComplementarityContact(ContactModel):
                     tag = f"{frame}@{s.name}"
                     if s.nonnegative_gap:
                         nlp.constraint(f"gap[{tag}]", gap, lb=0.0, ub=np.inf, knot=k)
-                    pair = relaxation.bound(ln, gap, eps_s) if k in fixed else relaxation.pair(ln, gap, eps_s)
+                    pair = (
+                        relaxation.bound(ln, gap, eps_s)
+                        if k in fixed
+                        else relaxation.pair(ln, gap, eps_s)
+                    )
                     self._relaxed(nlp, f"complementarity[{tag}]", pair, k)
                     if i > 0:
                         dp = p - points[i - 1][frame]
                         for j, t in enumerate(ts):
-                            self._relaxed(nlp, f"no_slip[{tag}].t{j}",
-                                          relaxation.product(ln, ca.dot(t, dp), eps_s), k)
+                            self._relaxed(
+                                nlp,
+                                f"no_slip[{tag}].t{j}",
+                                relaxation.product(ln, ca.dot(t, dp), eps_s),
+                                k,
+                            )
                     for j, l in enumerate(lt):
-                        nlp.constraint(f"friction[{tag}].t{j}", ca.vertcat(mu * ln - l, mu * ln + l),
-                                       lb=0.0, ub=np.inf, knot=k)
+                        nlp.constraint(
+                            f"friction[{tag}].t{j}",
+                            ca.vertcat(mu * ln - l, mu * ln + l),
+                            lb=0.0,
+                            ub=np.inf,
+                            knot=k,
+                        )
                     if s.region is not None:
-                        nlp.constraint(f"region[{tag}]", ca.vertcat(*[ln * r for r in s.region(p)]),
-                                       lb=0.0, ub=np.inf, knot=k)
+                        nlp.constraint(
+                            f"region[{tag}]",
+                            ca.vertcat(*[ln * r for r in s.region(p)]),
+                            lb=0.0,
+                            ub=np.inf,
+                            knot=k,
+                        )
             for solid in solids:
                 nfaces = len(solid.faces(ca.SX.zeros(3)))
-                alpha = nlp.variable(f"clearance[{frame}@{solid.name}]", nfaces, knots=knots, lb=0.0, ub=1.0,
-                                     init=1.0 / nfaces)
+                alpha = nlp.variable(
+                    f"clearance[{frame}@{solid.name}]",
+                    nfaces,
+                    knots=knots,
+                    lb=0.0,
+                    ub=1.0,
+                    init=1.0 / nfaces,
+                )
                 for i, k in enumerate(knots):
                     d = solid.faces(points[i][frame])
-                    nlp.constraint(f"clearance[{frame}@{solid.name}]",
-                                   ca.vertcat(sum(alpha[j, i] * d[j] for j in range(nfaces)),
-                                              ca.sum1(alpha[:, i]) - 1.0),
-                                   lb=[0.0, 0.0], ub=[np.inf, 0.0], knot=k, labels=["outside", "weights"])
+                    nlp.constraint(
+                        f"clearance[{frame}@{solid.name}]",
+                        ca.vertcat(
+                            sum(alpha[j, i] * d[j] for j in range(nfaces)),
+                            ca.sum1(alpha[:, i]) - 1.0,
+                        ),
+                        lb=[0.0, 0.0],
+                        ub=[np.inf, 0.0],
+                        knot=k,
+                        labels=["outside", "weights"],
+                    )
         return forces
 
     @staticmethod
     def _relaxed(nlp, name, relaxed, k):
         if relaxed.rows:
-            nlp.constraint(name, ca.vertcat(*relaxed.rows), lb=relaxed.lb, ub=relaxed.ub, knot=k, hint=_HINT)
+            nlp.constraint(
+                name, ca.vertcat(*relaxed.rows), lb=relaxed.lb, ub=relaxed.ub, knot=k, hint=_HINT
+            )
         if not (isinstance(relaxed.cost, float) and relaxed.cost == 0.0):
             nlp.cost(name.split("[")[0], relaxed.cost)
 
@@ -123,7 +162,10 @@ class ComplementarityContact(ContactModel):
             reg = s.region(p) if s.region is not None else []
             fn = ca.Function("surface", [p], [s.gap(p), n, ca.horzcat(*ts), ca.vertcat(*reg, 1.0)])
             surf.append((s, fn))
-        sol = [(so, ca.Function("faces", [p], [ca.vertcat(*so.faces(p))])) for so in terrain.solids(axes)]
+        sol = [
+            (so, ca.Function("faces", [p], [ca.vertcat(*so.faces(p))]))
+            for so in terrain.solids(axes)
+        ]
         return surf, sol
 
     def guess(self, nlp, robot, terrain, forces, positions, *, data=None):
@@ -135,7 +177,9 @@ class ComplementarityContact(ContactModel):
             P, F = np.asarray(positions[frame]), np.asarray(forces[frame])
             nk = P.shape[0]
             gaps = np.array([[float(fn(P[k])[0]) for k in range(nk)] for _, fn in surf])
-            inside = np.array([[float(np.min(np.array(fn(P[k])[3]))) >= 0 for k in range(nk)] for _, fn in surf])
+            inside = np.array(
+                [[float(np.min(np.array(fn(P[k])[3]))) >= 0 for k in range(nk)] for _, fn in surf]
+            )
             # Each knot's force goes to the nearest surface whose region contains the point.
             score = np.where(inside, np.abs(gaps), np.inf)
             owner = np.argmin(score, axis=0)

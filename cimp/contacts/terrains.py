@@ -45,8 +45,10 @@ class BoxesTerrain(Terrain):
         return list(self.config.boxes)
 
     def geometry(self):
-        return {"ground_height": self.config.ground_height,
-                "boxes": [{"min": list(b.min), "max": list(b.max)} for b in self._boxes()]}
+        return {
+            "ground_height": self.config.ground_height,
+            "boxes": [{"min": list(b.min), "max": list(b.max)} for b in self._boxes()],
+        }
 
     def surfaces(self, axes):
         g0 = self.config.ground_height
@@ -62,8 +64,15 @@ class BoxesTerrain(Terrain):
                     rows += [p[j] - (b.min[j] + m), (b.max[j] - m) - p[j]]
                 return rows
 
-            out.append(Surface(f"box{i}.top", lambda p, top=top: p[2] - top, vertical(), region,
-                               nonnegative_gap=False))
+            out.append(
+                Surface(
+                    f"box{i}.top",
+                    lambda p, top=top: p[2] - top,
+                    vertical(),
+                    region,
+                    nonnegative_gap=False,
+                )
+            )
         return out
 
     def solids(self, axes):
@@ -116,12 +125,20 @@ class StepTerrain(BoxesTerrain):
         """How far inside the step top's edges its force may act (m)."""
 
     def exploration(self, smoothing):
-        return {"kind": "smooth_step", "params": {**self.config.model_dump(), "smoothing": smoothing}}
+        return {
+            "kind": "smooth_step",
+            "params": {**self.config.model_dump(), "smoothing": smoothing},
+        }
 
     def _boxes(self):
         c = self.config
         g = c.ground_height
-        return [Box(min=(c.edge_x, -c.width / 2, g), max=(c.edge_x + c.length, c.width / 2, g + c.height))]
+        return [
+            Box(
+                min=(c.edge_x, -c.width / 2, g),
+                max=(c.edge_x + c.length, c.width / 2, g + c.height),
+            )
+        ]
 
 
 class SmoothStepTerrain(StepTerrain):

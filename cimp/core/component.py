@@ -21,7 +21,9 @@ class Params(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-def validate_params(model: type[BaseModel], params: dict | BaseModel | None, location: str) -> BaseModel:
+def validate_params(
+    model: type[BaseModel], params: dict | BaseModel | None, location: str
+) -> BaseModel:
     """Validate ``params`` against ``model``, turning pydantic errors into :class:`ConfigError`.
 
     The message names the dotted location of the first bad entry, the bad value and,
@@ -40,8 +42,10 @@ def validate_params(model: type[BaseModel], params: dict | BaseModel | None, loc
 def config_error_from(exc: ValidationError, model: type[BaseModel], location: str) -> ConfigError:
     """Translate the first error of a pydantic ``ValidationError`` into a :class:`ConfigError`."""
     err = exc.errors()[0]
-    loc = ".".join(([location] if location else []) + [str(p) if not isinstance(p, int) else f"[{p}]"
-                                                        for p in err["loc"]])
+    loc = ".".join(
+        ([location] if location else [])
+        + [str(p) if not isinstance(p, int) else f"[{p}]" for p in err["loc"]]
+    )
     loc = loc.replace(".[", "[")
     if err["type"] == "extra_forbidden":
         sub = _submodel(model, err["loc"][:-1])
@@ -109,8 +113,11 @@ class Component(abc.ABC):
         import json
 
         cls = type(self)
-        return json.dumps([f"{cls.__module__}:{cls.__qualname__}", self.config.model_dump(mode="json")],
-                          sort_keys=True, default=str)
+        return json.dumps(
+            [f"{cls.__module__}:{cls.__qualname__}", self.config.model_dump(mode="json")],
+            sort_keys=True,
+            default=str,
+        )
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Component) and self.key() == other.key()
@@ -122,7 +129,10 @@ class Component(abc.ABC):
         """The ``{kind, params}`` dictionary that rebuilds this component."""
         from cimp.core import registry
 
-        return {"kind": registry.kind_name(self.group, type(self)), "params": self.config.model_dump()}
+        return {
+            "kind": registry.kind_name(self.group, type(self)),
+            "params": self.config.model_dump(),
+        }
 
     def __repr__(self) -> str:
         fields = ", ".join(f"{k}={v!r}" for k, v in self.config.model_dump().items())

@@ -42,7 +42,9 @@ class PhaseSpec(BaseModel):
     dynamics: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="full"))
     contact: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="complementarity"))
     relaxation: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="scholtes"))
-    transcription: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="backward_euler"))
+    transcription: ComponentSpec = Field(
+        default_factory=lambda: ComponentSpec(kind="backward_euler")
+    )
     solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
     warmstart: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="standing"))
     terrain: ComponentSpec | None = None
@@ -65,9 +67,18 @@ class PlanConfig(BaseModel):
     description: str = ""
 
 
-GROUP_OF = {"robot": "robots", "terrain": "terrains", "task": "tasks", "recipe": "recipes",
-            "dynamics": "dynamics", "contact": "contacts", "relaxation": "relaxations",
-            "transcription": "transcriptions", "solver": "solvers", "warmstart": "warmstarts"}
+GROUP_OF = {
+    "robot": "robots",
+    "terrain": "terrains",
+    "task": "tasks",
+    "recipe": "recipes",
+    "dynamics": "dynamics",
+    "contact": "contacts",
+    "relaxation": "relaxations",
+    "transcription": "transcriptions",
+    "solver": "solvers",
+    "warmstart": "warmstarts",
+}
 
 
 def build(group: str, spec: ComponentSpec | dict, location: str):
@@ -117,7 +128,9 @@ def load_raw(source: str | Path) -> dict:
         if candidate.is_file():
             path = candidate
         else:
-            raise ConfigError("config", "no such file or preset", value=str(source), choices=presets())
+            raise ConfigError(
+                "config", "no such file or preset", value=str(source), choices=presets()
+            )
     text = path.read_text()
     if path.suffix == ".toml":
         return tomllib.loads(text)
@@ -144,14 +157,20 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
         for i, part in enumerate(parts[:-1]):
             if isinstance(cur, list):
                 if not part.isdigit() or int(part) >= len(cur):
-                    raise ConfigError(f"--set {key}", f"{part!r} is not an index of a list of {len(cur)}")
+                    raise ConfigError(
+                        f"--set {key}", f"{part!r} is not an index of a list of {len(cur)}"
+                    )
                 cur = cur[int(part)]
                 continue
             if part not in cur:
                 if part == "params" or (i > 0 and parts[i - 1] == "params"):
                     cur[part] = {}
                 elif part in PlanConfig.model_fields and i == 0:
-                    cur[part] = {"kind": PlanConfig.model_fields[part].get_default(call_default_factory=True).kind}
+                    cur[part] = {
+                        "kind": PlanConfig.model_fields[part]
+                        .get_default(call_default_factory=True)
+                        .kind
+                    }
                 else:
                     raise ConfigError(f"--set {key}", f"unknown key {part!r}", choices=list(cur))
             cur = cur[part]
@@ -159,7 +178,9 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
                 raise ConfigError(f"--set {key}", f"{part!r} is not a mapping", value=cur)
         if isinstance(cur, list):
             if not parts[-1].isdigit() or int(parts[-1]) >= len(cur):
-                raise ConfigError(f"--set {key}", f"{parts[-1]!r} is not an index of a list of {len(cur)}")
+                raise ConfigError(
+                    f"--set {key}", f"{parts[-1]!r} is not an index of a list of {len(cur)}"
+                )
             cur[int(parts[-1])] = value
             continue
         cur[parts[-1]] = value

@@ -25,8 +25,18 @@ class ContactModel(Component):
     group = "contacts"
 
     @abstractmethod
-    def add_to(self, nlp, robot, terrain, relaxation, knots: list[int], points: list[dict], eps, *,
-               fixed=()) -> list[dict]:
+    def add_to(
+        self,
+        nlp,
+        robot,
+        terrain,
+        relaxation,
+        knots: list[int],
+        points: list[dict],
+        eps,
+        *,
+        fixed=(),
+    ) -> list[dict]:
         """Pose the contacts; return ``forces[i][frame]`` (SX (3,), N, world) for knot ``knots[i]``.
 
         ``fixed`` lists knots whose configuration is data (the initial state): there a

@@ -20,15 +20,27 @@ def diagnose(nlp, result, *, top: int = 5) -> dict:
     g = np.asarray(result.g, float)
     if not np.all(np.isfinite(g)):
         bad = [nlp.locate_constraint(i) for i in np.flatnonzero(~np.isfinite(g))[:top]]
-        return {"status": result.status.value, "raw_status": result.raw_status,
-                "worst_constraints": [{"name": n, "violation": None} for n in bad],
-                "violation_by_block": {}, "active_bounds": [],
-                "hint": "constraint values are NaN/inf at the last iterate: check the inputs (NaN in a "
-                        "parameter or guess) and the model (a singular posture)."}
+        return {
+            "status": result.status.value,
+            "raw_status": result.raw_status,
+            "worst_constraints": [{"name": n, "violation": None} for n in bad],
+            "violation_by_block": {},
+            "active_bounds": [],
+            "hint": "constraint values are NaN/inf at the last iterate: check the inputs (NaN in a "
+            "parameter or guess) and the model (a singular posture).",
+        }
     viol = nlp.constraint_violation(g)
     order = np.argsort(-viol)[:top]
-    worst = [{"name": nlp.locate_constraint(int(i)), "violation": float(viol[i])} for i in order if viol[i] > 0]
-    hints = [b.hint for b in (nlp.constraint_block(int(i)) for i in order if viol[i] > 0) if b is not None and b.hint]
+    worst = [
+        {"name": nlp.locate_constraint(int(i)), "violation": float(viol[i])}
+        for i in order
+        if viol[i] > 0
+    ]
+    hints = [
+        b.hint
+        for b in (nlp.constraint_block(int(i)) for i in order if viol[i] > 0)
+        if b is not None and b.hint
+    ]
     by_block = {name: float(viol[b.rows].max()) for name, b in nlp.con_blocks.items() if b.size}
     by_block = dict(sorted(by_block.items(), key=lambda kv: -kv[1]))
     x = np.asarray(result.x, float)
@@ -40,19 +52,31 @@ def diagnose(nlp, result, *, top: int = 5) -> dict:
     for name, b in nlp.var_blocks.items():
         idx = np.flatnonzero((at_lb | at_ub)[b.rows])
         if idx.size:
-            active.append({"block": name, "count": int(idx.size),
-                           "example": b.locate(int(idx[0])),
-                           "side": "upper" if at_ub[b.rows][idx[0]] else "lower"})
-    return {"status": result.status.value, "raw_status": result.raw_status,
-            "worst_constraints": worst, "violation_by_block": by_block, "active_bounds": active,
-            "hint": _hint(nlp, hints, result)}
+            active.append(
+                {
+                    "block": name,
+                    "count": int(idx.size),
+                    "example": b.locate(int(idx[0])),
+                    "side": "upper" if at_ub[b.rows][idx[0]] else "lower",
+                }
+            )
+    return {
+        "status": result.status.value,
+        "raw_status": result.raw_status,
+        "worst_constraints": worst,
+        "violation_by_block": by_block,
+        "active_bounds": active,
+        "hint": _hint(nlp, hints, result),
+    }
 
 
 def _hint(nlp, hints, result) -> str:
     n_knots = max((b.shape[0] for b in nlp.var_blocks.values()), default=0)
     if n_knots <= 3:
-        return (f"the horizon has only {n_knots} knots: too short to move and come to rest; "
-                "increase task.params.N (the default is 50).")
+        return (
+            f"the horizon has only {n_knots} knots: too short to move and come to rest; "
+            "increase task.params.N (the default is 50)."
+        )
     if hints:  # the hint of the worst-violated block that carries one
         return hints[0]
     if result.status.value == "max_iter":
@@ -73,6 +97,8 @@ def format_diagnosis(d: dict) -> str:
     if d["active_bounds"]:
         lines.append("active bounds:")
         for a in d["active_bounds"]:
-            lines.append(f"  {a['block']:<28} {a['count']:>4} at {a['side']} bound (e.g. {a['example']})")
+            lines.append(
+                f"  {a['block']:<28} {a['count']:>4} at {a['side']} bound (e.g. {a['example']})"
+            )
     lines.append(f"hint: {d['hint']}")
     return "\n".join(lines)

@@ -28,7 +28,9 @@ class ConfigError(CimpError, ValueError):
         The valid values, listed in the message.
     """
 
-    def __init__(self, location: str, message: str, *, value=None, choices: Iterable[str] | None = None):
+    def __init__(
+        self, location: str, message: str, *, value=None, choices: Iterable[str] | None = None
+    ):
         self.location = location
         self.value = value
         self.choices = sorted(choices) if choices is not None else None

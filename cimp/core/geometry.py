@@ -18,7 +18,14 @@ import itertools
 import numpy as np
 
 #: (name, axis, sign of the outward normal); ties between faces go to the first listed
-FACES = (("top", 2, 1), ("bottom", 2, -1), ("front", 0, -1), ("back", 0, 1), ("left", 1, -1), ("right", 1, 1))
+FACES = (
+    ("top", 2, 1),
+    ("bottom", 2, -1),
+    ("front", 0, -1),
+    ("back", 0, 1),
+    ("left", 1, -1),
+    ("right", 1, 1),
+)
 
 
 def axis_vector(axis: int, sign: float) -> np.ndarray:
@@ -29,21 +36,42 @@ def axis_vector(axis: int, sign: float) -> np.ndarray:
 
 
 def _terrain(terrain: dict) -> tuple[float, list[tuple[np.ndarray, np.ndarray]]]:
-    boxes = [(np.asarray(b["min"], float), np.asarray(b["max"], float)) for b in terrain.get("boxes", [])]
+    boxes = [
+        (np.asarray(b["min"], float), np.asarray(b["max"], float)) for b in terrain.get("boxes", [])
+    ]
     return float(terrain.get("ground_height", 0.0)), boxes
 
 
 def _free_cells(g: float, boxes) -> tuple[np.ndarray, np.ndarray]:
     """Cells (lower, upper corners, each (M, 3)) of the grid spanned by every face plane
     that lie outside the solid; their union is the free space."""
-    coords = [sorted({-np.inf, np.inf, *(c for lo, hi in boxes for c in (lo[a], hi[a])), *([g] if a == 2 else [])})
-              for a in range(3)]
+    coords = [
+        sorted(
+            {
+                -np.inf,
+                np.inf,
+                *(c for lo, hi in boxes for c in (lo[a], hi[a])),
+                *([g] if a == 2 else []),
+            }
+        )
+        for a in range(3)
+    ]
     lows, highs = [], []
     for cell in itertools.product(*(range(len(c) - 1) for c in coords)):
         lo = np.array([coords[a][i] for a, i in enumerate(cell)])
         hi = np.array([coords[a][i + 1] for a, i in enumerate(cell)])
-        mid = np.array([0.0 if np.isinf(a) and np.isinf(b) else b - 1.0 if np.isinf(a) else a + 1.0 if np.isinf(b)
-                        else 0.5 * (a + b) for a, b in zip(lo, hi)])
+        mid = np.array(
+            [
+                0.0
+                if np.isinf(a) and np.isinf(b)
+                else b - 1.0
+                if np.isinf(a)
+                else a + 1.0
+                if np.isinf(b)
+                else 0.5 * (a + b)
+                for a, b in zip(lo, hi)
+            ]
+        )
         if mid[2] >= g and not any(np.all((b_lo < mid) & (mid < b_hi)) for b_lo, b_hi in boxes):
             lows.append(lo)
             highs.append(hi)
@@ -58,8 +86,12 @@ def _face_at(point, axis: int, sign: float, g: float, boxes, tol: float = 1e-12)
         for name, a, s in FACES:
             plane = hi[a] if s > 0 else lo[a]
             others = [b for b in range(3) if b != a]
-            if (a, s) == (axis, sign) and abs(point[a] - plane) <= tol and \
-                    np.all(point[others] >= lo[others] - tol) and np.all(point[others] <= hi[others] + tol):
+            if (
+                (a, s) == (axis, sign)
+                and abs(point[a] - plane) <= tol
+                and np.all(point[others] >= lo[others] - tol)
+                and np.all(point[others] <= hi[others] + tol)
+            ):
                 return f"box{i}.{name}", axis_vector(a, s)
     return None
 

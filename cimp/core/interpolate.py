@@ -47,8 +47,10 @@ METHODS = ("hermite", "hermite_mean", "trapezoid")
 
 def _check(plan):
     if plan.q.shape[1] != plan.v.shape[1]:
-        raise ValueError("interpolation needs nq == nv (1-DoF joints); this plan has "
-                         f"nq = {plan.q.shape[1]}, nv = {plan.v.shape[1]}")
+        raise ValueError(
+            "interpolation needs nq == nv (1-DoF joints); this plan has "
+            f"nq = {plan.q.shape[1]}, nv = {plan.v.shape[1]}"
+        )
 
 
 def _slopes(plan, method):
@@ -89,17 +91,25 @@ def _positions(plan, t, method):
         qt[0] = plan.q[0]
         qt[1:] = plan.q[0] + np.cumsum(0.5 * (v[:-1] + v[1:]) * np.diff(plan.t)[:, None], axis=0)
         hh = h[..., None]
-        q = qt[k - 1] + hh * (v[k - 1] * s + 0.5 * (v[k] - v[k - 1]) * s ** 2)
+        q = qt[k - 1] + hh * (v[k - 1] * s + 0.5 * (v[k] - v[k - 1]) * s**2)
         vel = v[k - 1] + (v[k] - v[k - 1]) * s
     else:
         m = _slopes(plan, method)
         m0, m1 = m[k - 1], m[k]
         hh = h[..., None]
-        s2, s3 = s ** 2, s ** 3
-        q = ((2 * s3 - 3 * s2 + 1) * q0 + (s3 - 2 * s2 + s) * hh * m0
-             + (-2 * s3 + 3 * s2) * q1 + (s3 - s2) * hh * m1)
-        vel = ((6 * s2 - 6 * s) * q0 / hh + (3 * s2 - 4 * s + 1) * m0
-               + (-6 * s2 + 6 * s) * q1 / hh + (3 * s2 - 2 * s) * m1)
+        s2, s3 = s**2, s**3
+        q = (
+            (2 * s3 - 3 * s2 + 1) * q0
+            + (s3 - 2 * s2 + s) * hh * m0
+            + (-2 * s3 + 3 * s2) * q1
+            + (s3 - s2) * hh * m1
+        )
+        vel = (
+            (6 * s2 - 6 * s) * q0 / hh
+            + (3 * s2 - 4 * s + 1) * m0
+            + (-6 * s2 + 6 * s) * q1 / hh
+            + (3 * s2 - 2 * s) * m1
+        )
     outside = ((t < plan.t[0]) | (t > plan.t[-1]))[..., None]
     vel = np.where(outside, 0.0, vel)
     return q, vel
@@ -113,8 +123,12 @@ def sample(plan, t: float, method: str = "hermite") -> dict:
     _check(plan)
     q, v = _positions(plan, np.atleast_1d(float(t)), method)
     k = int(_piecewise_index(plan, float(t)))
-    return {"q": q[0], "v": v[0], "tau": plan.tau[k].copy(),
-            "forces": {f: c.force[k].copy() for f, c in plan.contacts.items()}}
+    return {
+        "q": q[0],
+        "v": v[0],
+        "tau": plan.tau[k].copy(),
+        "forces": {f: c.force[k].copy() for f, c in plan.contacts.items()},
+    }
 
 
 def resample(plan, dt: float, method: str = "hermite", *, t_end: float | None = None) -> dict:
@@ -132,5 +146,10 @@ def resample(plan, dt: float, method: str = "hermite", *, t_end: float | None = 
         t = np.append(t, end)
     q, v = _positions(plan, t, method)
     k = _piecewise_index(plan, t)
-    return {"t": t, "q": q, "v": v, "tau": plan.tau[k],
-            "forces": {f: c.force[k] for f, c in plan.contacts.items()}}
+    return {
+        "t": t,
+        "q": q,
+        "v": v,
+        "tau": plan.tau[k],
+        "forces": {f: c.force[k] for f, c in plan.contacts.items()},
+    }

@@ -73,8 +73,18 @@ class NLPBuilder:
         self._hints: dict[str, str] = {}
 
     # -- variables ------------------------------------------------------------------
-    def variable(self, name: str, dim: int, *, knots: list[int] | None = None, lb=-np.inf, ub=np.inf,
-                 init=0.0, scale=1.0, labels: list[str] | None = None) -> ca.SX:
+    def variable(
+        self,
+        name: str,
+        dim: int,
+        *,
+        knots: list[int] | None = None,
+        lb=-np.inf,
+        ub=np.inf,
+        init=0.0,
+        scale=1.0,
+        labels: list[str] | None = None,
+    ) -> ca.SX:
         """Add a variable block; return its *physical* value, shape (dim, n_knots) or (dim, 1).
 
         ``lb``, ``ub``, ``init`` and ``scale`` are physical and broadcast to (n_knots, dim).
@@ -86,8 +96,9 @@ class NLPBuilder:
         sym = ca.SX.sym(name, dim, nk)
         flat = ca.vec(sym)  # column-major: knot-major over (dim, nk)
         n = dim * nk
-        self.var_blocks[name] = Block(name, slice(self._nx, self._nx + n), (nk, dim), knots,
-                                      scale.reshape(-1), labels)
+        self.var_blocks[name] = Block(
+            name, slice(self._nx, self._nx + n), (nk, dim), knots, scale.reshape(-1), labels
+        )
         self._nx += n
         self._x.append(flat)
         for lst, val in ((self._lbx, lb), (self._ubx, ub), (self._x0, init)):
@@ -109,8 +120,18 @@ class NLPBuilder:
         return sym
 
     # -- constraints ----------------------------------------------------------------
-    def constraint(self, name: str, expr, *, lb=0.0, ub=0.0, knot: int | None = None, scale=1.0,
-                   labels: list[str] | None = None, hint: str | None = None) -> None:
+    def constraint(
+        self,
+        name: str,
+        expr,
+        *,
+        lb=0.0,
+        ub=0.0,
+        knot: int | None = None,
+        scale=1.0,
+        labels: list[str] | None = None,
+        hint: str | None = None,
+    ) -> None:
         """Add rows ``lb <= expr / scale <= ub`` (bounds given in scaled units) to block ``name``.
 
         Rows added under the same name with different ``knot`` values form one block;
@@ -127,10 +148,19 @@ class NLPBuilder:
         scale = np.broadcast_to(np.asarray(scale, float), (dim,))
         rec = self._pending.setdefault(name, [])
         if rec and rec[0][0].shape[0] != dim:
-            raise ValueError(f"constraint block {name!r}: rows of size {dim} added to a block of size "
-                             f"{rec[0][0].shape[0]}")
-        rec.append((expr / ca.DM(scale), np.broadcast_to(np.asarray(lb, float), (dim,)),
-                    np.broadcast_to(np.asarray(ub, float), (dim,)), knot, labels))
+            raise ValueError(
+                f"constraint block {name!r}: rows of size {dim} added to a block of size "
+                f"{rec[0][0].shape[0]}"
+            )
+        rec.append(
+            (
+                expr / ca.DM(scale),
+                np.broadcast_to(np.asarray(lb, float), (dim,)),
+                np.broadcast_to(np.asarray(ub, float), (dim,)),
+                knot,
+                labels,
+            )
+        )
 
     def cost(self, name: str, expr) -> None:
         """Add a named cost term (summed into the objective)."""
@@ -143,9 +173,15 @@ class NLPBuilder:
             dim = rows[0][0].shape[0]
             knots = [r[3] for r in rows]
             n = dim * len(rows)
-            self.con_blocks[name] = Block(name, slice(self._ng, self._ng + n), (len(rows), dim),
-                                          knots if any(k is not None for k in knots) else None,
-                                          None, rows[0][4], self._hints.get(name))
+            self.con_blocks[name] = Block(
+                name,
+                slice(self._ng, self._ng + n),
+                (len(rows), dim),
+                knots if any(k is not None for k in knots) else None,
+                None,
+                rows[0][4],
+                self._hints.get(name),
+            )
             self._ng += n
             for expr, lb, ub, _, _ in rows:
                 self._g.append(expr)
@@ -157,10 +193,19 @@ class NLPBuilder:
         f = sum(terms.values()) if terms else ca.SX(0)
         return NLP(
             name=self.name,
-            x=ca.vertcat(*self._x), p=ca.vertcat(*self._p), f=f, g=ca.vertcat(*self._g),
-            lbx=cat(self._lbx), ubx=cat(self._ubx), x0=cat(self._x0), p0=cat(self._p0),
-            lbg=cat(self._lbg), ubg=cat(self._ubg),
-            var_blocks=self.var_blocks, par_blocks=self.par_blocks, con_blocks=self.con_blocks,
+            x=ca.vertcat(*self._x),
+            p=ca.vertcat(*self._p),
+            f=f,
+            g=ca.vertcat(*self._g),
+            lbx=cat(self._lbx),
+            ubx=cat(self._ubx),
+            x0=cat(self._x0),
+            p0=cat(self._p0),
+            lbg=cat(self._lbg),
+            ubg=cat(self._ubg),
+            var_blocks=self.var_blocks,
+            par_blocks=self.par_blocks,
+            con_blocks=self.con_blocks,
             cost_terms=terms,
         )
 
@@ -224,18 +269,26 @@ class NLP:
         p = self.p0.copy()
         for name, val in (values or {}).items():
             if name not in self.par_blocks:
-                raise KeyError(f"unknown NLP parameter {name!r}; parameters: {', '.join(self.par_blocks)}")
+                raise KeyError(
+                    f"unknown NLP parameter {name!r}; parameters: {', '.join(self.par_blocks)}"
+                )
             p[self.par_blocks[name].rows] = val
-        missing = [n for n, b in self.par_blocks.items() if np.any(np.isnan(p[b.rows]))
-                   and not np.any(np.isnan(np.asarray((values or {}).get(n, 0.0), float)))]
+        missing = [
+            n
+            for n, b in self.par_blocks.items()
+            if np.any(np.isnan(p[b.rows]))
+            and not np.any(np.isnan(np.asarray((values or {}).get(n, 0.0), float)))
+        ]
         if missing:
             raise ValueError(f"NLP parameters without a value: {', '.join(missing)}")
         return p
 
     def signature(self) -> tuple:
         """Block layout: equal signatures mean iterates can be exchanged between the NLPs."""
-        return (tuple((n, b.shape) for n, b in self.var_blocks.items()),
-                tuple((n, b.shape) for n, b in self.con_blocks.items()))
+        return (
+            tuple((n, b.shape) for n, b in self.var_blocks.items()),
+            tuple((n, b.shape) for n, b in self.con_blocks.items()),
+        )
 
     def constraint_violation(self, g: np.ndarray) -> np.ndarray:
         """Per-row violation ``max(lbg - g, g - ubg, 0)`` in scaled units."""
@@ -263,10 +316,15 @@ class NLP:
 
     def describe(self) -> str:
         """A table of every block with its size (and the totals)."""
-        lines = [f"NLP {self.name!r}: {self.nx} variables, {self.ng} constraints, "
-                 f"{self.p.shape[0]} parameters"]
-        for title, blocks in (("variables", self.var_blocks), ("constraints", self.con_blocks),
-                              ("parameters", self.par_blocks)):
+        lines = [
+            f"NLP {self.name!r}: {self.nx} variables, {self.ng} constraints, "
+            f"{self.p.shape[0]} parameters"
+        ]
+        for title, blocks in (
+            ("variables", self.var_blocks),
+            ("constraints", self.con_blocks),
+            ("parameters", self.par_blocks),
+        ):
             lines.append(f"  {title}:")
             for b in blocks.values():
                 nk, dim = b.shape

@@ -39,8 +39,16 @@ def _structure_key(robot, task, terrain) -> str:
     """Everything a transcribed problem depends on except the task's NLP parameters."""
     params = task.parameters()
     structure = {k: v for k, v in task.config.model_dump(mode="json").items() if k not in params}
-    return json.dumps([robot.key(), type(task).__module__ + ":" + type(task).__qualname__, structure,
-                       terrain.key()], sort_keys=True, default=str)
+    return json.dumps(
+        [
+            robot.key(),
+            type(task).__module__ + ":" + type(task).__qualname__,
+            structure,
+            terrain.key(),
+        ],
+        sort_keys=True,
+        default=str,
+    )
 
 
 @dataclass(frozen=True)
@@ -66,8 +74,11 @@ class Phase:
         """``task`` on this phase's grid (itself when the phase keeps the task's grid)."""
         if not self.grid:
             return task
-        params = validate_params(type(task).Config, {**task.config.model_dump(), **self.grid},
-                                 f"phase {self.name!r} grid")
+        params = validate_params(
+            type(task).Config,
+            {**task.config.model_dump(), **self.grid},
+            f"phase {self.name!r} grid",
+        )
         return type(task)(params)
 
     def problem(self, robot, task, terrain, data: PhaseData):
@@ -77,9 +88,14 @@ class Phase:
         key = _structure_key(robot, task, terrain)
         built = key not in data.problems
         if built:
-            prob = self.transcription.transcribe(robot, task, terrain, self.dynamics, self.contact,
-                                                 self.relaxation)
-            data.problems[key] = (prob, self.solver.create_data(prob.nlp), _cost_terms_function(prob.nlp))
+            prob = self.transcription.transcribe(
+                robot, task, terrain, self.dynamics, self.contact, self.relaxation
+            )
+            data.problems[key] = (
+                prob,
+                self.solver.create_data(prob.nlp),
+                _cost_terms_function(prob.nlp),
+            )
         return (*data.problems[key], built)
 
     def run(self, robot, task, terrain, previous: list, *, data: PhaseData | None = None, log=None):
@@ -95,23 +111,45 @@ class Phase:
         build = problem.transcribe_time if built else 0.0
         nlp = problem.nlp
         if log:
-            log(f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, built in {build:.2f} s")
+            log(
+                f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, built in {build:.2f} s"
+            )
         guess = self.warmstart.guess(problem, previous, robot, task)
         x0, lam_x, lam_g, level = guess.x0, guess.lam_x0, guess.lam_g0, guess.level
         stats, result, p = [], None, None
         for i, eps in enumerate(self.relaxation.schedule()):
             progress = None
             if log:
+
                 def progress(it, f, inf, eps=eps):
                     log(f"[{self.name} eps={eps:.0e}] it {it:4d}  cost {f: .6e}  inf {inf:.2e}")
+
             p = problem.params(task, eps=eps)
-            result = self.solver.solve(nlp, x0=x0, p=p, lam_x0=lam_x, lam_g0=lam_g, warm=level,
-                                       progress=progress, data=solver_data)
-            stats.append({"phase": self.name, "eps": eps, "nlp_variables": nlp.nx, "nlp_constraints": nlp.ng,
-                          "nlp_build_time": build if i == 0 else 0.0, **result.summary()})
+            result = self.solver.solve(
+                nlp,
+                x0=x0,
+                p=p,
+                lam_x0=lam_x,
+                lam_g0=lam_g,
+                warm=level,
+                progress=progress,
+                data=solver_data,
+            )
+            stats.append(
+                {
+                    "phase": self.name,
+                    "eps": eps,
+                    "nlp_variables": nlp.nx,
+                    "nlp_constraints": nlp.ng,
+                    "nlp_build_time": build if i == 0 else 0.0,
+                    **result.summary(),
+                }
+            )
             if log:
-                log(f"[{self.name} eps={eps:.0e}] {result.status.value}: {result.iterations} iterations, "
-                    f"{result.solve_time:.3f} s (+{result.build_time:.2f} s solver build), cost {result.f:.6g}")
+                log(
+                    f"[{self.name} eps={eps:.0e}] {result.status.value}: {result.iterations} iterations, "
+                    f"{result.solve_time:.3f} s (+{result.build_time:.2f} s solver build), cost {result.f:.6g}"
+                )
             if not result.status.ok:
                 break
             x0, lam_x, lam_g, level = result.x, result.lam_x, result.lam_g, WarmStart.PRIMAL_DUAL
@@ -121,15 +159,22 @@ class Phase:
         plan.solver = stats
         plan.metrics["cost"] = float(result.f)
         plan.metrics["cost_terms"] = _cost_terms(terms, result.x, p)
-        plan.iterate = {"x": result.x, "lam_x": result.lam_x, "lam_g": result.lam_g,
-                        "signature": nlp.signature()}
+        plan.iterate = {
+            "x": result.x,
+            "lam_x": result.lam_x,
+            "lam_g": result.lam_g,
+            "signature": nlp.signature(),
+        }
         if not result.status.ok:
             d = diagnose(nlp, result)
             if log:
                 log(f"[{self.name}] " + format_diagnosis(d).replace("\n", f"\n[{self.name}] "))
             plan.metrics["diagnosis"] = d
-            raise SolveFailed(f"phase {self.name!r}: {d['status']} ({d['raw_status']}); hint: {d['hint']}",
-                              plan=plan, diagnosis=d)
+            raise SolveFailed(
+                f"phase {self.name!r}: {d['status']} ({d['raw_status']}); hint: {d['hint']}",
+                plan=plan,
+                diagnosis=d,
+            )
         return plan
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from cimp.core.config import PlanConfig, build
 from cimp.core.errors import ConfigError, SolveFailed
-from cimp.core.phase import Phase, PhaseData
+from cimp.core.phase import Phase
 from cimp.core.recipe import RecipeContext
 
 
@@ -61,7 +61,9 @@ class Pipeline:
         out = RunResult()
         for phase, phase_data in zip(self.phases, data.phases):
             try:
-                out.plans.append(phase.run(robot, task, terrain, out.plans, data=phase_data, log=log))
+                out.plans.append(
+                    phase.run(robot, task, terrain, out.plans, data=phase_data, log=log)
+                )
             except SolveFailed as exc:
                 exc.plans = out.plans + [exc.plan]
                 raise
@@ -105,17 +107,21 @@ def build_pipeline(config: PlanConfig, terrain, context: RecipeContext) -> Pipel
     phases = []
     for i, s in enumerate(specs):
         loc = f"{where}[{i}]"
-        phases.append(Phase(
-            name=s.name,
-            dynamics=build("dynamics", s.dynamics, f"{loc}.dynamics"),
-            contact=build("contacts", s.contact, f"{loc}.contact"),
-            relaxation=build("relaxations", s.relaxation, f"{loc}.relaxation"),
-            transcription=build("transcriptions", s.transcription, f"{loc}.transcription"),
-            solver=build("solvers", s.solver, f"{loc}.solver"),
-            warmstart=build("warmstarts", s.warmstart, f"{loc}.warmstart"),
-            terrain=build("terrains", s.terrain, f"{loc}.terrain") if s.terrain is not None else None,
-            grid={k: v for k, v in (("N", s.N), ("h", s.h)) if v is not None},
-        ))
+        phases.append(
+            Phase(
+                name=s.name,
+                dynamics=build("dynamics", s.dynamics, f"{loc}.dynamics"),
+                contact=build("contacts", s.contact, f"{loc}.contact"),
+                relaxation=build("relaxations", s.relaxation, f"{loc}.relaxation"),
+                transcription=build("transcriptions", s.transcription, f"{loc}.transcription"),
+                solver=build("solvers", s.solver, f"{loc}.solver"),
+                warmstart=build("warmstarts", s.warmstart, f"{loc}.warmstart"),
+                terrain=build("terrains", s.terrain, f"{loc}.terrain")
+                if s.terrain is not None
+                else None,
+                grid={k: v for k, v in (("N", s.N), ("h", s.h)) if v is not None},
+            )
+        )
     return Pipeline(tuple(phases))
 
 

@@ -105,6 +105,7 @@ class Plan:
 
     def to_dict(self) -> dict:
         """JSON-friendly dictionary (the ``plan.json`` format)."""
+
         def arr(a):
             return np.where(np.isfinite(a), a, np.nan).tolist()
 
@@ -122,8 +123,11 @@ class Plan:
             "v": arr(self.v),
             "tau": arr(self.tau),
             "contacts": {
-                name: {"force": arr(c.force), "position": arr(c.position),
-                       **({"surface": list(c.surface)} if c.surface is not None else {})}
+                name: {
+                    "force": arr(c.force),
+                    "position": arr(c.position),
+                    **({"surface": list(c.surface)} if c.surface is not None else {}),
+                }
                 for name, c in self.contacts.items()
             },
             "terrain": self.terrain,
@@ -141,18 +145,33 @@ class Plan:
         """Inverse of :meth:`to_dict`."""
         version = d.get("schema_version")
         if version != SCHEMA_VERSION:
-            raise ValueError(f"plan schema_version {version!r} is not supported (expected {SCHEMA_VERSION})")
+            raise ValueError(
+                f"plan schema_version {version!r} is not supported (expected {SCHEMA_VERSION})"
+            )
         f = lambda x: np.array(x, dtype=float)
         return cls(
-            robot=d["robot"], joint_names=d["joint_names"], actuated_joints=d["actuated_joints"],
-            h=float(d["h"]), t=f(d["t"]), q=f(d["q"]), v=f(d["v"]), tau=f(d["tau"]),
-            contacts={k: ContactTrack(f(c["force"]), f(c["position"]), c.get("surface"))
-                      for k, c in d["contacts"].items()},
-            terrain=d["terrain"], transcription=d.get("transcription", "backward_euler"),
-            dynamics=d.get("dynamics", "full"), task=d.get("task", {}), eps=float(d.get("eps", 0.0)),
-            friction=float(d.get("friction", 0.0)), solver=d.get("solver", []),
+            robot=d["robot"],
+            joint_names=d["joint_names"],
+            actuated_joints=d["actuated_joints"],
+            h=float(d["h"]),
+            t=f(d["t"]),
+            q=f(d["q"]),
+            v=f(d["v"]),
+            tau=f(d["tau"]),
+            contacts={
+                k: ContactTrack(f(c["force"]), f(c["position"]), c.get("surface"))
+                for k, c in d["contacts"].items()
+            },
+            terrain=d["terrain"],
+            transcription=d.get("transcription", "backward_euler"),
+            dynamics=d.get("dynamics", "full"),
+            task=d.get("task", {}),
+            eps=float(d.get("eps", 0.0)),
+            friction=float(d.get("friction", 0.0)),
+            solver=d.get("solver", []),
             contact_sequence=[Interval(**i) for i in d.get("contact_sequence", [])],
-            metrics=d.get("metrics", {}), initial_equilibrium=bool(d.get("initial_equilibrium", True)),
+            metrics=d.get("metrics", {}),
+            initial_equilibrium=bool(d.get("initial_equilibrium", True)),
         )
 
     def save(self, path: str | Path) -> Path:

@@ -29,7 +29,8 @@ class RecipeContext:
     """
 
     initial_contacts: Mapping[str, tuple[float, float, float]] = field(
-        default_factory=lambda: MappingProxyType({}))
+        default_factory=lambda: MappingProxyType({})
+    )
     horizon: float | None = None
 
     def __post_init__(self):

@@ -138,8 +138,9 @@ def resolve(group: str, kind, *, location: str = "kind"):
         return kind
     table = _entries()[group]
     if kind not in table:
-        raise PluginNotFoundError(location, f"unknown {group.removesuffix('s')} kind",
-                                  value=kind, choices=table)
+        raise PluginNotFoundError(
+            location, f"unknown {group.removesuffix('s')} kind", value=kind, choices=table
+        )
     return table[kind].load()
 
 

@@ -108,8 +108,10 @@ class Robot(Component):
         import pinocchio as pin
 
         model = pin.buildModelFromUrdf(str(self.urdf_path()))
-        for attr, table in (("effortLimit", self.config.effort_limits),
-                            ("velocityLimit", self.config.velocity_limits)):
+        for attr, table in (
+            ("effortLimit", self.config.effort_limits),
+            ("velocityLimit", self.config.velocity_limits),
+        ):
             if table:
                 arr = np.array(getattr(model, attr))
                 for joint, value in table.items():
@@ -117,8 +119,10 @@ class Robot(Component):
                 setattr(model, attr, arr)
         for frame in self.meta.contact_frames + [self.meta.trunk_frame]:
             if not model.existFrame(frame):
-                raise ModelError(f"{self.meta.name}: frame {frame!r} is not in {self.urdf_path()}; "
-                                 f"frames: {', '.join(f.name for f in model.frames)}")
+                raise ModelError(
+                    f"{self.meta.name}: frame {frame!r} is not in {self.urdf_path()}; "
+                    f"frames: {', '.join(f.name for f in model.frames)}"
+                )
         return model
 
     @staticmethod
@@ -128,7 +132,9 @@ class Robot(Component):
             raise ModelError(f"unknown joint {joint!r}; joints: {', '.join(names)}")
         j = model.joints[model.getJointId(joint)]
         if j.nv != 1:
-            raise ModelError(f"joint {joint!r} has {j.nv} velocity coordinates; only 1-DoF joints have a scalar limit")
+            raise ModelError(
+                f"joint {joint!r} has {j.nv} velocity coordinates; only 1-DoF joints have a scalar limit"
+            )
         return j.idx_v
 
     @property
@@ -235,7 +241,11 @@ class Robot(Component):
 
         q = pin.neutral(self.model)
         for joint, value in self.meta.nominal_joints.items():
-            j = self.model.joints[self.model.getJointId(joint)] if self.model.existJointName(joint) else None
+            j = (
+                self.model.joints[self.model.getJointId(joint)]
+                if self.model.existJointName(joint)
+                else None
+            )
             if j is None or j.nq != 1:
                 raise ModelError(f"nominal_joints: {joint!r} is not a 1-DoF joint of {self.name}")
             q[j.idx_q] = value

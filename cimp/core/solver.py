@@ -75,9 +75,15 @@ class SolveResult:
 
     def summary(self) -> dict:
         """JSON-friendly key figures."""
-        return {"solver": self.solver, "status": self.status.value, "raw_status": self.raw_status,
-                "iterations": self.iterations, "solve_time": self.solve_time, "build_time": self.build_time,
-                "cost": self.f if math.isfinite(self.f) else None}
+        return {
+            "solver": self.solver,
+            "status": self.status.value,
+            "raw_status": self.raw_status,
+            "iterations": self.iterations,
+            "solve_time": self.solve_time,
+            "build_time": self.build_time,
+            "cost": self.f if math.isfinite(self.f) else None,
+        }
 
 
 class SolverData:
@@ -109,8 +115,18 @@ class Solver(Component):
         """A fresh workspace of this solver for ``nlp``."""
         return SolverData(nlp)
 
-    def solve(self, nlp, *, x0, p, lam_x0=None, lam_g0=None, warm: WarmStart = WarmStart.COLD,
-              progress=None, data: SolverData | None = None) -> SolveResult:
+    def solve(
+        self,
+        nlp,
+        *,
+        x0,
+        p,
+        lam_x0=None,
+        lam_g0=None,
+        warm: WarmStart = WarmStart.COLD,
+        progress=None,
+        data: SolverData | None = None,
+    ) -> SolveResult:
         """Solve ``nlp`` from ``x0`` with parameters ``p``.
 
         Parameters

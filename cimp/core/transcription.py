@@ -37,7 +37,9 @@ class Problem(ABC):
         Wall time (s) of building the NLP.
     """
 
-    def __init__(self, *, robot, task, terrain, nlp, N: int, h: float, transcribe_time: float = 0.0):
+    def __init__(
+        self, *, robot, task, terrain, nlp, N: int, h: float, transcribe_time: float = 0.0
+    ):
         self.robot, self.task, self.terrain = robot, task, terrain
         self.nlp = nlp
         self.N, self.h = int(N), float(h)

@@ -13,8 +13,8 @@ import casadi as ca
 import numpy as np
 
 from cimp.core.dynamics import BlockSpec, Defect, DynamicsModel
-from cimp.dynamics.symbolic import symbolic_robot
 from cimp.dynamics.full import robot_q_labels
+from cimp.dynamics.symbolic import symbolic_robot
 
 LINEAR = {"x": 0, "y": 1, "z": 2}
 ANGULAR = {"rx": 0, "ry": 1, "rz": 2}
@@ -48,7 +48,9 @@ class CentroidalDynamics(DynamicsModel):
     def state_blocks(self, robot):
         lim = robot.limits()
         lin, ang = _axes(robot)
-        blocks = [BlockSpec("q", robot.nq, lim["q_lower"], lim["q_upper"], 1.0, robot_q_labels(robot))]
+        blocks = [
+            BlockSpec("q", robot.nq, lim["q_lower"], lim["q_upper"], 1.0, robot_q_labels(robot))
+        ]
         names = "xyz"
         if lin:
             blocks.append(BlockSpec("com", len(lin), labels=[names[i] for i in lin]))
@@ -78,14 +80,22 @@ class CentroidalDynamics(DynamicsModel):
         if lin:
             out.append(Defect("com_kinematics", dx["com"] - dt * x["com_vel"]))
             rate = robot.mass * dx["com_vel"] / dt - (ftot + robot.mass * g)[lin]
-            out.append(Defect("linear_momentum", rate, robot.weight,
-                              hint="the contact forces cannot move the centre of mass as asked: raise "
-                                   "contact.params.max_normal_force or lower the goal."))
+            out.append(
+                Defect(
+                    "linear_momentum",
+                    rate,
+                    robot.weight,
+                    hint="the contact forces cannot move the centre of mass as asked: raise "
+                    "contact.params.max_normal_force or lower the goal.",
+                )
+            )
         if ang:
             r = sym.com(x["q"])
             pts = sym.contact_points(x["q"])
-            moment = sum((ca.cross(pts[:, i] - r, forces[c]) for i, c in enumerate(robot.contact_frames)),
-                         ca.SX.zeros(3))
+            moment = sum(
+                (ca.cross(pts[:, i] - r, forces[c]) for i, c in enumerate(robot.contact_frames)),
+                ca.SX.zeros(3),
+            )
             out.append(Defect("angular_momentum", dx["ang_mom"] / dt - moment[ang], robot.weight))
         return out
 

@@ -33,8 +33,16 @@ class FullDynamics(DynamicsModel):
 
     def control_blocks(self, robot):
         tmax = robot.limits()["tau_max"]
-        return [BlockSpec("tau", robot.nu, -tmax, tmax, self.config.torque_scale,
-                          list(robot.meta.actuated_joints))]
+        return [
+            BlockSpec(
+                "tau",
+                robot.nu,
+                -tmax,
+                tmax,
+                self.config.torque_scale,
+                list(robot.meta.actuated_joints),
+            )
+        ]
 
     def create_data(self, robot):
         """The robot's :class:`~cimp.dynamics.symbolic.SymbolicRobot` (shared per robot)."""
@@ -55,9 +63,14 @@ class FullDynamics(DynamicsModel):
         S = ca.DM(robot.actuation)
         return [
             Defect("kinematics", dx["q"] - dt * x["v"], 1.0, robot.joint_names_v),
-            Defect("dynamics", tau_id - S.T @ u["tau"], robot.weight, robot.joint_names_v,
-                   hint="the dynamics cannot be met within the torque limits: the motion needs more "
-                        "effort than robot.params.effort_limits allow, or the goal is beyond reach."),
+            Defect(
+                "dynamics",
+                tau_id - S.T @ u["tau"],
+                robot.weight,
+                robot.joint_names_v,
+                hint="the dynamics cannot be met within the torque limits: the motion needs more "
+                "effort than robot.params.effort_limits allow, or the goal is beyond reach.",
+            ),
         ]
 
     def initial_values(self, robot, q, v):
@@ -65,7 +78,11 @@ class FullDynamics(DynamicsModel):
         # Torques holding the posture with the weight carried evenly by the contacts.
         f = even_stance_forces(robot)
         tau_id = np.array(sym.rnea(q, v, np.zeros(robot.nv), f)).reshape(-1)
-        return {"q": np.asarray(q, float), "v": np.asarray(v, float), "tau": robot.actuation @ tau_id}
+        return {
+            "q": np.asarray(q, float),
+            "v": np.asarray(v, float),
+            "tau": robot.actuation @ tau_id,
+        }
 
 
 def robot_q_labels(robot) -> list[str] | None:

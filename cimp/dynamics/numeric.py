@@ -29,7 +29,11 @@ def external_forces(model, data, forces: dict, *, positions: dict | None = None)
     fext = [pin.Force.Zero() for _ in range(model.njoints)]
     for frame, f in forces.items():
         fid = model.getFrameId(frame)
-        p = np.asarray(positions[frame], float) if positions is not None else np.array(data.oMf[fid].translation)
+        p = (
+            np.asarray(positions[frame], float)
+            if positions is not None
+            else np.array(data.oMf[fid].translation)
+        )
         f = np.asarray(f, float)
         joint = model.frames[fid].parentJoint
         fext[joint] = fext[joint] + data.oMi[joint].actInv(pin.Force(f, np.cross(p, f)))

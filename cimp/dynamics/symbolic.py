@@ -47,14 +47,22 @@ class SymbolicRobot:
         f = ca.SX.sym("f", 3, nc)
         q1, dv = ca.SX.sym("q1", nq), ca.SX.sym("dv", nv)
         fext = {name: f[:, i] for i, name in enumerate(robot.contact_frames)}
-        self.rnea = ca.Function("rnea", [q, v, a, f], [m.rnea(q, v, a, fext)],
-                                ["q", "v", "a", "f"], ["tau"])
+        self.rnea = ca.Function(
+            "rnea", [q, v, a, f], [m.rnea(q, v, a, fext)], ["q", "v", "a", "f"], ["tau"]
+        )
         pts = ca.horzcat(*[m.frame_placement(q, name)[1] for name in robot.contact_frames])
         self.contact_points = ca.Function("contact_points", [q], [pts], ["q"], ["p"])
         self.com = ca.Function("com", [q], [m.com(q)], ["q"], ["com"])
-        self.centroidal_map = ca.Function("centroidal_map", [q], [m.centroidal_map(q)], ["q"], ["A"])
+        self.centroidal_map = ca.Function(
+            "centroidal_map", [q], [m.centroidal_map(q)], ["q"], ["A"]
+        )
         self.trunk_height = ca.Function(
-            "trunk_height", [q], [m.frame_placement(q, robot.meta.trunk_frame)[1][2]], ["q"], ["w"])
-        self.difference_fn = ca.Function("difference", [q, q1], [m.difference(q, q1)], ["q0", "q1"], ["dq"])
-        self.integrate_fn = ca.Function("integrate", [q, dv], [m.integrate(q, dv)], ["q", "dv"], ["q_next"])
+            "trunk_height", [q], [m.frame_placement(q, robot.meta.trunk_frame)[1][2]], ["q"], ["w"]
+        )
+        self.difference_fn = ca.Function(
+            "difference", [q, q1], [m.difference(q, q1)], ["q0", "q1"], ["dq"]
+        )
+        self.integrate_fn = ca.Function(
+            "integrate", [q, dv], [m.integrate(q, dv)], ["q", "dv"], ["q_next"]
+        )
         self.build_time = time.perf_counter() - t0

@@ -28,8 +28,13 @@ class Single(Recipe):
 
     def phases(self, terrain, context):
         c = self.config
-        return [PhaseSpec(name="full", relaxation=ComponentSpec(kind=c.relaxation, params=_eps(c.eps)),
-                          solver=c.solver)]
+        return [
+            PhaseSpec(
+                name="full",
+                relaxation=ComponentSpec(kind=c.relaxation, params=_eps(c.eps)),
+                solver=c.solver,
+            )
+        ]
 
 
 class Hierarchical(Recipe):
@@ -63,11 +68,19 @@ class Hierarchical(Recipe):
             relaxed = terrain.exploration(c.smoothing)
             explore = ComponentSpec(**relaxed) if relaxed else None
         return [
-            PhaseSpec(name="centroidal", dynamics=ComponentSpec(kind="centroidal"),
-                      relaxation=ComponentSpec(kind="scholtes", params=_eps(c.centroidal_eps)),
-                      solver=c.solver, terrain=explore),
-            PhaseSpec(name="full", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
-                      solver=c.solver, warmstart=ComponentSpec(kind="centroidal_to_full")),
+            PhaseSpec(
+                name="centroidal",
+                dynamics=ComponentSpec(kind="centroidal"),
+                relaxation=ComponentSpec(kind="scholtes", params=_eps(c.centroidal_eps)),
+                solver=c.solver,
+                terrain=explore,
+            ),
+            PhaseSpec(
+                name="full",
+                relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
+                solver=c.solver,
+                warmstart=ComponentSpec(kind="centroidal_to_full"),
+            ),
         ]
 
 
@@ -141,21 +154,44 @@ class Discovery(Recipe):
                 anchor = st.anchor_x if st.anchor_x is not None else c.anchor_x
                 if anchor is None and context.initial_contacts:
                     anchor = max(p[0] for p in context.initial_contacts.values())
-                extra = {"shift": st.shift, "profile": st.profile,
-                         "anchor_x": anchor if st.profile == "logistic" else None}
+                extra = {
+                    "shift": st.shift,
+                    "profile": st.profile,
+                    "anchor_x": anchor if st.profile == "logistic" else None,
+                }
                 explore = ComponentSpec(kind=relaxed["kind"], params={**relaxed["params"], **extra})
             warm = ComponentSpec(kind="standing" if i == 0 else c.stage_warmstart)
-            out.append(PhaseSpec(name=f"centroidal{i}" if len(c.stages) > 1 else "centroidal",
-                                 dynamics=ComponentSpec(kind="centroidal"),
-                                 relaxation=ComponentSpec(kind="scholtes", params=_eps(st.eps)),
-                                 solver=c.solver, terrain=explore, warmstart=warm))
-        out.append(PhaseSpec(name="full", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
-                             solver=c.solver, warmstart=ComponentSpec(kind="centroidal_to_full")))
+            out.append(
+                PhaseSpec(
+                    name=f"centroidal{i}" if len(c.stages) > 1 else "centroidal",
+                    dynamics=ComponentSpec(kind="centroidal"),
+                    relaxation=ComponentSpec(kind="scholtes", params=_eps(st.eps)),
+                    solver=c.solver,
+                    terrain=explore,
+                    warmstart=warm,
+                )
+            )
+        out.append(
+            PhaseSpec(
+                name="full",
+                relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
+                solver=c.solver,
+                warmstart=ComponentSpec(kind="centroidal_to_full"),
+            )
+        )
         if c.refine_h is not None:
             horizon = context.horizon
             if horizon is None:
                 raise ValueError("refine_h needs the task's horizon in the recipe context")
             n = int(round(horizon / c.refine_h))
-            out.append(PhaseSpec(name="refined", relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
-                                 solver=c.solver, warmstart=ComponentSpec(kind="resample"), N=n, h=horizon / n))
+            out.append(
+                PhaseSpec(
+                    name="refined",
+                    relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
+                    solver=c.solver,
+                    warmstart=ComponentSpec(kind="resample"),
+                    N=n,
+                    h=horizon / n,
+                )
+            )
         return out

@@ -21,7 +21,8 @@ def require_mujoco():
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise SimulatorMissing(
             "simulation needs MuJoCo, which is not installed: pip install 'cimp[sim]' "
-            f"(or pip install mujoco); import failed with: {exc}") from None
+            f"(or pip install mujoco); import failed with: {exc}"
+        ) from None
     return mujoco
 
 

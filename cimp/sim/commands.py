@@ -36,10 +36,18 @@ def _cmd_simulate(args) -> int:
     base = path if path.is_dir() else path.parent
     model = base / "model.urdf"
     if not model.is_file():
-        raise CimpError(f"{model} is missing: the simulation needs the exact model written beside plan.json")
-    opts = SimOptions(timestep=args.timestep, control_period=args.control_period, reference=args.reference,
-                      ff_scale=args.ff_scale, gain_scale=args.gain_scale, settle=args.settle,
-                      foot_radius=args.foot_radius)
+        raise CimpError(
+            f"{model} is missing: the simulation needs the exact model written beside plan.json"
+        )
+    opts = SimOptions(
+        timestep=args.timestep,
+        control_period=args.control_period,
+        reference=args.reference,
+        ff_scale=args.ff_scale,
+        gain_scale=args.gain_scale,
+        settle=args.settle,
+        foot_radius=args.foot_radius,
+    )
     gains = _gains(args.gain)
     if gains:
         opts.gains = {**resolve_gains(plan, SimOptions()), **gains}
@@ -47,20 +55,33 @@ def _cmd_simulate(args) -> int:
     files = write_all(plan, model, res, Path(args.out) if args.out else base, gif=not args.no_gif)
     m = res.metrics
     a = m["apex"]
-    print(f"apex trunk height: plan {a['planned']:.4f} m at {a['planned_time']:.3f} s, simulation "
-          f"{a['simulated']:.4f} m at {a['simulated_time']:.3f} s ({a['error']:+.4f} m)")
+    print(
+        f"apex trunk height: plan {a['planned']:.4f} m at {a['planned_time']:.3f} s, simulation "
+        f"{a['simulated']:.4f} m at {a['simulated_time']:.3f} s ({a['error']:+.4f} m)"
+    )
     for f, e in m["events"].items():
-        print(f"{f}: liftoff {_times(e['liftoff'])} (plan {_times(e['planned_liftoff'])}), "
-              f"touchdown {_times(e['touchdown'])} (plan {_times(e['planned_touchdown'])})")
+        print(
+            f"{f}: liftoff {_times(e['liftoff'])} (plan {_times(e['planned_liftoff'])}), "
+            f"touchdown {_times(e['touchdown'])} (plan {_times(e['planned_touchdown'])})"
+        )
     print("tracking RMS: " + ", ".join(f"{j} {v:.4f}" for j, v in m["tracking_rms"].items()))
-    print("peak |v|: " + ", ".join(f"{j} {v['max_abs']:.2f} (limit {v['limit']:.1f}, plan {v['planned_max_abs']:.2f})"
-                                  for j, v in m["velocity"].items()))
+    print(
+        "peak |v|: "
+        + ", ".join(
+            f"{j} {v['max_abs']:.2f} (limit {v['limit']:.1f}, plan {v['planned_max_abs']:.2f})"
+            for j, v in m["velocity"].items()
+        )
+    )
     for f, ff in m["final_foothold"].items():
-        print(f"final foothold {f}: {ff['surface']} at x = {ff['position'][0]:.4f} m, z = {ff['position'][2]:.4f} m "
-              f"(intended {ff['intended_surface']}, normal force {ff['normal_force']:.1f} N)")
+        print(
+            f"final foothold {f}: {ff['surface']} at x = {ff['position'][0]:.4f} m, z = {ff['position'][2]:.4f} m "
+            f"(intended {ff['intended_surface']}, normal force {ff['normal_force']:.1f} N)"
+        )
     h = m["final_trunk_height"]
-    print(f"final trunk height {h['simulated']:.4f} m (plan {h['planned']:.4f} m, threshold {h['threshold']:.4f} m): "
-          f"{'standing' if m['standing'] else 'NOT standing'}")
+    print(
+        f"final trunk height {h['simulated']:.4f} m (plan {h['planned']:.4f} m, threshold {h['threshold']:.4f} m): "
+        f"{'standing' if m['standing'] else 'NOT standing'}"
+    )
     print(f"wrote {', '.join(str(p) for p in files.values())}")
     return 0 if m["standing"] else 1
 
@@ -71,19 +92,38 @@ def _times(ts):
 
 def add_parsers(subparsers) -> None:
     """Add ``simulate`` to the ``cimp`` command line."""
-    s = subparsers.add_parser("simulate", help="execute a plan in MuJoCo (PD + feed-forward) and measure it",
-                              description="Execute a plan in MuJoCo with PD on the actuated joints plus the "
-                                          "planned torques as feed-forward; needs pip install 'cimp[sim]'.")
+    s = subparsers.add_parser(
+        "simulate",
+        help="execute a plan in MuJoCo (PD + feed-forward) and measure it",
+        description="Execute a plan in MuJoCo with PD on the actuated joints plus the "
+        "planned torques as feed-forward; needs pip install 'cimp[sim]'.",
+    )
     s.add_argument("dir", help="plan directory (plan.json + model.urdf) or plan.json")
-    s.add_argument("--out", default=None, help="directory for sim.json, sim.png, sim.xml, sim.gif (default: DIR)")
+    s.add_argument(
+        "--out",
+        default=None,
+        help="directory for sim.json, sim.png, sim.xml, sim.gif (default: DIR)",
+    )
     s.add_argument("--no-gif", action="store_true", help="skip the animation")
-    s.add_argument("--reference", default="trapezoid", choices=["trapezoid", "hermite", "hermite_mean"],
-                   help="interpolation of the PD reference (default trapezoid; see docs/simulation.md)")
-    s.add_argument("--gain", action="append", metavar="JOINT=P,D", help="override one joint's PD gains")
+    s.add_argument(
+        "--reference",
+        default="trapezoid",
+        choices=["trapezoid", "hermite", "hermite_mean"],
+        help="interpolation of the PD reference (default trapezoid; see docs/simulation.md)",
+    )
+    s.add_argument(
+        "--gain", action="append", metavar="JOINT=P,D", help="override one joint's PD gains"
+    )
     s.add_argument("--gain-scale", type=float, default=1.0, help="factor on all PD gains")
     s.add_argument("--ff-scale", type=float, default=1.0, help="factor on the feed-forward torques")
     s.add_argument("--timestep", type=float, default=1e-3, help="MuJoCo step in s (default 1e-3)")
-    s.add_argument("--control-period", type=float, default=4e-3, help="controller period in s (default 4e-3)")
-    s.add_argument("--settle", type=float, default=0.5, help="time simulated after the plan's end in s")
-    s.add_argument("--foot-radius", type=float, default=1e-3, help="simulated foot sphere radius in m")
+    s.add_argument(
+        "--control-period", type=float, default=4e-3, help="controller period in s (default 4e-3)"
+    )
+    s.add_argument(
+        "--settle", type=float, default=0.5, help="time simulated after the plan's end in s"
+    )
+    s.add_argument(
+        "--foot-radius", type=float, default=1e-3, help="simulated foot sphere radius in m"
+    )
     s.set_defaults(fn=_cmd_simulate)

@@ -34,9 +34,14 @@ def _fmt(a) -> str:
 def _joint_axis(joint):
     """(MuJoCo type, axis in the joint frame) of a 1-DoF pinocchio joint."""
     name = joint.shortname()
-    table = {"JointModelPX": ("slide", [1, 0, 0]), "JointModelPY": ("slide", [0, 1, 0]),
-             "JointModelPZ": ("slide", [0, 0, 1]), "JointModelRX": ("hinge", [1, 0, 0]),
-             "JointModelRY": ("hinge", [0, 1, 0]), "JointModelRZ": ("hinge", [0, 0, 1])}
+    table = {
+        "JointModelPX": ("slide", [1, 0, 0]),
+        "JointModelPY": ("slide", [0, 1, 0]),
+        "JointModelPZ": ("slide", [0, 0, 1]),
+        "JointModelRX": ("hinge", [1, 0, 0]),
+        "JointModelRY": ("hinge", [0, 1, 0]),
+        "JointModelRZ": ("hinge", [0, 0, 1]),
+    }
     if name in table:
         return table[name]
     if name == "JointModelPrismaticUnaligned":
@@ -53,9 +58,18 @@ def _quat(R) -> list[float]:
     return [c[3], c[0], c[1], c[2]]
 
 
-def build_mjcf(model, terrain: dict, contact_frames: list[str], *, foot_radius: float = 1e-3,
-               friction: float = 0.8, timestep: float = 1e-3, integrator: str = "implicitfast",
-               solref: tuple[float, float] = (0.004, 1.0), name: str = "robot") -> str:
+def build_mjcf(
+    model,
+    terrain: dict,
+    contact_frames: list[str],
+    *,
+    foot_radius: float = 1e-3,
+    friction: float = 0.8,
+    timestep: float = 1e-3,
+    integrator: str = "implicitfast",
+    solref: tuple[float, float] = (0.004, 1.0),
+    name: str = "robot",
+) -> str:
     """MJCF text of ``model`` (a ``pinocchio.Model``) standing on ``terrain``.
 
     ``terrain`` is the plan's exact geometry ``{ground_height, boxes: [{min, max}]}``;
@@ -85,26 +99,36 @@ def build_mjcf(model, terrain: dict, contact_frames: list[str], *, foot_radius: 
         iq = model.joints[j].idx_q
         Ic = np.array(I.inertia)
         mass = max(float(I.mass), 1e-6)
-        lines.append(f'{pad}<body name="{model.names[j]}" pos="{_fmt(M.translation)}" quat="{_fmt(_quat(M.rotation))}">')
-        lines.append(f'{pad}  <inertial pos="{_fmt(I.lever)}" mass="{mass!r}" fullinertia="'
-                     f'{_fmt([Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]])}"/>')
+        lines.append(
+            f'{pad}<body name="{model.names[j]}" pos="{_fmt(M.translation)}" quat="{_fmt(_quat(M.rotation))}">'
+        )
+        lines.append(
+            f'{pad}  <inertial pos="{_fmt(I.lever)}" mass="{mass!r}" fullinertia="'
+            f'{_fmt([Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]])}"/>'
+        )
         rng = ""
         if abs(lo[iq]) < UNBOUNDED and abs(hi[iq]) < UNBOUNDED and hi[iq] > lo[iq]:
             rng = f' limited="true" range="{float(lo[iq])!r} {float(hi[iq])!r}" solreflimit="{sr}"'
-        lines.append(f'{pad}  <joint name="{model.names[j]}" type="{kind}" axis="{_fmt(axis)}"{rng}/>')
+        lines.append(
+            f'{pad}  <joint name="{model.names[j]}" type="{kind}" axis="{_fmt(axis)}"{rng}/>'
+        )
         for fr in frames_of.get(j, []):
             p = _fmt(fr.placement.translation)
             lines.append(f'{pad}  <site name="{fr.name}" pos="{p}" size="{max(r, 1e-3)!r}"/>')
-            lines.append(f'{pad}  <geom name="{fr.name}" type="sphere" pos="{p}" size="{r!r}" '
-                         f'friction="{friction!r} 0.005 0.0001" condim="3" solref="{sr}" '
-                         f'contype="1" conaffinity="1" mass="0"/>')
+            lines.append(
+                f'{pad}  <geom name="{fr.name}" type="sphere" pos="{p}" size="{r!r}" '
+                f'friction="{friction!r} 0.005 0.0001" condim="3" solref="{sr}" '
+                f'contype="1" conaffinity="1" mass="0"/>'
+            )
         for c in children.get(j, []):
             body(c, indent + 2)
         lines.append(f"{pad}</body>")
 
     g = float(terrain.get("ground_height", 0.0))
-    world = [f'    <geom name="ground" type="plane" pos="0 0 {g - r!r}" size="0 0 1" '
-             f'friction="{friction!r} 0.005 0.0001" solref="{sr}" contype="1" conaffinity="1"/>']
+    world = [
+        f'    <geom name="ground" type="plane" pos="0 0 {g - r!r}" size="0 0 1" '
+        f'friction="{friction!r} 0.005 0.0001" solref="{sr}" contype="1" conaffinity="1"/>'
+    ]
     for i, b in enumerate(terrain.get("boxes", [])):
         bmin, bmax = np.array(b["min"], float), np.array(b["max"], float)
         bmin = np.array([bmin[0] + r, bmin[1] + r, min(bmin[2], g) - r])
@@ -112,8 +136,10 @@ def build_mjcf(model, terrain: dict, contact_frames: list[str], *, foot_radius: 
         if np.any(bmax <= bmin):
             raise ValueError(f"box {i} is thinner than twice the foot radius {r}")
         c, s = 0.5 * (bmin + bmax), 0.5 * (bmax - bmin)
-        world.append(f'    <geom name="box{i}" type="box" pos="{_fmt(c)}" size="{_fmt(s)}" '
-                     f'friction="{friction!r} 0.005 0.0001" solref="{sr}" contype="1" conaffinity="1"/>')
+        world.append(
+            f'    <geom name="box{i}" type="box" pos="{_fmt(c)}" size="{_fmt(s)}" '
+            f'friction="{friction!r} 0.005 0.0001" solref="{sr}" contype="1" conaffinity="1"/>'
+        )
     for c in children.get(0, []):
         body(c, 4)
     actuators = []
@@ -121,13 +147,24 @@ def build_mjcf(model, terrain: dict, contact_frames: list[str], *, foot_radius: 
     for j in range(1, model.njoints):
         iv = model.joints[j].idx_v
         if eff[iv] > 0:
-            actuators.append(f'    <motor name="{model.names[j]}" joint="{model.names[j]}" gear="1" '
-                             f'ctrllimited="true" ctrlrange="{-float(eff[iv])!r} {float(eff[iv])!r}"/>')
+            actuators.append(
+                f'    <motor name="{model.names[j]}" joint="{model.names[j]}" gear="1" '
+                f'ctrllimited="true" ctrlrange="{-float(eff[iv])!r} {float(eff[iv])!r}"/>'
+            )
     gvec = _fmt(model.gravity.linear)
-    return "\n".join([
-        f'<mujoco model="{name}">',
-        '  <compiler angle="radian" autolimits="true"/>',
-        f'  <option timestep="{timestep!r}" gravity="{gvec}" integrator="{integrator}" cone="elliptic"/>',
-        "  <worldbody>", *world, *lines, "  </worldbody>",
-        "  <actuator>", *actuators, "  </actuator>",
-        "</mujoco>", ""])
+    return "\n".join(
+        [
+            f'<mujoco model="{name}">',
+            '  <compiler angle="radian" autolimits="true"/>',
+            f'  <option timestep="{timestep!r}" gravity="{gvec}" integrator="{integrator}" cone="elliptic"/>',
+            "  <worldbody>",
+            *world,
+            *lines,
+            "  </worldbody>",
+            "  <actuator>",
+            *actuators,
+            "  </actuator>",
+            "</mujoco>",
+            "",
+        ]
+    )

@@ -80,20 +80,33 @@ def plot(plan, model, res, path: Path) -> Path:
     ax.plot(cont["t"], z_ref, "C0-", lw=1, label=f"plan ({res.options.reference})")
     ax.plot(plan.t, z_knots, "C0o", ms=3, label="plan knots")
     ax.plot(res.t, z_sim, "C3-", lw=1.5, label="simulation")
-    ax.axhline(m["final_trunk_height"]["threshold"], color="k", ls=":", lw=0.8, label="standing threshold")
+    ax.axhline(
+        m["final_trunk_height"]["threshold"], color="k", ls=":", lw=0.8, label="standing threshold"
+    )
     ax.set_ylabel("trunk height (m)")
-    ax.set_title(f"apex: plan {m['apex']['planned']:.3f} m, simulation {m['apex']['simulated']:.3f} m; "
-                 f"{'standing' if m['standing'] else 'NOT standing'} at the end")
+    ax.set_title(
+        f"apex: plan {m['apex']['planned']:.3f} m, simulation {m['apex']['simulated']:.3f} m; "
+        f"{'standing' if m['standing'] else 'NOT standing'} at the end"
+    )
     ax.legend(fontsize=7, loc="best")
     for f, c in plan.contacts.items():
         for i, (axis, label) in enumerate(((0, "x"), (2, "z"))):
             ax = axes[1 + i]
             ax.plot(plan.t, c.position[:, axis], "C0o-", ms=3, lw=1, label=f"{f} plan")
-            ax.plot(res.t, res.contacts[f]["position"][:, axis], "C3-", lw=1.5, label=f"{f} simulation")
+            ax.plot(
+                res.t, res.contacts[f]["position"][:, axis], "C3-", lw=1.5, label=f"{f} simulation"
+            )
             ax.set_ylabel(f"foot {label} (m)")
             ax.legend(fontsize=7, loc="best")
         ax = axes[3]
-        ax.step(plan.t, c.force[:, 2], "C0-", where="pre", lw=1, label=f"{f} plan (acts on (t[k-1], t[k]])")
+        ax.step(
+            plan.t,
+            c.force[:, 2],
+            "C0-",
+            where="pre",
+            lw=1,
+            label=f"{f} plan (acts on (t[k-1], t[k]])",
+        )
         ax.plot(res.t, res.contacts[f]["force"][:, 2], "C3-", lw=1, label=f"{f} simulation")
         ax.set_ylabel("normal force (N)")
         ax.legend(fontsize=7, loc="best")
@@ -136,8 +149,14 @@ def animate(plan, model, res, path: Path, fps: int = 25) -> Path:
         ax.set_aspect("equal")
         ax.axhline(g, color="0.4", lw=2)
         for b in plan.terrain.get("boxes", []):
-            ax.add_patch(Rectangle((b["min"][0], b["min"][2]), b["max"][0] - b["min"][0],
-                                   b["max"][2] - b["min"][2], color="0.7"))
+            ax.add_patch(
+                Rectangle(
+                    (b["min"][0], b["min"][2]),
+                    b["max"][0] - b["min"][0],
+                    b["max"][2] - b["min"][2],
+                    color="0.7",
+                )
+            )
         ax.set_title(title)
         (ln,) = ax.plot([], [], "o-", color="C0" if title == "plan" else "C3", lw=3, ms=5)
         lines.append(ln)
@@ -146,7 +165,7 @@ def animate(plan, model, res, path: Path, fps: int = 25) -> Path:
 
     def draw(i):
         for ln, tx, pts in zip(lines, texts, (P[i], S[i])):
-            chain = np.concatenate([pts[:n_chain], pts[n_chain:n_chain + 1]]) if frames else pts
+            chain = np.concatenate([pts[:n_chain], pts[n_chain : n_chain + 1]]) if frames else pts
             ln.set_data(chain[:, 0], chain[:, 1])
             tx.set_text(f"t = {times[i]:.2f} s")
         return lines + texts
@@ -164,7 +183,10 @@ def write_all(plan, model_path, res, out: Path, *, gif: bool = True) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     model = pin.buildModelFromUrdf(str(model_path))
-    files = {"json": write_json(res, out / "sim.json"), "plot": plot(plan, model, res, out / "sim.png")}
+    files = {
+        "json": write_json(res, out / "sim.json"),
+        "plot": plot(plan, model, res, out / "sim.png"),
+    }
     (out / "sim.xml").write_text(res.mjcf)
     files["mjcf"] = out / "sim.xml"
     if gif:

@@ -93,9 +93,13 @@ def resolve_gains(plan, options: SimOptions) -> dict:
         gains = dict(meta.pd_gains) if meta is not None else {}
     missing = [j for j in plan.actuated_joints if j not in gains]
     if missing:
-        raise ValueError(f"no PD gains for {', '.join(missing)}: give SimOptions.gains (joint -> (P, D))")
-    return {j: (float(gains[j][0]) * options.gain_scale, float(gains[j][1]) * options.gain_scale)
-            for j in plan.actuated_joints}
+        raise ValueError(
+            f"no PD gains for {', '.join(missing)}: give SimOptions.gains (joint -> (P, D))"
+        )
+    return {
+        j: (float(gains[j][0]) * options.gain_scale, float(gains[j][1]) * options.gain_scale)
+        for j in plan.actuated_joints
+    }
 
 
 def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
@@ -110,9 +114,17 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
     model = pin.buildModelFromUrdf(str(model_path))
     frames = list(plan.contacts)
     friction = opt.friction if opt.friction is not None else (plan.friction or 0.8)
-    xml = build_mjcf(model, plan.terrain, frames, foot_radius=opt.foot_radius, friction=friction,
-                     timestep=opt.timestep, integrator=opt.integrator, solref=tuple(opt.solref),
-                     name=plan.robot)
+    xml = build_mjcf(
+        model,
+        plan.terrain,
+        frames,
+        foot_radius=opt.foot_radius,
+        friction=friction,
+        timestep=opt.timestep,
+        integrator=opt.integrator,
+        solref=tuple(opt.solref),
+        name=plan.robot,
+    )
     m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)
     if m.nq != plan.q.shape[1]:
@@ -180,8 +192,17 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
             if not np.all(np.isfinite(d.qpos)):
                 raise RuntimeError(f"the simulation diverged at t = {d.time:.4f} s")
 
-    res = SimResult(rec_t, rec["q"], rec["v"], rec_tau, rec["q_ref"], rec["v_ref"],
-                    {f: {"force": rec_f[f], "position": rec_p[f]} for f in frames}, opt, xml)
+    res = SimResult(
+        rec_t,
+        rec["q"],
+        rec["v"],
+        rec_tau,
+        rec["q_ref"],
+        rec["v_ref"],
+        {f: {"force": rec_f[f], "position": rec_p[f]} for f in frames},
+        opt,
+        xml,
+    )
     res.metrics = evaluate(plan, model, res, gains)
     return res
 
@@ -229,8 +250,8 @@ def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
     """Metrics of a simulation against its plan (the ``sim.json`` content, see docs/simulation.md)."""
     import pinocchio as pin
 
-    from cimp.core.geometry import terrain_distance
     from cimp.analysis.sequence import contact_sequence
+    from cimp.core.geometry import terrain_distance
 
     opt = res.options
     meta = _robot_meta(plan)
@@ -261,12 +282,20 @@ def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
         iv = model.joints[model.getJointId(n)].idx_v
         i_peak = int(np.argmax(np.abs(res.v[:, iv])))
         peak = float(abs(res.v[i_peak, iv]))
-        vel[n] = {"max_abs": peak, "time": float(res.t[i_peak]), "limit": float(vlim[iv]),
-                  "ratio": peak / float(vlim[iv]) if vlim[iv] > 0 else None,
-                  "planned_max_abs": float(np.max(np.abs(plan.v[:, iv])))}
+        vel[n] = {
+            "max_abs": peak,
+            "time": float(res.t[i_peak]),
+            "limit": float(vlim[iv]),
+            "ratio": peak / float(vlim[iv]) if vlim[iv] > 0 else None,
+            "planned_max_abs": float(np.max(np.abs(plan.v[:, iv]))),
+        }
     eff = np.array(model.effortLimit)
-    sat = {n: float(np.mean(np.abs(res.tau[:, j]) >= 0.999 * eff[model.joints[model.getJointId(n)].idx_v]))
-           for j, n in enumerate(plan.actuated_joints)}
+    sat = {
+        n: float(
+            np.mean(np.abs(res.tau[:, j]) >= 0.999 * eff[model.joints[model.getJointId(n)].idx_v])
+        )
+        for j, n in enumerate(plan.actuated_joints)
+    }
 
     seq = plan.contact_sequence or contact_sequence(plan, force_tol=force_tol)
     planned = planned_events(plan)
@@ -278,19 +307,34 @@ def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
         lift, down = _intervals(on, res.t, opt.min_event)
         p_lift = planned.get(f, {}).get("liftoff", [])
         p_down = planned.get(f, {}).get("touchdown", [])
-        events[f] = {"liftoff": lift, "touchdown": down, "planned_liftoff": p_lift, "planned_touchdown": p_down,
-                     "liftoff_error": (lift[0] - p_lift[0]) if lift and p_lift else None,
-                     "touchdown_error": (down[0] - p_down[0]) if down and p_down else None}
+        events[f] = {
+            "liftoff": lift,
+            "touchdown": down,
+            "planned_liftoff": p_lift,
+            "planned_touchdown": p_down,
+            "liftoff_error": (lift[0] - p_lift[0]) if lift and p_lift else None,
+            "touchdown_error": (down[0] - p_down[0]) if down and p_down else None,
+        }
         p_end = c["position"][-1]
         d_end, surf, _ = terrain_distance(plan.terrain, p_end)
         finals = [i for i in seq if i.frame == f and i.mode == "stance" and i.end == plan.N]
         intended = finals[-1].surface if finals else None
         mean_fn = float(np.mean(fn[tail]))
-        on_surface = bool(intended is not None and surf == intended and abs(d_end) <= opt.surface_tol
-                          and mean_fn > force_tol)
-        final_foot[f] = {"position": p_end.tolist(), "surface": surf, "distance": float(d_end),
-                         "intended_surface": intended, "normal_force": mean_fn, "on_intended_surface": on_surface,
-                         "planned_position": plan.contacts[f].position[-1].tolist()}
+        on_surface = bool(
+            intended is not None
+            and surf == intended
+            and abs(d_end) <= opt.surface_tol
+            and mean_fn > force_tol
+        )
+        final_foot[f] = {
+            "position": p_end.tolist(),
+            "surface": surf,
+            "distance": float(d_end),
+            "intended_surface": intended,
+            "normal_force": mean_fn,
+            "on_intended_surface": on_surface,
+            "planned_position": plan.contacts[f].position[-1].tolist(),
+        }
         standing_parts[f] = on_surface
     final_height = float(np.mean(z_sim[tail]))
     threshold = float(z_plan[-1] - opt.stand_margin)
@@ -299,16 +343,24 @@ def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
     return {
         "options": {**asdict(opt), "gains": gains},
         "duration": float(res.t[-1] - res.t[0]),
-        "apex": {"planned": float(z_plan.max()), "planned_time": float(plan.t[int(np.argmax(z_plan))]),
-                 "simulated": float(z_sim[i_apex]), "simulated_time": float(res.t[i_apex]),
-                 "error": float(z_sim[i_apex] - z_plan.max())},
+        "apex": {
+            "planned": float(z_plan.max()),
+            "planned_time": float(plan.t[int(np.argmax(z_plan))]),
+            "simulated": float(z_sim[i_apex]),
+            "simulated_time": float(res.t[i_apex]),
+            "error": float(z_sim[i_apex] - z_plan.max()),
+        },
         "events": events,
         "final_foothold": final_foot,
         "tracking_rms": rms,
         "tracking_max": max_err,
         "velocity": vel,
         "torque_saturation_fraction": sat,
-        "final_trunk_height": {"simulated": final_height, "planned": float(z_plan[-1]), "threshold": threshold},
+        "final_trunk_height": {
+            "simulated": final_height,
+            "planned": float(z_plan[-1]),
+            "threshold": threshold,
+        },
         "standing": standing,
         "weight": weight,
         "force_tol": force_tol,

@@ -59,15 +59,31 @@ class Ipopt(NlpsolSolver):
     def ipopt_options(self, warm: WarmStart) -> dict:
         """The IPOPT options of one solve."""
         c = self.config
-        opts = {"max_iter": c.max_iter, "tol": c.tol, "constr_viol_tol": c.constr_viol_tol,
-                "acceptable_tol": c.acceptable_tol, "acceptable_constr_viol_tol": c.acceptable_constr_viol_tol,
-                "linear_solver": c.linear_solver, "print_level": 0, "sb": "yes"}
+        opts = {
+            "max_iter": c.max_iter,
+            "tol": c.tol,
+            "constr_viol_tol": c.constr_viol_tol,
+            "acceptable_tol": c.acceptable_tol,
+            "acceptable_constr_viol_tol": c.acceptable_constr_viol_tol,
+            "linear_solver": c.linear_solver,
+            "print_level": 0,
+            "sb": "yes",
+        }
         if warm is not WarmStart.COLD:
             push = c.warm_bound_push
-            opts.update({"warm_start_init_point": "yes", "warm_start_bound_push": push,
-                         "warm_start_bound_frac": push, "warm_start_slack_bound_push": push,
-                         "warm_start_slack_bound_frac": push, "warm_start_mult_bound_push": push,
-                         "mu_init": c.warm_dual_mu_init if warm is WarmStart.PRIMAL_DUAL else c.warm_mu_init})
+            opts.update(
+                {
+                    "warm_start_init_point": "yes",
+                    "warm_start_bound_push": push,
+                    "warm_start_bound_frac": push,
+                    "warm_start_slack_bound_push": push,
+                    "warm_start_slack_bound_frac": push,
+                    "warm_start_mult_bound_push": push,
+                    "mu_init": c.warm_dual_mu_init
+                    if warm is WarmStart.PRIMAL_DUAL
+                    else c.warm_mu_init,
+                }
+            )
         opts.update(c.options)
         return opts
 

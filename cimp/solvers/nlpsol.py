@@ -68,7 +68,9 @@ class _Progress(ca.Callback):
     def eval(self, arg):
         if self.fn is not None:
             g = np.array(arg[ca.nlpsol_out().index("g")]).reshape(-1)
-            inf = float(np.max(np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0), initial=0.0))
+            inf = float(
+                np.max(np.maximum(np.maximum(self.lbg - g, g - self.ubg), 0.0), initial=0.0)
+            )
             self.fn(self.it, float(arg[ca.nlpsol_out().index("f")]), inf)
         self.it += 1
         return [0]
@@ -98,7 +100,11 @@ class NlpsolSolver(Solver):
             ok = ca.has_nlpsol(cls.plugin)
         except RuntimeError:
             ok = False
-        return (True, "") if ok else (False, f"casadi was built without the {cls.plugin!r} nlpsol plugin")
+        return (
+            (True, "")
+            if ok
+            else (False, f"casadi was built without the {cls.plugin!r} nlpsol plugin")
+        )
 
     @abstractmethod
     def options(self, warm: WarmStart) -> dict:
@@ -124,10 +130,15 @@ class NlpsolSolver(Solver):
             callback, _ = data.get(("progress",), lambda: _Progress(nlp))
             callback.fn, callback.it = progress, 0
             opts["iteration_callback"] = callback
-        key = (self.plugin, _option_key({k: v for k, v in opts.items() if k != "iteration_callback"}),
-               callback is not None)
+        key = (
+            self.plugin,
+            _option_key({k: v for k, v in opts.items() if k != "iteration_callback"}),
+            callback is not None,
+        )
         prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
-        fn, build = data.get(key, lambda: ca.nlpsol(nlp.name.replace("/", "_"), self.plugin, prob, opts))
+        fn, build = data.get(
+            key, lambda: ca.nlpsol(nlp.name.replace("/", "_"), self.plugin, prob, opts)
+        )
         lam_x0, lam_g0 = self.duals(nlp, lam_x0, lam_g0, warm)
         try:
             return self._run(fn, nlp, x0, p, lam_x0, lam_g0, build)
@@ -145,17 +156,30 @@ class NlpsolSolver(Solver):
         try:
             sol = fn(**args)
         except RuntimeError as exc:  # evaluation errors (NaN in a function) surface here
-            return SolveResult(Status.ERROR, f"exception: {str(exc).splitlines()[-1].strip()}", x0,
-                               np.zeros(nlp.nx), np.zeros(nlp.ng), float("nan"), np.full(nlp.ng, np.nan),
-                               0, 0.0, build_time, name, {})
+            return SolveResult(
+                Status.ERROR,
+                f"exception: {str(exc).splitlines()[-1].strip()}",
+                x0,
+                np.zeros(nlp.nx),
+                np.zeros(nlp.ng),
+                float("nan"),
+                np.full(nlp.ng, np.nan),
+                0,
+                0.0,
+                build_time,
+                name,
+                {},
+            )
         try:
             stats = fn.stats()
         except RuntimeError as exc:
             # casadi can fail to assemble the statistics of a solve that did return an
             # iterate (e.g. sqpmethod whose QP subsolver left no status string): keep the
             # iterate, report the status as unknown.
-            stats = {"return_status": f"unknown (stats unavailable: {str(exc).splitlines()[-1].strip()})",
-                     "success": False}
+            stats = {
+                "return_status": f"unknown (stats unavailable: {str(exc).splitlines()[-1].strip()})",
+                "success": False,
+            }
         raw = str(stats.get("return_status", "unknown"))
         x = np.array(sol["x"]).reshape(-1)
         f = float(sol["f"])
@@ -163,9 +187,20 @@ class NlpsolSolver(Solver):
         if iters is None and isinstance(stats.get("iterations"), dict):
             iters = stats["iterations"].get("iter", [0])[-1]
         keep = {k: v for k, v in stats.items() if isinstance(v, (int, float, str, bool))}
-        res = SolveResult(Status.ERROR, raw, x, np.array(sol["lam_x"]).reshape(-1),
-                          np.array(sol["lam_g"]).reshape(-1), f, np.array(sol["g"]).reshape(-1),
-                          int(iters or 0), 0.0, build_time, name, keep)
+        res = SolveResult(
+            Status.ERROR,
+            raw,
+            x,
+            np.array(sol["lam_x"]).reshape(-1),
+            np.array(sol["lam_g"]).reshape(-1),
+            f,
+            np.array(sol["g"]).reshape(-1),
+            int(iters or 0),
+            0.0,
+            build_time,
+            name,
+            keep,
+        )
         res.status = self.status(raw, stats, res, nlp)
         if not np.all(np.isfinite(x)) or not np.isfinite(f):
             res.status = Status.ERROR

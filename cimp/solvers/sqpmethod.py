@@ -69,9 +69,17 @@ class SqpMethod(NlpsolSolver):
     def options(self, warm: WarmStart) -> dict:
         """sqpmethod's options, with a quiet QP subsolver (``options.qpsol_options`` merged in)."""
         c = self.config
-        opts = {"max_iter": c.max_iter, "qpsol": c.qpsol, "tol_pr": c.tol_pr, "tol_du": c.tol_du,
-                "print_time": False, "print_header": False, "print_iteration": False, "print_status": False,
-                "error_on_fail": False}
+        opts = {
+            "max_iter": c.max_iter,
+            "qpsol": c.qpsol,
+            "tol_pr": c.tol_pr,
+            "tol_du": c.tol_du,
+            "print_time": False,
+            "print_header": False,
+            "print_iteration": False,
+            "print_status": False,
+            "error_on_fail": False,
+        }
         options = dict(c.options)
         qp_opts = {"error_on_fail": False, **_QUIET_QPSOL.get(c.qpsol, {})}
         qp_opts.update(options.pop("qpsol_options", {}) or {})

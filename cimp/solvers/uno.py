@@ -69,15 +69,24 @@ class Uno(NlpsolSolver):
     def uno_options(self, warm: WarmStart) -> dict:
         """The Uno options of one solve."""
         c = self.config
-        opts: dict[str, Any] = {"preset": c.preset, "logger": "SILENT", "print_solution": False,
-                                "max_iterations": c.max_iterations, "primal_tolerance": c.primal_tolerance,
-                                "dual_tolerance": c.dual_tolerance}
+        opts: dict[str, Any] = {
+            "preset": c.preset,
+            "logger": "SILENT",
+            "print_solution": False,
+            "max_iterations": c.max_iterations,
+            "primal_tolerance": c.primal_tolerance,
+            "dual_tolerance": c.dual_tolerance,
+        }
         if c.time_limit is not None:
             opts["time_limit"] = c.time_limit
         if warm is not WarmStart.COLD and c.preset == "ipopt":
-            opts.update({"barrier_initial_parameter": c.warm_barrier_parameter,
-                         "barrier_push_variable_to_interior_k1": c.warm_push,
-                         "barrier_push_variable_to_interior_k2": c.warm_push})
+            opts.update(
+                {
+                    "barrier_initial_parameter": c.warm_barrier_parameter,
+                    "barrier_push_variable_to_interior_k1": c.warm_push,
+                    "barrier_push_variable_to_interior_k2": c.warm_push,
+                }
+            )
         opts.update(c.options)
         return opts
 

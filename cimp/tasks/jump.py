@@ -43,8 +43,10 @@ class JumpTask(Task):
         def _long_enough(self):
             need = self.rest_knots + 2
             if self.N < need:
-                raise ValueError(f"a horizon of N = {self.N} intervals cannot leave the ground and come to "
-                                 f"rest over {self.rest_knots} final knots; use N >= {need} (default 50)")
+                raise ValueError(
+                    f"a horizon of N = {self.N} intervals cannot leave the ground and come to "
+                    f"rest over {self.rest_knots} final knots; use N >= {need} (default 50)"
+                )
             return self
 
     @property
@@ -63,7 +65,9 @@ class JumpTask(Task):
         c = self.config
         goal = params["goal_height"]
         act = robot.actuated_v_indices
-        qi = [robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints]
+        qi = [
+            robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints
+        ]
         h = self.h
         track = effort = vel = 0
         for kn in knots[1:]:
@@ -78,10 +82,15 @@ class JumpTask(Task):
         q_nom = robot.nominal_q
         last = knots[-1]
         nlp.cost("terminal_posture", c.terminal_weight * ca.sumsqr(last.q[qi] - ca.DM(q_nom[qi])))
-        for kn in knots[len(knots) - c.rest_knots:] if c.rest_knots else []:
-            nlp.constraint("rest", kn.v, knot=kn.k, labels=robot.joint_names_v,
-                           hint="the robot cannot come to rest by the end of the horizon: lengthen it "
-                                "(task.params.N) or lower the goal.")
+        for kn in knots[len(knots) - c.rest_knots :] if c.rest_knots else []:
+            nlp.constraint(
+                "rest",
+                kn.v,
+                knot=kn.k,
+                labels=robot.joint_names_v,
+                hint="the robot cannot come to rest by the end of the horizon: lengthen it "
+                "(task.params.N) or lower the goal.",
+            )
 
     # -- what the task measures ------------------------------------------------------
     def metrics(self, robot, plan) -> dict:
@@ -106,8 +115,13 @@ class JumpTask(Task):
     def plot(self, ax, robot, plan) -> bool:
         """The trunk height over time with the goal as a dashed line."""
         ax.plot(plan.t, trunk_heights(robot, plan), color="C0", lw=2, label="trunk")
-        ax.axhline(self.config.goal_height, color="k", ls="--", lw=1.2,
-                   label=f"goal {self.config.goal_height:.3f} m")
+        ax.axhline(
+            self.config.goal_height,
+            color="k",
+            ls="--",
+            lw=1.2,
+            label=f"goal {self.config.goal_height:.3f} m",
+        )
         ax.set_ylabel("trunk height [m]")
         return True
 
@@ -137,7 +151,9 @@ def _max_stance_search(robot, ground: float, samples: int) -> float:
     lim = robot.limits()
     idx = [robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints]
     if len(idx) > 3:
-        raise ModelError("max_stance_trunk_height searches a grid and supports at most 3 actuated joints")
+        raise ModelError(
+            "max_stance_trunk_height searches a grid and supports at most 3 actuated joints"
+        )
     q0 = robot.nominal_q.copy()
     q0[robot.meta.base_height_index] = 0.0
     trunk0 = robot.trunk_height(q0)
@@ -157,7 +173,9 @@ def _max_stance_search(robot, ground: float, samples: int) -> float:
         for d in range(len(idx)):
             for s in (-1, 1):
                 cand = best.copy()
-                cand[d] = np.clip(cand[d] + s * step[d], lim["q_lower"][idx[d]], lim["q_upper"][idx[d]])
+                cand[d] = np.clip(
+                    cand[d] + s * step[d], lim["q_lower"][idx[d]], lim["q_upper"][idx[d]]
+                )
                 if height(cand) > height(best):
                     best, improved = cand, True
         if not improved:

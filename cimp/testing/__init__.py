@@ -8,13 +8,19 @@ model with pinocchio's own; ``check_robot(robot)`` checks a robot plugin end to 
 """
 
 from cimp.testing.components import (
-           check_contact_model,
-           check_dynamics_model,
-           check_relaxation,
-           check_solver,
+    check_contact_model,
+    check_dynamics_model,
+    check_relaxation,
+    check_solver,
 )
 from cimp.testing.dynamics import check_symbolic_model
 from cimp.testing.robots import check_robot
 
-__all__ = ["check_contact_model", "check_dynamics_model", "check_relaxation", "check_robot", "check_solver",
-           "check_symbolic_model"]
+__all__ = [
+    "check_contact_model",
+    "check_dynamics_model",
+    "check_relaxation",
+    "check_robot",
+    "check_solver",
+    "check_symbolic_model",
+]

@@ -62,7 +62,9 @@ def _stance_is_balanced(robot, q, f, *, atol: float) -> bool:
 
     model, data = robot.model, robot.model.createData()
     pin.framesForwardKinematics(model, data, q)
-    fext = external_forces(model, data, {frame: f[:, i] for i, frame in enumerate(robot.contact_frames)})
+    fext = external_forces(
+        model, data, {frame: f[:, i] for i, frame in enumerate(robot.contact_frames)}
+    )
     tau = pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv), fext)
     unactuated = np.ones(robot.nv, bool)
     unactuated[robot.actuated_v_indices] = False
@@ -70,7 +72,9 @@ def _stance_is_balanced(robot, q, f, *, atol: float) -> bool:
 
 
 # -- dynamics models --------------------------------------------------------------------
-def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, atol: float = 1e-9) -> dict:
+def check_dynamics_model(
+    model, robot, *, n_samples: int = 10, seed: int = 0, atol: float = 1e-9
+) -> dict:
     """Check a :class:`~cimp.core.dynamics.DynamicsModel` on ``robot``.
 
     Properties checked:
@@ -123,7 +127,9 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     states, controls = model.state_blocks(robot), model.control_blocks(robot)
     s_names, c_names = [b.name for b in states], [b.name for b in controls]
     assert states and s_names[0] == "q", f"{who}: the first state block must be 'q', got {s_names}"
-    assert states[0].dim == robot.nq, f"{who}: block 'q' has dim {states[0].dim}, the robot has nq = {robot.nq}"
+    assert states[0].dim == robot.nq, (
+        f"{who}: block 'q' has dim {states[0].dim}, the robot has nq = {robot.nq}"
+    )
     for kind, names in (("state", s_names), ("control", c_names)):
         dup = sorted({n for n in names if names.count(n) > 1})
         assert not dup, f"{who}: repeated {kind} block names {dup}"
@@ -132,14 +138,22 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     for b in states + controls:
         assert b.dim >= 1, f"{who}: block {b.name!r} has dim {b.dim}"
         try:
-            lb, ub, sc = (np.broadcast_to(np.asarray(a, float), (b.dim,)) for a in (b.lb, b.ub, b.scale))
+            lb, ub, sc = (
+                np.broadcast_to(np.asarray(a, float), (b.dim,)) for a in (b.lb, b.ub, b.scale)
+            )
         except ValueError as exc:
-            raise AssertionError(f"{who}: bounds or scale of block {b.name!r} do not fit dim {b.dim}: {exc}") from None
+            raise AssertionError(
+                f"{who}: bounds or scale of block {b.name!r} do not fit dim {b.dim}: {exc}"
+            ) from None
         bad = np.flatnonzero(lb > ub)
         assert bad.size == 0, f"{who}: block {b.name!r} has lb > ub at entries {bad.tolist()}"
-        assert np.all(sc > 0) and np.all(np.isfinite(sc)), f"{who}: block {b.name!r} has non-positive scales {sc}"
+        assert np.all(sc > 0) and np.all(np.isfinite(sc)), (
+            f"{who}: block {b.name!r} has non-positive scales {sc}"
+        )
         if b.labels is not None:
-            assert len(b.labels) == b.dim, f"{who}: block {b.name!r} has {len(b.labels)} labels for dim {b.dim}"
+            assert len(b.labels) == b.dim, (
+                f"{who}: block {b.name!r} has {len(b.labels)} labels for dim {b.dim}"
+            )
 
     q0, v0 = robot.nominal_q, np.zeros(robot.nv)
     init = model.initial_values(robot, q0, v0)
@@ -149,7 +163,9 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     for name, val in init.items():
         if name in dims:
             val = np.asarray(val, float).reshape(-1)
-            assert val.shape == (dims[name],), f"{who}: initial_values[{name!r}] has shape {val.shape}, not ({dims[name]},)"
+            assert val.shape == (dims[name],), (
+                f"{who}: initial_values[{name!r}] has shape {val.shape}, not ({dims[name]},)"
+            )
             assert np.all(np.isfinite(val)), f"{who}: initial_values[{name!r}] is not finite: {val}"
 
     x = {b.name: ca.SX.sym(b.name, b.dim) for b in states}
@@ -158,12 +174,18 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     dt = ca.SX.sym("dt")
     fsym = {frame: ca.SX.sym(f"f_{frame}", 3) for frame in robot.contact_frames}
     vel = ca.SX(model.velocity(x, u))
-    assert vel.shape == (robot.nv, 1), f"{who}: velocity(x, u) has shape {vel.shape}, not ({robot.nv}, 1)"
+    assert vel.shape == (robot.nv, 1), (
+        f"{who}: velocity(x, u) has shape {vel.shape}, not ({robot.nv}, 1)"
+    )
     tau = model.torques(u)
     assert tau is None or ca.SX(tau).shape == (robot.nu, 1), (
-        f"{who}: torques(u) has shape {ca.SX(tau).shape}, not ({robot.nu}, 1) (or None for a model without torques)")
+        f"{who}: torques(u) has shape {ca.SX(tau).shape}, not ({robot.nu}, 1) (or None for a model without torques)"
+    )
     rows, labels = [], []
-    for where, items in (("defects", model.defects(robot, x, dx, dt, u, fsym)), ("path", model.path(robot, x, u))):
+    for where, items in (
+        ("defects", model.defects(robot, x, dx, dt, u, fsym)),
+        ("path", model.path(robot, x, u)),
+    ):
         names = [d.name for d in items]
         dup = sorted({n for n in names if names.count(n) > 1})
         assert not dup, f"{who}: {where} repeats row names {dup}"
@@ -172,9 +194,13 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
             expr = ca.vec(ca.SX(d.expr))
             n = expr.shape[0]
             if d.labels is not None:
-                assert len(d.labels) == n, f"{who}: {where} {d.name!r} has {len(d.labels)} labels for {n} rows"
+                assert len(d.labels) == n, (
+                    f"{who}: {where} {d.name!r} has {len(d.labels)} labels for {n} rows"
+                )
             scale = np.broadcast_to(np.asarray(d.scale, float), (n,))
-            assert np.all(scale > 0) and np.all(np.isfinite(scale)), f"{who}: {where} {d.name!r} has scale {d.scale}"
+            assert np.all(scale > 0) and np.all(np.isfinite(scale)), (
+                f"{who}: {where} {d.name!r} has scale {d.scale}"
+            )
             rows.append(expr / ca.DM(scale))
             labels += [f"{d.name}[{i}]" + (f".{d.labels[i]}" if d.labels else "") for i in range(n)]
     inputs = [*x.values(), *dx.values(), dt, *u.values(), *fsym.values()]
@@ -182,18 +208,23 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
     try:
         fn = ca.Function("rows", inputs, [allrows, ca.jacobian(allrows, ca.vertcat(*inputs))])
     except RuntimeError as exc:
-        raise AssertionError(f"{who}: the rows depend on symbols other than the knot's: "
-                             f"{str(exc).splitlines()[-1]}") from None
+        raise AssertionError(
+            f"{who}: the rows depend on symbols other than the knot's: {str(exc).splitlines()[-1]}"
+        ) from None
 
     rng = np.random.default_rng(seed)
     for k, q in enumerate(_finite_random_q(robot, rng, n_samples)):
         args = [q] + [rng.standard_normal(b.dim) for b in states[1:]]
-        args += [rng.standard_normal(a.shape[0]) for a in dx.values()] + [0.01 + 0.1 * rng.uniform()]
+        args += [rng.standard_normal(a.shape[0]) for a in dx.values()] + [
+            0.01 + 0.1 * rng.uniform()
+        ]
         args += [rng.standard_normal(b.dim) for b in controls]
         args += [robot.weight * rng.standard_normal(3) for _ in robot.contact_frames]
         val, jac = (np.array(a) for a in fn(*args))
         bad = np.flatnonzero(~np.isfinite(val.reshape(-1)))
-        assert bad.size == 0, f"{who}: non-finite rows at random sample {k}: {[labels[i] for i in bad[:5]]}"
+        assert bad.size == 0, (
+            f"{who}: non-finite rows at random sample {k}: {[labels[i] for i in bad[:5]]}"
+        )
         assert np.all(np.isfinite(jac)), f"{who}: non-finite Jacobian entries at random sample {k}"
 
     rest = None
@@ -206,22 +237,27 @@ def check_dynamics_model(model, robot, *, n_samples: int = 10, seed: int = 0, at
         val = np.array(fn(*args)[0]).reshape(-1)
         rest = float(np.max(np.abs(val), initial=0.0))
         worst = int(np.argmax(np.abs(val))) if val.size else 0
-        assert rest <= atol, (f"{who}: at rest in the nominal posture, holding the weight evenly, row "
-                              f"{labels[worst]} is {val[worst]:.3e} (atol {atol:g})")
+        assert rest <= atol, (
+            f"{who}: at rest in the nominal posture, holding the weight evenly, row "
+            f"{labels[worst]} is {val[worst]:.3e} (atol {atol:g})"
+        )
 
     qa, qb = _finite_random_q(robot, rng, 2)
     ours = np.array(ca.evalf(model.tangent(robot, "q", ca.DM(qa), ca.DM(qb)))).reshape(-1)
     ref = pin.difference(robot.model, qa, qb)
-    assert np.allclose(ours, ref, atol=1e-9, rtol=0), f"{who}: tangent('q') is not pinocchio's difference"
+    assert np.allclose(ours, ref, atol=1e-9, rtol=0), (
+        f"{who}: tangent('q') is not pinocchio's difference"
+    )
     assert model.configuration(x) is x["q"] or ca.is_equal(ca.SX(model.configuration(x)), x["q"]), (
-        f"{who}: configuration(x) is not the 'q' block")
+        f"{who}: configuration(x) is not the 'q' block"
+    )
     return {"rest_residual": rest, "rows": len(labels), "blocks": s_names + c_names}
 
 
 # -- contact models ---------------------------------------------------------------------
 def _contact_nlp(contact, robot, terrain, relaxation, eps: float, n_knots: int):
-    from cimp.dynamics.symbolic import SymbolicRobot
     from cimp.core.nlp import NLPBuilder
+    from cimp.dynamics.symbolic import SymbolicRobot
 
     sym = SymbolicRobot(robot)
     knots = list(range(n_knots))
@@ -236,8 +272,16 @@ def _contact_nlp(contact, robot, terrain, relaxation, eps: float, n_knots: int):
     return b, forces, sym
 
 
-def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float = 1e-4, n_knots: int = 3,
-                        atol: float = 1e-8) -> dict:
+def check_contact_model(
+    contact,
+    robot,
+    terrain,
+    *,
+    relaxation=None,
+    eps: float = 1e-4,
+    n_knots: int = 3,
+    atol: float = 1e-8,
+) -> dict:
     """Check a :class:`~cimp.core.contact.ContactModel` with ``robot`` on ``terrain``.
 
     The model is posed over ``n_knots`` knots whose configurations are NLP variables,
@@ -288,12 +332,15 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
     builder, forces, sym = _contact_nlp(contact, robot, terrain, relaxation, eps, n_knots)
     assert isinstance(forces, list) and len(forces) == n_knots, (
         f"{who}: add_to returned {type(forces).__name__} of length {len(forces) if hasattr(forces, '__len__') else '?'}"
-        f", expected one entry per knot ({n_knots})")
+        f", expected one entry per knot ({n_knots})"
+    )
     for i, fk in enumerate(forces):
         missing = [f for f in robot.contact_frames if f not in fk]
         assert not missing, f"{who}: knot {i} has no force for frames {missing}"
         for f in robot.contact_frames:
-            assert ca.SX(fk[f]).shape in ((3, 1), (1, 3)), f"{who}: force[{i}][{f!r}] has shape {ca.SX(fk[f]).shape}"
+            assert ca.SX(fk[f]).shape in ((3, 1), (1, 3)), (
+                f"{who}: force[{i}][{f!r}] has shape {ca.SX(fk[f]).shape}"
+            )
     nlp = builder.build()
     added = [n for n in nlp.var_blocks if n != "q"]
     assert added, f"{who}: add_to added no variable block"
@@ -301,8 +348,10 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
     try:
         force_fn = ca.Function("forces", [nlp.x, nlp.p], [fstack])
     except RuntimeError as exc:
-        raise AssertionError(f"{who}: forces depend on symbols that are not NLP variables: "
-                             f"{str(exc).splitlines()[-1]}") from None
+        raise AssertionError(
+            f"{who}: forces depend on symbols that are not NLP variables: "
+            f"{str(exc).splitlines()[-1]}"
+        ) from None
     g_fn = ca.Function("g", [nlp.x, nlp.p], [nlp.g])
     p = nlp.params({"eps": eps})
 
@@ -325,28 +374,37 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
         return xk, values, positions, viol
 
     f_even = even_stance_forces(robot)
+
     def feasible(viol, what):
         """Largest violation, asserting it is within ``atol``."""
         worst = int(np.argmax(viol)) if viol.size else 0
         assert viol.size == 0 or viol[worst] <= atol, (
-            f"{who}: {what} violates {nlp.locate_constraint(worst)} by {viol[worst]:.3e}")
+            f"{who}: {what} violates {nlp.locate_constraint(worst)} by {viol[worst]:.3e}"
+        )
         return float(viol.max(initial=0.0))
 
     xs, _, positions, viol = violation(q, f_even)
     stance = feasible(viol, "standing in the nominal posture with the weight carried evenly")
     got = np.array(force_fn(xs, p)).reshape(n_knots, len(robot.contact_frames), 3)
     err = float(np.max(np.abs(got - f_even.T[None])))
-    assert err <= atol * robot.weight, f"{who}: forces of the guessed blocks differ from the standing forces by {err:.3e} N"
-    extracted = contact.extract({k: v for k, v in nlp.unpack(xs).items()}, robot, terrain, positions)
+    assert err <= atol * robot.weight, (
+        f"{who}: forces of the guessed blocks differ from the standing forces by {err:.3e} N"
+    )
+    extracted = contact.extract(
+        {k: v for k, v in nlp.unpack(xs).items()}, robot, terrain, positions
+    )
     for j, f in enumerate(robot.contact_frames):
         assert f in extracted, f"{who}: extract returned no entry for frame {f!r}"
         F, surfaces = extracted[f]
         F = np.asarray(F, float)
         assert F.shape == (n_knots, 3), f"{who}: extract gave forces of shape {F.shape} for {f!r}"
         e = float(np.max(np.abs(F - f_even[:, j])))
-        assert e <= atol * robot.weight, f"{who}: extract({f!r}) differs from the standing forces by {e:.3e} N"
+        assert e <= atol * robot.weight, (
+            f"{who}: extract({f!r}) differs from the standing forces by {e:.3e} N"
+        )
         assert len(surfaces) == n_knots and all(surfaces), (
-            f"{who}: extract({f!r}) names no carrying surface while standing: {surfaces}")
+            f"{who}: extract({f!r}) names no carrying surface while standing: {surfaces}"
+        )
 
     zero = np.zeros_like(f_even)
     up = q.copy()
@@ -358,10 +416,17 @@ def check_contact_model(contact, robot, terrain, *, relaxation=None, eps: float 
     down[robot.meta.base_height_index] -= 0.05
     _, _, _, viol = violation(down, zero)
     pen = float(viol.max(initial=0.0))
-    assert pen > 1e-3, (f"{who}: contact points 5 cm inside the terrain violate no constraint "
-                        f"(largest violation {pen:.3e}): the model does not keep them out")
-    return {"blocks": added, "constraints": list(nlp.con_blocks), "stance_violation": stance,
-            "flight_violation": flight, "penetration_violation": pen}
+    assert pen > 1e-3, (
+        f"{who}: contact points 5 cm inside the terrain violate no constraint "
+        f"(largest violation {pen:.3e}): the model does not keep them out"
+    )
+    return {
+        "blocks": added,
+        "constraints": list(nlp.con_blocks),
+        "stance_violation": stance,
+        "flight_violation": flight,
+        "penetration_violation": pen,
+    }
 
 
 # -- relaxations ------------------------------------------------------------------------
@@ -370,15 +435,18 @@ def _relaxed_fn(relaxation, which: str):
     r = getattr(relaxation, which)(a, b, e)
     who = f"relaxation {_name(relaxation)}.{which}"
     assert len(r.rows) == len(r.lb) == len(r.ub), (
-        f"{who}: {len(r.rows)} rows but {len(r.lb)} lower and {len(r.ub)} upper bounds")
+        f"{who}: {len(r.rows)} rows but {len(r.lb)} lower and {len(r.ub)} upper bounds"
+    )
     lb, ub = np.array(r.lb, float), np.array(r.ub, float)
     assert np.all(lb <= ub), f"{who}: a row has lb > ub ({lb}, {ub})"
     rows = ca.vertcat(*[ca.SX(x) for x in r.rows]) if r.rows else ca.SX(0, 1)
     try:
         fn = ca.Function(which, [a, b, e], [rows, ca.SX(r.cost)])
     except RuntimeError as exc:
-        raise AssertionError(f"{who}: rows or cost depend on symbols other than (a, b, eps): "
-                             f"{str(exc).splitlines()[-1]}") from None
+        raise AssertionError(
+            f"{who}: rows or cost depend on symbols other than (a, b, eps): "
+            f"{str(exc).splitlines()[-1]}"
+        ) from None
 
     def evaluate(av, bv, ev):
         g, c = fn(av, bv, ev)
@@ -426,9 +494,12 @@ def check_relaxation(relaxation, *, eps: float = 1e-4, tol: float = 1e-9) -> dic
     """
     who = f"relaxation {_name(relaxation)}"
     sched = relaxation.schedule()
-    assert isinstance(sched, list) and sched, f"{who}: schedule() must be a non-empty list, got {sched!r}"
+    assert isinstance(sched, list) and sched, (
+        f"{who}: schedule() must be a non-empty list, got {sched!r}"
+    )
     assert all(isinstance(e, float) and math.isfinite(e) and e > 0 for e in sched), (
-        f"{who}: schedule() must hold positive finite floats, got {sched!r}")
+        f"{who}: schedule() must hold positive finite floats, got {sched!r}"
+    )
     pair, n_pair = _relaxed_fn(relaxation, "pair")
     product, n_prod = _relaxed_fn(relaxation, "product")
     scales = (0.5, 1.0, 2.0)
@@ -439,19 +510,33 @@ def check_relaxation(relaxation, *, eps: float = 1e-4, tol: float = 1e-9) -> dic
                     continue
                 viol, cost, g = fn(av, bv, eps)
                 assert np.all(np.isfinite(g)) and math.isfinite(cost), (
-                    f"{who}.{which}: not finite at a = {av}, b = {bv}, eps = {eps}")
+                    f"{who}.{which}: not finite at a = {av}, b = {bv}, eps = {eps}"
+                )
     if relaxation.constrains:
-        assert n_pair and n_prod, f"{who}: constrains is true but pair/product add {n_pair}/{n_prod} rows"
+        assert n_pair and n_prod, (
+            f"{who}: constrains is true but pair/product add {n_pair}/{n_prod} rows"
+        )
         for av in scales:
             grid = np.linspace(0.0, 2 * eps / av, 41)
-            for fn, first in ((lambda x, y: pair(x, y, eps), True), (lambda x, y: pair(y, x, eps), False)):
+            for fn, first in (
+                (lambda x, y: pair(x, y, eps), True),
+                (lambda x, y: pair(y, x, eps), False),
+            ):
                 ok = [fn(av, bv)[0] <= tol for bv in grid]
-                side = f"a = {av}, b in [0, {2 * eps / av:.2e}]" if first else f"b = {av}, a in [0, {2 * eps / av:.2e}]"
-                assert any(ok), f"{who}.pair: no point near complementarity is admitted at {side} (eps {eps:g})"
+                side = (
+                    f"a = {av}, b in [0, {2 * eps / av:.2e}]"
+                    if first
+                    else f"b = {av}, a in [0, {2 * eps / av:.2e}]"
+                )
+                assert any(ok), (
+                    f"{who}.pair: no point near complementarity is admitted at {side} (eps {eps:g})"
+                )
                 far = 10 * eps / av
                 viol = fn(av, far)[0]
-                assert viol > tol, (f"{who}.pair: the point with a b = 10 eps ({'a' if first else 'b'} = {av}) "
-                                    f"is admitted (violation {viol:.2e})")
+                assert viol > tol, (
+                    f"{who}.pair: the point with a b = 10 eps ({'a' if first else 'b'} = {av}) "
+                    f"is admitted (violation {viol:.2e})"
+                )
             viol = product(av, 0.0, eps)[0]
             assert viol <= tol, f"{who}.product: a = {av}, c = 0 is excluded (violation {viol:.2e})"
             for sign in (1.0, -1.0):
@@ -461,10 +546,16 @@ def check_relaxation(relaxation, *, eps: float = 1e-4, tol: float = 1e-9) -> dic
         for av in scales:
             c0 = pair(av, 0.0, eps)[1]
             c1, c10 = pair(av, eps / av, eps)[1], pair(av, 10 * eps / av, eps)[1]
-            assert abs(c0) <= tol, f"{who}.pair: cost {c0:.3e} at exact complementarity (a = {av}, b = 0)"
-            assert c10 > c1, f"{who}.pair: cost at a b = 10 eps ({c10:.3e}) is not above that at a b = eps ({c1:.3e})"
+            assert abs(c0) <= tol, (
+                f"{who}.pair: cost {c0:.3e} at exact complementarity (a = {av}, b = 0)"
+            )
+            assert c10 > c1, (
+                f"{who}.pair: cost at a b = 10 eps ({c10:.3e}) is not above that at a b = eps ({c1:.3e})"
+            )
             p0, p10 = product(av, 0.0, eps)[1], product(av, 10 * eps / av, eps)[1]
-            assert abs(p0) <= tol and p10 > p0, f"{who}.product: the cost does not penalize a c = 10 eps (a = {av})"
+            assert abs(p0) <= tol and p10 > p0, (
+                f"{who}.product: the cost does not penalize a c = 10 eps (a = {av})"
+            )
     return {"pair_rows": n_pair, "product_rows": n_prod, "schedule": sched}
 
 
@@ -493,6 +584,7 @@ def _mpcc(eps: float):
 
 def _mpcc_solution(eps: float) -> np.ndarray:
     """The minimizer of ``(a - 1)^2 + (b - 0.5)^2`` on ``a b = eps`` near ``(1, 0)``, by bisection."""
+
     def slope(a):  # derivative of (a - 1)^2 + (eps / a - 0.5)^2
         return 2 * (a - 1) + 2 * (eps / a - 0.5) * (-eps / a**2)
 
@@ -510,21 +602,32 @@ def _infeasible():
     b = NLPBuilder("infeasible")
     x = b.variable("x", 2, lb=-5.0, ub=5.0, init=[1.0, 1.0])
     b.cost("square", ca.sumsqr(x))
-    b.constraint("impossible", ca.vertcat(x[0] + x[1] - 1.0, x[0] + x[1] + 1.0), lb=[0.0, -np.inf], ub=[np.inf, 0.0])
+    b.constraint(
+        "impossible",
+        ca.vertcat(x[0] + x[1] - 1.0, x[0] + x[1] + 1.0),
+        lb=[0.0, -np.inf],
+        ub=[np.inf, 0.0],
+    )
     return b.build()
 
 
 def _check_result(who, res, nlp):
     from cimp.core.solver import SolveResult, Status
 
-    assert isinstance(res, SolveResult), f"{who}: solve returned {type(res).__name__}, not SolveResult"
+    assert isinstance(res, SolveResult), (
+        f"{who}: solve returned {type(res).__name__}, not SolveResult"
+    )
     assert isinstance(res.status, Status), f"{who}: status {res.status!r} is not a cimp Status"
     assert isinstance(res.raw_status, str), f"{who}: raw_status {res.raw_status!r} is not a string"
     for name, n in (("x", nlp.nx), ("lam_x", nlp.nx), ("lam_g", nlp.ng), ("g", nlp.ng)):
         arr = np.asarray(getattr(res, name))
         assert arr.shape == (n,), f"{who}: result.{name} has shape {arr.shape}, expected ({n},)"
-    assert isinstance(res.iterations, int) and res.iterations >= 0, f"{who}: iterations {res.iterations!r}"
-    assert res.solve_time >= 0 and res.build_time >= 0, f"{who}: negative times {res.solve_time}, {res.build_time}"
+    assert isinstance(res.iterations, int) and res.iterations >= 0, (
+        f"{who}: iterations {res.iterations!r}"
+    )
+    assert res.solve_time >= 0 and res.build_time >= 0, (
+        f"{who}: negative times {res.solve_time}, {res.build_time}"
+    )
     try:
         json.dumps(res.summary())
     except TypeError as exc:
@@ -584,7 +687,9 @@ def check_solver(solver, *, atol: float = 1e-6, check_duals: bool = True) -> dic
 
     who = f"solver {_name(solver)}"
     ok, why = type(solver).available()
-    assert isinstance(ok, bool) and isinstance(why, str), f"{who}: available() must return (bool, str)"
+    assert isinstance(ok, bool) and isinstance(why, str), (
+        f"{who}: available() must return (bool, str)"
+    )
     assert ok, f"{who}: not available here: {why}"
     out = {}
 
@@ -592,40 +697,57 @@ def check_solver(solver, *, atol: float = 1e-6, check_duals: bool = True) -> dic
     p = nlp.params()
     res = solver.solve(nlp, x0=nlp.x0, p=p)
     _check_result(f"{who} (rosenbrock_disk)", res, nlp)
-    assert res.status.ok, f"{who}: Rosenbrock with a disk constraint ended {res.status.value} ({res.raw_status})"
+    assert res.status.ok, (
+        f"{who}: Rosenbrock with a disk constraint ended {res.status.value} ({res.raw_status})"
+    )
     err = float(np.max(np.abs(res.x - ROSENBROCK_DISK_SOLUTION)))
-    assert err <= atol, (f"{who}: Rosenbrock with a disk constraint: x = {res.x.tolist()}, expected "
-                         f"{list(ROSENBROCK_DISK_SOLUTION)} (error {err:.2e} > {atol:g})")
+    assert err <= atol, (
+        f"{who}: Rosenbrock with a disk constraint: x = {res.x.tolist()}, expected "
+        f"{list(ROSENBROCK_DISK_SOLUTION)} (error {err:.2e} > {atol:g})"
+    )
     out["rosenbrock_iterations"], out["rosenbrock_error"] = res.iterations, err
     if check_duals:
         kkt = _kkt(nlp, res, p)
-        assert kkt <= 1e3 * atol, (f"{who}: Rosenbrock: the multipliers do not satisfy stationarity "
-                                   f"(|grad L| = {kkt:.2e}); are they in casadi's sign convention?")
+        assert kkt <= 1e3 * atol, (
+            f"{who}: Rosenbrock: the multipliers do not satisfy stationarity "
+            f"(|grad L| = {kkt:.2e}); are they in casadi's sign convention?"
+        )
         out["rosenbrock_kkt"] = kkt
 
-    warm = solver.solve(nlp, x0=res.x, p=p, lam_x0=res.lam_x, lam_g0=res.lam_g, warm=WarmStart.PRIMAL_DUAL)
+    warm = solver.solve(
+        nlp, x0=res.x, p=p, lam_x0=res.lam_x, lam_g0=res.lam_g, warm=WarmStart.PRIMAL_DUAL
+    )
     _check_result(f"{who} (warm rosenbrock_disk)", warm, nlp)
-    assert warm.status.ok, f"{who}: the primal-dual warm start from the solution ended {warm.status.value}"
+    assert warm.status.ok, (
+        f"{who}: the primal-dual warm start from the solution ended {warm.status.value}"
+    )
     werr = float(np.max(np.abs(warm.x - ROSENBROCK_DISK_SOLUTION)))
     assert werr <= atol, f"{who}: the warm start moved away from the solution (error {werr:.2e})"
     assert warm.iterations <= res.iterations, (
         f"{who}: a primal-dual warm start from the solution took {warm.iterations} iterations, "
-        f"more than the cold solve's {res.iterations}")
+        f"more than the cold solve's {res.iterations}"
+    )
     out["warm_iterations"] = warm.iterations
 
     eps = 1e-4
     mp = _mpcc(eps)
     res = solver.solve(mp, x0=mp.x0, p=mp.params({"eps": eps}))
     _check_result(f"{who} (mpcc)", res, mp)
-    assert res.status.ok, f"{who}: the complementarity problem ended {res.status.value} ({res.raw_status})"
+    assert res.status.ok, (
+        f"{who}: the complementarity problem ended {res.status.value} ({res.raw_status})"
+    )
     ref = _mpcc_solution(eps)
     err = float(np.max(np.abs(res.x - ref)))
-    assert err <= atol, f"{who}: complementarity problem: x = {res.x.tolist()}, expected {ref.tolist()} (error {err:.2e})"
+    assert err <= atol, (
+        f"{who}: complementarity problem: x = {res.x.tolist()}, expected {ref.tolist()} (error {err:.2e})"
+    )
     out["mpcc_iterations"], out["mpcc_error"] = res.iterations, err
 
     bad = _infeasible()
     res = solver.solve(bad, x0=bad.x0, p=bad.params())
     _check_result(f"{who} (infeasible)", res, bad)
-    assert not res.status.ok, f"{who}: an infeasible problem ended {res.status.value} ({res.raw_status})"
+    assert not res.status.ok, (
+        f"{who}: an infeasible problem ended {res.status.value} ({res.raw_status})"
+    )
     out["infeasible_status"] = res.status.value
     return out

@@ -22,16 +22,28 @@ def check_robot(robot, *, n_samples: int = 100, seed: int = 0, atol: float = 1e-
     meta = robot.meta
     bad = [a for a in meta.base_axes if a not in BASE_AXES]
     assert not bad, f"{robot.name}: base_axes {bad} are not among {', '.join(BASE_AXES)}"
-    bad = [a for a in meta.contact_axes if a not in ("x", "y", "z")] + ([] if "z" in meta.contact_axes else ["z missing"])
-    assert not bad, f"{robot.name}: contact_axes must be a subset of x, y, z containing z (problem: {bad})"
+    bad = [a for a in meta.contact_axes if a not in ("x", "y", "z")] + (
+        [] if "z" in meta.contact_axes else ["z missing"]
+    )
+    assert not bad, (
+        f"{robot.name}: contact_axes must be a subset of x, y, z containing z (problem: {bad})"
+    )
     model = robot.model  # raises ModelError for missing frames
     S = robot.actuation
-    assert np.all(S.sum(axis=0) <= 1) and np.all(S.sum(axis=1) == 1), f"{robot.name}: actuated joints repeat"
+    assert np.all(S.sum(axis=0) <= 1) and np.all(S.sum(axis=1) == 1), (
+        f"{robot.name}: actuated joints repeat"
+    )
     lim = robot.limits()
     q = robot.nominal_q
     inside = (q >= lim["q_lower"] - 1e-12) & (q <= lim["q_upper"] + 1e-12)
-    assert inside.all(), (f"{robot.name}: nominal posture outside the limits at "
-                          f"{[robot.joint_names_v[i] if robot.nq == robot.nv else i for i in np.flatnonzero(~inside)]}")
+    assert inside.all(), (
+        f"{robot.name}: nominal posture outside the limits at "
+        f"{[robot.joint_names_v[i] if robot.nq == robot.nv else i for i in np.flatnonzero(~inside)]}"
+    )
     lowest = min(robot.frame_position(q, f)[2] for f in robot.contact_frames)
-    assert abs(lowest) < 1e-9, f"{robot.name}: nominal posture's lowest contact point is at z = {lowest}, not 0"
-    return check_symbolic_model(model, n_samples=n_samples, seed=seed, atol=atol, frames=robot.contact_frames)
+    assert abs(lowest) < 1e-9, (
+        f"{robot.name}: nominal posture's lowest contact point is at z = {lowest}, not 0"
+    )
+    return check_symbolic_model(
+        model, n_samples=n_samples, seed=seed, atol=atol, frames=robot.contact_frames
+    )

@@ -55,13 +55,27 @@ class BackwardEulerProblem(Problem):
             lb = np.tile(np.broadcast_to(spec.lb, (spec.dim,)), (N + 1, 1)).astype(float)
             ub = np.tile(np.broadcast_to(spec.ub, (spec.dim,)), (N + 1, 1)).astype(float)
             lb[0] = ub[0] = init[spec.name]
-            x[spec.name] = b.variable(spec.name, spec.dim, knots=knots, lb=lb, ub=ub,
-                                      init=np.tile(init[spec.name], (N + 1, 1)), scale=spec.scale,
-                                      labels=spec.labels)
+            x[spec.name] = b.variable(
+                spec.name,
+                spec.dim,
+                knots=knots,
+                lb=lb,
+                ub=ub,
+                init=np.tile(init[spec.name], (N + 1, 1)),
+                scale=spec.scale,
+                labels=spec.labels,
+            )
         for spec in dynamics.control_blocks(robot):
-            u[spec.name] = b.variable(spec.name, spec.dim, knots=knots, lb=spec.lb, ub=spec.ub,
-                                      init=np.tile(init.get(spec.name, 0.0), (N + 1, 1)), scale=spec.scale,
-                                      labels=spec.labels)
+            u[spec.name] = b.variable(
+                spec.name,
+                spec.dim,
+                knots=knots,
+                lb=spec.lb,
+                ub=spec.ub,
+                init=np.tile(init.get(spec.name, 0.0), (N + 1, 1)),
+                scale=spec.scale,
+                labels=spec.labels,
+            )
         eps = b.parameter("eps")
         params = {name: b.parameter(name) for name in task.parameters()}
 
@@ -79,24 +93,42 @@ class BackwardEulerProblem(Problem):
             dx = {n: dynamics.tangent(robot, n, xp[n], xk[n]) for n in self.state_names}
             if k > 0 or task.initial_equilibrium:
                 for d in dynamics.defects(robot, xk, dx, h, uk, forces[k]):
-                    b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
+                    b.constraint(
+                        d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint
+                    )
             for d in dynamics.path(robot, xk, uk):
                 b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
-            task_knots.append(Knot(k, dynamics.configuration(xk), dynamics.velocity(xk, uk),
-                                   dynamics.torques(uk), forces[k]))
+            task_knots.append(
+                Knot(
+                    k,
+                    dynamics.configuration(xk),
+                    dynamics.velocity(xk, uk),
+                    dynamics.torques(uk),
+                    forces[k],
+                )
+            )
         task.add_to(b, robot, sym, task_knots, params)
         nlp = b.build()
         nlp.build_time = time.perf_counter() - t0
-        super().__init__(robot=robot, task=task, terrain=terrain, nlp=nlp, N=N, h=h,
-                         transcribe_time=nlp.build_time)
+        super().__init__(
+            robot=robot,
+            task=task,
+            terrain=terrain,
+            nlp=nlp,
+            N=N,
+            h=h,
+            transcribe_time=nlp.build_time,
+        )
 
     # -- maps ------------------------------------------------------------------------
     def initial_guess(self, plan: Plan) -> np.ndarray:
         """Put ``plan`` (same grid) onto the variables: q, v, tau, forces, model blocks."""
         robot, dyn = self.robot, self.dynamics
         if plan.N != self.N or abs(plan.h - self.h) > 1e-12:
-            raise ValueError(f"plan grid (N={plan.N}, h={plan.h}) differs from the phase's "
-                             f"(N={self.N}, h={self.h}); use the 'resample' warm start first")
+            raise ValueError(
+                f"plan grid (N={plan.N}, h={plan.h}) differs from the phase's "
+                f"(N={self.N}, h={self.h}); use the 'resample' warm start first"
+            )
         values = {}
         per_knot = [dyn.initial_values(robot, plan.q[k], plan.v[k]) for k in range(self.N + 1)]
         for name in self.nlp.var_blocks:
@@ -107,7 +139,11 @@ class BackwardEulerProblem(Problem):
         values["q"] = plan.q
         positions = {f: c.position for f, c in plan.contacts.items()}
         forces = {f: c.force for f, c in plan.contacts.items()}
-        values.update(self.contact.guess(self.nlp, robot, self.terrain, forces, positions, data=self.contact_data))
+        values.update(
+            self.contact.guess(
+                self.nlp, robot, self.terrain, forces, positions, data=self.contact_data
+            )
+        )
         return self.nlp.pack(values)
 
     def reconstruct(self, x) -> Plan:
@@ -122,13 +158,23 @@ class BackwardEulerProblem(Problem):
         from cimp.core.plan import ContactTrack
 
         contacts = {}
-        for frame, (F, names) in self.contact.extract(vals, robot, self.terrain, positions,
-                                                      data=self.contact_data).items():
+        for frame, (F, names) in self.contact.extract(
+            vals, robot, self.terrain, positions, data=self.contact_data
+        ).items():
             contacts[frame] = ContactTrack(F, positions[frame], names)
         return Plan(
-            robot=robot.name, joint_names=robot.joint_names_v, actuated_joints=list(robot.meta.actuated_joints),
-            h=self.h, t=np.arange(self.N + 1) * self.h, q=q, v=v, tau=tau, contacts=contacts,
-            terrain=self.terrain.geometry(), dynamics=registry.kind_name("dynamics", type(self.dynamics)),
-            task=self.task.describe(), friction=robot.friction,
+            robot=robot.name,
+            joint_names=robot.joint_names_v,
+            actuated_joints=list(robot.meta.actuated_joints),
+            h=self.h,
+            t=np.arange(self.N + 1) * self.h,
+            q=q,
+            v=v,
+            tau=tau,
+            contacts=contacts,
+            terrain=self.terrain.geometry(),
+            dynamics=registry.kind_name("dynamics", type(self.dynamics)),
+            task=self.task.describe(),
+            friction=robot.friction,
             initial_equilibrium=self.task.initial_equilibrium,
         )

@@ -21,14 +21,26 @@ def standing_plan(robot, task, terrain_geometry) -> Plan:
     pin.framesForwardKinematics(robot.model, data, q0)
     split = even_stance_forces(robot)
     forces = {frame: split[:, i] for i, frame in enumerate(robot.contact_frames)}
-    contacts = {frame: ContactTrack(np.tile(forces[frame], (N + 1, 1)),
-                                    np.tile(robot.frame_position(q0, frame), (N + 1, 1)))
-                for frame in robot.contact_frames}
+    contacts = {
+        frame: ContactTrack(
+            np.tile(forces[frame], (N + 1, 1)), np.tile(robot.frame_position(q0, frame), (N + 1, 1))
+        )
+        for frame in robot.contact_frames
+    }
     fext = external_forces(robot.model, data, forces)
     tau = robot.actuation @ pin.rnea(robot.model, data, q0, v0 * 0, v0 * 0, fext)
-    return Plan(robot.name, robot.joint_names_v, list(robot.meta.actuated_joints), h,
-                np.arange(N + 1) * h, np.tile(q0, (N + 1, 1)), np.zeros((N + 1, robot.nv)),
-                np.tile(tau, (N + 1, 1)), contacts, terrain_geometry)
+    return Plan(
+        robot.name,
+        robot.joint_names_v,
+        list(robot.meta.actuated_joints),
+        h,
+        np.arange(N + 1) * h,
+        np.tile(q0, (N + 1, 1)),
+        np.zeros((N + 1, robot.nv)),
+        np.tile(tau, (N + 1, 1)),
+        contacts,
+        terrain_geometry,
+    )
 
 
 class Standing(WarmStartMap):
@@ -42,7 +54,9 @@ class Standing(WarmStartMap):
 
 def _latest(previous, name):
     if not previous:
-        raise ConfigError("warmstart.kind", f"'{name}' needs an earlier phase; use 'standing' for the first phase")
+        raise ConfigError(
+            "warmstart.kind", f"'{name}' needs an earlier phase; use 'standing' for the first phase"
+        )
     return previous[-1]
 
 
@@ -68,8 +82,23 @@ def resample(plan: Plan, N: int, h: float) -> Plan:
     contacts = {f: ContactTrack(lerp(c.force), lerp(c.position)) for f, c in plan.contacts.items()}
     v = lerp(plan.v)
     q = lerp(plan.q)
-    return Plan(plan.robot, plan.joint_names, plan.actuated_joints, h, t, q, v, lerp(plan.tau), contacts,
-                plan.terrain, plan.transcription, plan.dynamics, plan.task, plan.eps, plan.friction)
+    return Plan(
+        plan.robot,
+        plan.joint_names,
+        plan.actuated_joints,
+        h,
+        t,
+        q,
+        v,
+        lerp(plan.tau),
+        contacts,
+        plan.terrain,
+        plan.transcription,
+        plan.dynamics,
+        plan.task,
+        plan.eps,
+        plan.friction,
+    )
 
 
 class CentroidalToFull(WarmStartMap):
@@ -77,7 +106,9 @@ class CentroidalToFull(WarmStartMap):
 
     def guess(self, problem, previous, robot, task):
         prev = resample(_latest(previous, "centroidal_to_full"), problem.N, problem.h)
-        plan = Plan(**{**prev.__dict__, "tau": inverse_dynamics_torques(robot, prev), "iterate": None})
+        plan = Plan(
+            **{**prev.__dict__, "tau": inverse_dynamics_torques(robot, prev), "iterate": None}
+        )
         lim = robot.limits()["tau_max"]
         plan.tau = np.clip(plan.tau, -lim, lim)
         return Guess(problem.initial_guess(plan), WarmStart.PRIMAL)
@@ -91,6 +122,9 @@ class SameStructure(WarmStartMap):
         prev = _latest(previous, "same_structure")
         it = prev.iterate
         if it is None or it["signature"] != problem.nlp.signature():
-            raise ConfigError("warmstart.kind", "'same_structure' needs a previous phase with the same NLP "
-                              "blocks; use 'resample' or 'centroidal_to_full' between different phases")
+            raise ConfigError(
+                "warmstart.kind",
+                "'same_structure' needs a previous phase with the same NLP "
+                "blocks; use 'resample' or 'centroidal_to_full' between different phases",
+            )
         return Guess(it["x"], WarmStart.PRIMAL_DUAL, it["lam_x"], it["lam_g"])

@@ -97,12 +97,19 @@ class Sleqp(NlpsolSolver):
     def sleqp_options(self, warm: WarmStart) -> dict:
         """The casadi options (with the ``sleqp`` settings) of one solve."""
         c = self.config
-        settings: dict[str, Any] = {"feas_tol": c.feas_tol, "stat_tol": c.stat_tol, "slack_tol": c.slack_tol,
-                                    "initial_tr_choice": "Narrow" if warm is not WarmStart.COLD
-                                    else c.cold_trust_region}
+        settings: dict[str, Any] = {
+            "feas_tol": c.feas_tol,
+            "stat_tol": c.stat_tol,
+            "slack_tol": c.slack_tol,
+            "initial_tr_choice": "Narrow" if warm is not WarmStart.COLD else c.cold_trust_region,
+        }
         settings.update(c.options)
-        opts: dict[str, Any] = {"max_iter": c.max_iter, "print_level": c.print_level, "print_time": False,
-                                "sleqp": settings}
+        opts: dict[str, Any] = {
+            "max_iter": c.max_iter,
+            "print_level": c.print_level,
+            "print_time": False,
+            "sleqp": settings,
+        }
         if c.time_limit is not None:
             opts["max_wall_time"] = c.time_limit
         return opts

@@ -53,5 +53,9 @@ class HopTask(JumpTask):
         """The ``jump`` metrics, and ``goal_x`` with the trunk's final world x
         (``final_trunk_x``, m) and the forward distance covered (``distance_x``, m)."""
         x = [robot.frame_position(q, robot.meta.trunk_frame)[0] for q in plan.q]
-        return {**super().metrics(robot, plan), "goal_x": float(self.config.goal_x),
-                "final_trunk_x": float(x[-1]), "distance_x": float(x[-1] - x[0])}
+        return {
+            **super().metrics(robot, plan),
+            "goal_x": float(self.config.goal_x),
+            "final_trunk_x": float(x[-1]),
+            "distance_x": float(x[-1] - x[0]),
+        }

@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from cimp_hopper import CONFIGS
 
 from cimp.core.config import load
 from cimp.run import plan
+from cimp_hopper import CONFIGS
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,9 @@ def test_hopper_lands_on_the_box_and_passes_the_check(hop):
     assert s["flight"]
     foothold = s["final_foothold"]
     assert foothold["surface"] == "box0.top"
-    assert 0.15 < foothold["foothold"][0] < 1.15 and foothold["foothold"][2] == pytest.approx(0.2, abs=1e-3)
+    assert 0.15 < foothold["foothold"][0] < 1.15 and foothold["foothold"][2] == pytest.approx(
+        0.2, abs=1e-3
+    )
     # Standing on the ground the trunk cannot rise above 0.70 m; on the box it ends higher.
     m = s["metrics"]
     assert m["final_trunk_height"] > m["max_stance_trunk_height"]

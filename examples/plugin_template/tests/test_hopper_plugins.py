@@ -21,8 +21,12 @@ def hopper():
 
 
 def test_plugins_are_registered_by_entry_points():
-    for group, name, cls in (("robots", "hopper", "Hopper"), ("relaxations", "fb_inequality", "FBInequality"),
-                             ("solvers", "sleqp", "Sleqp"), ("tasks", "hop", "HopTask")):
+    for group, name, cls in (
+        ("robots", "hopper", "Hopper"),
+        ("relaxations", "fb_inequality", "FBInequality"),
+        ("solvers", "sleqp", "Sleqp"),
+        ("tasks", "hop", "HopTask"),
+    ):
         entry = {e.name: e for e in registry.entries(group)}[name]
         assert entry.distribution == "cimp-hopper"
         assert registry.resolve(group, name).__name__ == cls
@@ -46,16 +50,27 @@ def test_dynamics_models_on_the_hopper(hopper, kind):
     assert out["rest_residual"] is not None and out["rest_residual"] < 1e-9
 
 
-@pytest.mark.parametrize("terrain", [{"kind": "flat"}, {"kind": "step", "params": {"height": 0.2, "edge_x": 0.15}}])
+@pytest.mark.parametrize(
+    "terrain", [{"kind": "flat"}, {"kind": "step", "params": {"height": 0.2, "edge_x": 0.15}}]
+)
 def test_contact_model_on_the_hopper(hopper, terrain):
     relaxation = build("relaxations", {"kind": "fb_inequality"}, "relaxation")
-    check_contact_model(build("contacts", {"kind": "complementarity"}, "contact"), hopper,
-                        build("terrains", terrain, "terrain"), relaxation=relaxation)
+    check_contact_model(
+        build("contacts", {"kind": "complementarity"}, "contact"),
+        hopper,
+        build("terrains", terrain, "terrain"),
+        relaxation=relaxation,
+    )
 
 
 def test_fb_inequality_relaxation():
-    out = check_relaxation(build("relaxations", {"kind": "fb_inequality", "params": {"eps": [1.0e-3, 1.0e-4]}},
-                                 "relaxation"))
+    out = check_relaxation(
+        build(
+            "relaxations",
+            {"kind": "fb_inequality", "params": {"eps": [1.0e-3, 1.0e-4]}},
+            "relaxation",
+        )
+    )
     assert out == {"pair_rows": 1, "product_rows": 2, "schedule": [1.0e-3, 1.0e-4]}
 
 
@@ -67,17 +82,21 @@ def test_uno_resolves_to_cimps_core_solver():
 
 @pytest.mark.parametrize("cold_trust_region", ["Narrow", "Wide"])
 def test_sleqp_solver(cold_trust_region):
-    out = check_solver(build("solvers", {"kind": "sleqp", "params": {"cold_trust_region": cold_trust_region}},
-                             "solver"))
+    out = check_solver(
+        build(
+            "solvers",
+            {"kind": "sleqp", "params": {"cold_trust_region": cold_trust_region}},
+            "solver",
+        )
+    )
     # SLEQP re-estimates the multipliers itself; from the solution it stops at once.
     assert out["warm_iterations"] * 4 <= out["rosenbrock_iterations"]
     assert out["infeasible_status"] == "infeasible"
 
 
 def test_sleqp_status_map():
-    from cimp_hopper.solvers import _status
-
     from cimp.core.solver import Status
+    from cimp_hopper.solvers import _status
 
     assert _status("optimal", 0.0, 1e-8) is Status.SUCCESS
     assert _status("iteration limit", 0.0, 1e-8) is Status.MAX_ITER
@@ -100,7 +119,12 @@ def test_misspelled_solver_kind_lists_the_templates_solver_too():
     from cimp.core.errors import ConfigError
 
     with pytest.raises(ConfigError) as e:
-        parse({"robot": {"kind": "hopper"}, "pipeline": [{"name": "full", "solver": {"kind": "ipopf"}}]})
+        parse(
+            {
+                "robot": {"kind": "hopper"},
+                "pipeline": [{"name": "full", "solver": {"kind": "ipopf"}}],
+            }
+        )
     msg = str(e.value)
     assert "pipeline[0].solver.kind" in msg and "'ipopf'" in msg
     assert all(name in msg for name in ("ipopt", "uno", "sqpmethod", "sleqp"))
@@ -111,9 +135,18 @@ def test_cli_plugins_lists_the_template_under_its_distribution():
     import subprocess
     import sys
 
-    r = subprocess.run([sys.executable, "-m", "cimp.cli", "plugins", "--json"], capture_output=True, text=True,
-                       timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "cimp.cli", "plugins", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     rows = {(row["group"], row["name"]): row["distribution"] for row in json.loads(r.stdout)}
-    for key in (("robots", "hopper"), ("relaxations", "fb_inequality"), ("solvers", "sleqp"), ("tasks", "hop")):
+    for key in (
+        ("robots", "hopper"),
+        ("relaxations", "fb_inequality"),
+        ("solvers", "sleqp"),
+        ("tasks", "hop"),
+    ):
         assert rows[key] == "cimp-hopper", key
     assert rows[("solvers", "uno")] == "cimp"
