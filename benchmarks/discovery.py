@@ -1,12 +1,12 @@
-"""Foothold discovery on a step: does a recipe, from the standing guess, end on the step top?
+r"""Foothold discovery on a step: does a recipe, from the standing guess, end on the step top?
 
 For each step height and goal height the step preset (``hyl-step10``; the step height
 overridden by ``terrain.params.height``) is planned with the given recipe by
 :func:`cimp.run.plan`, with no schedule, no foothold hint and no per-goal guess.
-A goal counts as discovered when the run succeeds (IPOPT status success or acceptable), the final contact interval is on
-the surface ``box0.top`` and the independent check passes (a ``friction`` row below
-``--friction-tol`` N is tolerated: a known false positive on tiny flight-phase forces
-near the box face).
+A goal counts as discovered when the run succeeds (IPOPT status success or acceptable),
+the final contact interval is on the surface ``box0.top`` and the independent check
+passes (a ``friction`` row below ``--friction-tol`` N is tolerated: a known false
+positive on tiny flight-phase forces near the box face).
 
 Default goals: 8 per step height, strictly between the highest trunk height standing
 on the ground (0.762 m) and the highest stance on the step top (foot on the top
@@ -18,7 +18,8 @@ Usage::
 
     PYTHONPATH=. python benchmarks/discovery.py --recipe hierarchical
     PYTHONPATH=. python benchmarks/discovery.py --recipe single --steps 0.10
-    PYTHONPATH=. python benchmarks/discovery.py --recipe hierarchical --set recipe.params.smoothing=0.1
+    PYTHONPATH=. python benchmarks/discovery.py --recipe hierarchical \
+        --set recipe.params.smoothing=0.1
     PYTHONPATH=. python benchmarks/discovery.py --recipe discovery --jobs 2 --json out.json
 """
 
@@ -164,7 +165,8 @@ def main(argv=None) -> int:
         med_t = statistics.median(r["solve_time"] for r in sub)
         med_i = statistics.median(r["iterations_total"] for r in sub)
         print(
-            f"step {st:.2f}: discovered {n}/{len(sub)}; median solve {med_t:.2f} s, median iterations {med_i:.0f}"
+            f"step {st:.2f}: discovered {n}/{len(sub)}; median solve {med_t:.2f} s, "
+            f"median iterations {med_i:.0f}"
         )
     if a.json:
         with open(a.json, "w") as f:

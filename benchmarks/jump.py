@@ -53,7 +53,8 @@ def ipopt_version() -> str:
 
     code = (
         "import casadi as ca; x = ca.SX.sym('x'); "
-        "f = ca.nlpsol('f', 'ipopt', {'x': x, 'f': x**2}, {'ipopt': {'print_level': 5, 'max_iter': 1}}); "
+        "f = ca.nlpsol('f', 'ipopt', {'x': x, 'f': x**2}, "
+        "{'ipopt': {'print_level': 5, 'max_iter': 1}}); "
         "f(x0=1)"
     )
     try:
@@ -89,7 +90,7 @@ def machine() -> dict:
 def overrides(goal: float, solver: str | None) -> list[str]:
     out = [f"task.params.goal_height={goal}"]
     if solver:
-        out.append("recipe.params.solver={kind: %s}" % solver)
+        out.append(f"recipe.params.solver={{kind: {solver}}}")
     return out
 
 
@@ -313,8 +314,10 @@ def main(argv=None) -> int:
         row = bench_goal(args.config, g, args.solver, args.repeats)
         rows.append(row)
         print(
-            f"goal {g:.2f}: {row['status']}, {row['iterations']} it, median solve {row['solve_time_median']:.3f} s,"
-            f" apex {row['apex_trunk_height']:.4f} m, check {'PASS' if row['check_passed'] else 'FAIL'}",
+            f"goal {g:.2f}: {row['status']}, {row['iterations']} it, "
+            f"median solve {row['solve_time_median']:.3f} s,"
+            f" apex {row['apex_trunk_height']:.4f} m, "
+            f"check {'PASS' if row['check_passed'] else 'FAIL'}",
             file=sys.stderr,
             flush=True,
         )
@@ -322,7 +325,8 @@ def main(argv=None) -> int:
     print(md)
     print()
     print(
-        f"machine: {info['platform']}, {info['cpu_model']}, {info['cpu_count']} CPUs; casadi {info['casadi']}, "
+        f"machine: {info['platform']}, {info['cpu_model']}, {info['cpu_count']} CPUs; "
+        f"casadi {info['casadi']}, "
         f"pinocchio {info['pinocchio']}, IPOPT {info['ipopt']}"
     )
     if args.out:

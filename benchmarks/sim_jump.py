@@ -72,7 +72,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     results = []
     print(
-        f"{'preset':<18}{'goal':>5} {'variant':<13}{'apex plan':>10}{'sim':>8}{'err':>8}{'TD err':>8}"
+        f"{'preset':<18}{'goal':>5} {'variant':<13}{'apex plan':>10}{'sim':>8}{'err':>8}"
+        f"{'TD err':>8}"
         f"{'rms z':>7}{'rms hfe':>8}{'rms kfe':>8}{'|v|hfe':>7}{'|v|kfe':>7}  standing"
     )
     for preset in a.presets:
@@ -92,7 +93,8 @@ def main(argv=None) -> int:
                 results.append(r)
                 td = r["touchdown_error"]
                 print(
-                    f"{preset:<18}{goal:>5.2f} {name:<13}{r['apex_plan']:>10.4f}{r['apex_sim']:>8.4f}"
+                    f"{preset:<18}{goal:>5.2f} {name:<13}{r['apex_plan']:>10.4f}"
+                    f"{r['apex_sim']:>8.4f}"
                     f"{r['apex_error']:>+8.4f}{(f'{td:+.3f}' if td is not None else '-'):>8}"
                     f"{r['rms']['slider']:>7.4f}{r['rms']['hfe']:>8.4f}{r['rms']['kfe']:>8.4f}"
                     f"{r['v_peak']['hfe']:>7.2f}{r['v_peak']['kfe']:>7.2f}  {r['standing']}",

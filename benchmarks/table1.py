@@ -1,4 +1,5 @@
-"""The paper's Table I as a script: ``python benchmarks/table1.py --out DIR [--repeats N] [--quick]``.
+"""The paper's Table I as a script:
+``python benchmarks/table1.py --out DIR [--repeats N] [--quick]``.
 
 Same code as ``cimp bench table1`` (cimp.bench.table1).
 """

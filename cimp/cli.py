@@ -35,10 +35,12 @@ def _cmd_robot(args) -> int:
         return 0
     print(f"robot {s['name']}: {s['urdf']}")
     print(
-        f"  mass {s['mass']:.4f} kg (m g = {s['weight']:.3f} N); nq={s['nq']} nv={s['nv']} nu={s['nu']}"
+        f"  mass {s['mass']:.4f} kg (m g = {s['weight']:.3f} N); "
+        f"nq={s['nq']} nv={s['nv']} nu={s['nu']}"
     )
     print(
-        f"  joints (v order): {', '.join(s['joint_names'])}; actuated: {', '.join(s['actuated_joints'])}"
+        f"  joints (v order): {', '.join(s['joint_names'])}; "
+        f"actuated: {', '.join(s['actuated_joints'])}"
     )
     print(
         f"  contact frames: {', '.join(s['contact_frames'])} (foot radius {s['foot_radius']} m); "
@@ -49,7 +51,8 @@ def _cmd_robot(args) -> int:
         print(f"  {name:<10} q in [{lo[i]}, {hi[i]}]  |v| <= {s['velocity_limits'][i]}")
     print(f"  effort limits: {s['effort_limits']}")
     print(
-        f"  nominal q: {[round(x, 4) for x in s['nominal_q']]}; trunk height {s['nominal_trunk_height']:.4f} m"
+        f"  nominal q: {[round(x, 4) for x in s['nominal_q']]}; "
+        f"trunk height {s['nominal_trunk_height']:.4f} m"
     )
     if "max_stance_trunk_height" in s:
         print(
@@ -134,7 +137,8 @@ def _cmd_plan(args) -> int:
     ff = s.get("final_foothold")
     if ff:
         print(
-            f"final foothold: {ff['surface']} at x = {ff['foothold'][0]:.4f} m, z = {ff['foothold'][2]:.4f} m"
+            f"final foothold: {ff['surface']} at x = {ff['foothold'][0]:.4f} m, "
+            f"z = {ff['foothold'][2]:.4f} m"
         )
     if "check" in s:
         print(f"independent check: {'PASS' if s['check']['passed'] else 'FAIL'}")

@@ -1,4 +1,5 @@
-"""Tests of the independent plan check (cimp.analysis.check), the contact sequence and the plan figure.
+"""Tests of the independent plan check (cimp.analysis.check), the contact sequence and
+the plan figure.
 
 Synthetic HyL plans are built here with pinocchio: joint torques and contact forces come
 from ``rnea(q, v, a) - J^T f`` (the contact Jacobian path), while the check applies the

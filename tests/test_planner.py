@@ -172,7 +172,8 @@ def test_cli_plan_exit_status_on_failure(tmp_path):
 
 
 def test_reconstructed_plan_passes_check_on_step_terrain(tmp_path):
-    """Even when the single solve stays on the ground, its plan is physical against the exact box."""
+    """Even when the single solve stays on the ground, its plan is physical against the
+    exact box."""
     outcome = run_preset("hyl-step10", ["recipe={kind: single}"], out=tmp_path)
     report = check_plan(outcome.plan, tmp_path / "model.urdf")
     assert report.passed, report.table()

@@ -115,7 +115,7 @@ def test_discovery_finds_the_step_top_single_does_not(height, goal, tmp_path):
 def test_discovery_anchors_the_relaxed_terrain_at_the_initial_foot():
 
     cfg = load("hyl-step10")
-    robot, terrain, task, pipe = cfg.robot, cfg.terrain, cfg.task, cfg.pipeline
+    robot, pipe = cfg.robot, cfg.pipeline
     foot_x = cfg.context.initial_contacts["foot"][0]
     explore = pipe.phases[0].terrain
     assert explore.relaxed and explore.config.anchor_x == pytest.approx(foot_x, abs=1e-12)

@@ -132,7 +132,8 @@ def test_simulate_command(mujoco, standing, tmp_path):
 
 
 def test_standing_on_a_box_top(mujoco, standing, tmp_path):
-    """The same posture 10 cm up, the foot on a box top: the box is simulated where the plan has it."""
+    """The same posture 10 cm up, the foot on a box top: the box is simulated where the plan
+    has it."""
     import shutil
     from dataclasses import replace
 

@@ -220,7 +220,8 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     )
     if Q.shape != (N + 1, model.nq) or V.shape != (N + 1, model.nv):
         raise ValueError(
-            f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots and nq, nv = {model.nq}, {model.nv}"
+            f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots "
+            f"and nq, nv = {model.nq}, {model.nv}"
         )
     v_labels = [
         n if j.nv == 1 else f"{n}.{i}"

@@ -64,7 +64,8 @@ def _cmd_baseline(args) -> int:
         f"{', '.join(g['at_limits']) or 'none'}); grid search {r['grid_search']:.6f} m"
     )
     print(
-        f"  ... with the foot held where it stands (x = {gh['foot_x']:.4f}): {gh['trunk_height']:.6f} m"
+        f"  ... with the foot held where it stands (x = {gh['foot_x']:.4f}): "
+        f"{gh['trunk_height']:.6f} m"
     )
     for s in r["steps"]:
         print(
@@ -75,7 +76,8 @@ def _cmd_baseline(args) -> int:
     if "stand_up" in r:
         su = r["stand_up"]
         print(
-            f"  time-optimal stand-up (toppra; velocity and torque limits, vertical foot force >= 0): "
+            f"  time-optimal stand-up (toppra; velocity and torque limits, "
+            f"vertical foot force >= 0): "
             f"{su['duration']:.4f} s from {su['start_height']:.4f} m to {su['end_height']:.4f} m "
             f"(velocity-limit bound {su['velocity_bound']:.4f} s; peak |tau| "
             f"{', '.join(f'{x:.1f}' for x in su['peak_torque'])} N m, peak |v| "

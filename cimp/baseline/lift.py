@@ -71,13 +71,15 @@ class Lift(WarmStartMap):
         final_height: float | None = None
         """``ballistic``: trunk height kept at the end (m); default the touchdown height."""
         settle_time: float = Field(default=0.1, gt=0.0)
-        """``ballistic``: duration of the rise from the landing's low point to ``final_height`` (s)."""
+        """``ballistic``: duration of the rise from the landing's low point to
+        ``final_height`` (s)."""
         retracted: dict[str, float] | None = None
         """Actuated joint -> angle of the flight posture; default the nominal posture."""
         speed_fraction: float = Field(default=0.8, gt=0.0, le=1.0)
         """Flight blends keep the joint speeds below this fraction of their limits."""
         reach_tolerance: float = Field(default=1.0e-4, ge=0.0)
-        """A trunk height this close below the highest stance height already counts as flight (m)."""
+        """A trunk height this close below the highest stance height already counts as
+        flight (m)."""
         forces: Literal["weight", "dynamics"] = "weight"
         """Stance contact forces: the weight, or the inverse-dynamics vertical force."""
 

@@ -1,1 +1,4 @@
-"""Benchmarks shipped with cimp (``cimp bench ...``); scripts in ``benchmarks/`` call the same code."""
+"""Benchmarks shipped with cimp (``cimp bench ...``).
+
+Scripts in ``benchmarks/`` call the same code.
+"""

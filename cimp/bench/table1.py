@@ -130,7 +130,8 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
                 log(
                     f"{task_name:<7} {recipe:<13} goal {goal:.2f}: {'ok' if row['ok'] else 'FAIL'}"
                     f"{'' if row['check'] else ' (check failed)'}  it {row['iterations']}  "
-                    f"solve {row['solve_time']:.3f} s  cost {row['cost']:.4f}  apex {row['apex']:.3f}"
+                    f"solve {row['solve_time']:.3f} s  cost {row['cost']:.4f}  "
+                    f"apex {row['apex']:.3f}"
                     f"  final {row['final_surface']}"
                 )
             results["runs"].setdefault(task_name, {})[recipe] = rows
@@ -178,8 +179,10 @@ def markdown(results: dict) -> str:
         f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "
         f"total wall time {results['wall_time']:.0f} s.",
         "",
-        "| task | recipe | time red. Md. [%] | time red. Av. [%] | cost red. Md. [%] | cost red. Av. [%] "
-        "| paper time Md./Av. | paper cost Md./Av. | success | on step top | median solve [s] | median iterations |",
+        "| task | recipe | time red. Md. [%] | time red. Av. [%] "
+        "| cost red. Md. [%] | cost red. Av. [%] "
+        "| paper time Md./Av. | paper cost Md./Av. | success | on step top "
+        "| median solve [s] | median iterations |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for task_name, by_recipe in results["table"].items():
@@ -187,10 +190,13 @@ def markdown(results: dict) -> str:
         for recipe, t in by_recipe.items():
             top = "–" if task_name == "jump" else f"{t['on_step_top']}/{t['goals']}"
             lines.append(
-                f"| {task_name} | {recipe} | {fmt(t['time_reduction'][0])} | {fmt(t['time_reduction'][1])} | "
+                f"| {task_name} | {recipe} | {fmt(t['time_reduction'][0])} | "
+                f"{fmt(t['time_reduction'][1])} | "
                 f"{fmt(t['cost_reduction'][0])} | {fmt(t['cost_reduction'][1])} | "
-                f"{paper['time'][0]} / {paper['time'][1]} | {paper['cost'][0]} / {paper['cost'][1]} | "
-                f"{t['success']}/{t['goals']} | {top} | {t['median_solve_time']:.3f} | {t['median_iterations']:.0f} |"
+                f"{paper['time'][0]} / {paper['time'][1]} | "
+                f"{paper['cost'][0]} / {paper['cost'][1]} | "
+                f"{t['success']}/{t['goals']} | {top} | {t['median_solve_time']:.3f} | "
+                f"{t['median_iterations']:.0f} |"
             )
     lines += [
         "",
@@ -206,7 +212,8 @@ def markdown(results: dict) -> str:
             for r in rows:
                 lines.append(
                     f"| {task_name} | {recipe} | {r['goal']:.2f} | {r['ok']} | {r['check']} | "
-                    f"{'+'.join(map(str, r['iterations']))} | {r['solve_time']:.3f} | {r['cost']:.4f} | "
+                    f"{'+'.join(map(str, r['iterations']))} | {r['solve_time']:.3f} | "
+                    f"{r['cost']:.4f} | "
                     f"{r['apex']:.3f} | {r['final_surface']} |"
                 )
     return "\n".join(lines) + "\n"

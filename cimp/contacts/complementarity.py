@@ -79,7 +79,7 @@ class ComplementarityContact(ContactModel):
                     n = s.normal(p)
                     ts = _tangents(n, axes)
                     ln, lt = lam[0, i], [lam[1 + j, i] for j in range(nt)]
-                    forces[i][frame] += mg * (ln * n + sum(l * t for l, t in zip(lt, ts)))
+                    forces[i][frame] += mg * (ln * n + sum(lam_t * t for lam_t, t in zip(lt, ts)))
                     gap = s.gap(p)
                     tag = f"{frame}@{s.name}"
                     if s.nonnegative_gap:
@@ -99,10 +99,10 @@ class ComplementarityContact(ContactModel):
                                 relaxation.product(ln, ca.dot(t, dp), eps_s),
                                 k,
                             )
-                    for j, l in enumerate(lt):
+                    for j, lam_t in enumerate(lt):
                         nlp.constraint(
                             f"friction[{tag}].t{j}",
-                            ca.vertcat(mu * ln - l, mu * ln + l),
+                            ca.vertcat(mu * ln - lam_t, mu * ln + lam_t),
                             lb=0.0,
                             ub=np.inf,
                             knot=k,

@@ -79,7 +79,9 @@ def _submodel(model, path):
     return cur
 
 
-class Component(abc.ABC):
+# An ABC on purpose, although it declares no abstract method itself: ABCMeta is what
+# makes the @abstractmethod of every component interface binding on its subclasses.
+class Component(abc.ABC):  # noqa: B024
     """Base class of all plugins (an :class:`abc.ABC`).
 
     Subclasses set ``group`` (the registry group) and a nested ``Config`` (a

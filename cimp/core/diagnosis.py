@@ -80,9 +80,15 @@ def _hint(nlp, hints, result) -> str:
     if hints:  # the hint of the worst-violated block that carries one
         return hints[0]
     if result.status.value == "max_iter":
-        return "the iteration limit was reached while still improving: raise the solver's iteration limit."
+        return (
+            "the iteration limit was reached while still improving: "
+            "raise the solver's iteration limit."
+        )
     if result.status.value == "infeasible":
-        return "the solver found the constraints locally infeasible: the goal or limits may be impossible."
+        return (
+            "the solver found the constraints locally infeasible: "
+            "the goal or limits may be impossible."
+        )
     return "see the worst-violated constraints and active bounds above."
 
 

@@ -95,7 +95,10 @@ class DynamicsModel(Component):
 
     @abstractmethod
     def initial_values(self, robot, q, v) -> dict[str, np.ndarray]:
-        """State and control block values of the robot at ``(q, v)`` (used for knot 0 and guesses)."""
+        """State and control block values of the robot at ``(q, v)``.
+
+        Used for knot 0 and guesses.
+        """
 
     @abstractmethod
     def velocity(self, x: dict, u: dict):

@@ -38,7 +38,8 @@ class ConfigError(CimpError, ValueError):
         if value is not None:
             text += f" (got {value!r})"
         if self.choices is not None:
-            text += f"; valid choices: {', '.join(self.choices) if self.choices else '(none registered)'}"
+            valid = ", ".join(self.choices) if self.choices else "(none registered)"
+            text += f"; valid choices: {valid}"
         super().__init__(text)
 
 

@@ -79,7 +79,10 @@ def _free_cells(g: float, boxes) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _face_at(point, axis: int, sign: float, g: float, boxes, tol: float = 1e-12):
-    """Name and normal of the solid's face through ``point`` with outward normal ``sign * e_axis``."""
+    """Name and normal of the solid's face through ``point``.
+
+    The face is the one with outward normal ``sign * e_axis``.
+    """
     if axis == 2 and sign > 0 and abs(point[2] - g) <= tol:
         return "ground", axis_vector(2, 1)
     for i, (lo, hi) in enumerate(boxes):

@@ -112,7 +112,8 @@ class Phase:
         nlp = problem.nlp
         if log:
             log(
-                f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, built in {build:.2f} s"
+                f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, "
+                f"built in {build:.2f} s"
             )
         guess = self.warmstart.guess(problem, previous, robot, task)
         x0, lam_x, lam_g, level = guess.x0, guess.lam_x0, guess.lam_g0, guess.level
@@ -147,8 +148,10 @@ class Phase:
             )
             if log:
                 log(
-                    f"[{self.name} eps={eps:.0e}] {result.status.value}: {result.iterations} iterations, "
-                    f"{result.solve_time:.3f} s (+{result.build_time:.2f} s solver build), cost {result.f:.6g}"
+                    f"[{self.name} eps={eps:.0e}] {result.status.value}: "
+                    f"{result.iterations} iterations, "
+                    f"{result.solve_time:.3f} s (+{result.build_time:.2f} s solver build), "
+                    f"cost {result.f:.6g}"
                 )
             if not result.status.ok:
                 break

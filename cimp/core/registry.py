@@ -109,7 +109,10 @@ def entries(group: str | None = None) -> list[PluginEntry]:
 
 
 def register(group: str, name: str, cls) -> None:
-    """Register ``cls`` under ``name`` at run time (tests, notebooks); entry points are preferred."""
+    """Register ``cls`` under ``name`` at run time (tests, notebooks).
+
+    Entry points are preferred.
+    """
     _check_group(group)
     value = f"{cls.__module__}:{cls.__qualname__}"
     _entries()[group][name] = PluginEntry(group, name, value, "runtime")

@@ -73,8 +73,9 @@ class Robot(Component):
     Contract: :meth:`urdf_path` and :meth:`metadata_path` locate the two data files.
     Everything else (model, limits, nominal posture, actuation matrix) is a pure function
     of them and of ``Config``, derived on first use (``functools.cached_property``); a
-    robot holds no other state, so two robots with equal :meth:`key` are interchangeable. Limits may be narrowed through ``Config`` (e.g. to study a
-    weaker actuator) without editing the URDF.
+    robot holds no other state, so two robots with equal :meth:`key` are interchangeable.
+    Limits may be narrowed through ``Config`` (e.g. to study a weaker actuator) without
+    editing the URDF.
     """
 
     group = "robots"
@@ -133,7 +134,8 @@ class Robot(Component):
         j = model.joints[model.getJointId(joint)]
         if j.nv != 1:
             raise ModelError(
-                f"joint {joint!r} has {j.nv} velocity coordinates; only 1-DoF joints have a scalar limit"
+                f"joint {joint!r} has {j.nv} velocity coordinates; "
+                f"only 1-DoF joints have a scalar limit"
             )
         return j.idx_v
 

@@ -1,8 +1,9 @@
 """Named casadi Functions of one robot (the data a dynamics model creates), built once.
 
 :func:`symbolic_robot` returns the :class:`SymbolicRobot` of a robot, built on first use
-and shared by every dynamics model of a robot with the same :meth:`~cimp.core.component.Component.key`
-(robots are immutable, so equal keys mean the same model). It is the ``create_data`` of
+and shared by every dynamics model of a robot with the same
+:meth:`~cimp.core.component.Component.key` (robots are immutable, so equal keys mean the
+same model). It is the ``create_data`` of
 the built-in dynamics models.
 """
 

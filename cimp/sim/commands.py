@@ -74,12 +74,14 @@ def _cmd_simulate(args) -> int:
     )
     for f, ff in m["final_foothold"].items():
         print(
-            f"final foothold {f}: {ff['surface']} at x = {ff['position'][0]:.4f} m, z = {ff['position'][2]:.4f} m "
+            f"final foothold {f}: {ff['surface']} at x = {ff['position'][0]:.4f} m, "
+            f"z = {ff['position'][2]:.4f} m "
             f"(intended {ff['intended_surface']}, normal force {ff['normal_force']:.1f} N)"
         )
     h = m["final_trunk_height"]
     print(
-        f"final trunk height {h['simulated']:.4f} m (plan {h['planned']:.4f} m, threshold {h['threshold']:.4f} m): "
+        f"final trunk height {h['simulated']:.4f} m (plan {h['planned']:.4f} m, "
+        f"threshold {h['threshold']:.4f} m): "
         f"{'standing' if m['standing'] else 'NOT standing'}"
     )
     print(f"wrote {', '.join(str(p) for p in files.values())}")

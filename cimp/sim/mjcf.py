@@ -94,16 +94,17 @@ def build_mjcf(
     def body(j, indent):
         pad = " " * indent
         M = model.jointPlacements[j]
-        I = model.inertias[j]
+        inertia = model.inertias[j]
         kind, axis = _joint_axis(model.joints[j])
         iq = model.joints[j].idx_q
-        Ic = np.array(I.inertia)
-        mass = max(float(I.mass), 1e-6)
+        Ic = np.array(inertia.inertia)
+        mass = max(float(inertia.mass), 1e-6)
         lines.append(
-            f'{pad}<body name="{model.names[j]}" pos="{_fmt(M.translation)}" quat="{_fmt(_quat(M.rotation))}">'
+            f'{pad}<body name="{model.names[j]}" pos="{_fmt(M.translation)}" '
+            f'quat="{_fmt(_quat(M.rotation))}">'
         )
         lines.append(
-            f'{pad}  <inertial pos="{_fmt(I.lever)}" mass="{mass!r}" fullinertia="'
+            f'{pad}  <inertial pos="{_fmt(inertia.lever)}" mass="{mass!r}" fullinertia="'
             f'{_fmt([Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]])}"/>'
         )
         rng = ""
@@ -156,7 +157,8 @@ def build_mjcf(
         [
             f'<mujoco model="{name}">',
             '  <compiler angle="radian" autolimits="true"/>',
-            f'  <option timestep="{timestep!r}" gravity="{gvec}" integrator="{integrator}" cone="elliptic"/>',
+            f'  <option timestep="{timestep!r}" gravity="{gvec}" integrator="{integrator}" '
+            'cone="elliptic"/>',
             "  <worldbody>",
             *world,
             *lines,

@@ -42,7 +42,8 @@ class SimOptions:
     settle: float = 0.5
     """Time simulated after the plan's last knot, holding its final reference (s)."""
     foot_radius: float = 1e-3
-    """Radius of the simulated foot sphere (m); the terrain is eroded by it (see :mod:`cimp.sim.mjcf`)."""
+    """Radius of the simulated foot sphere (m); the terrain is eroded by it (see
+    :mod:`cimp.sim.mjcf`)."""
     friction: float | None = None
     """Coulomb friction; default the plan's (HyL 0.8)."""
     solref: tuple = (0.004, 1.0)
@@ -55,7 +56,8 @@ class SimOptions:
     force_tol: float | None = None
     """Normal force (N) above which the foot is in stance; default 1 % of the robot's weight."""
     min_event: float = 0.01
-    """Stance or flight runs shorter than this (s) are contact chatter, not liftoffs or touchdowns."""
+    """Stance or flight runs shorter than this (s) are contact chatter, not liftoffs or
+    touchdowns."""
 
 
 @dataclass
@@ -247,7 +249,10 @@ def planned_events(plan) -> dict:
 
 
 def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
-    """Metrics of a simulation against its plan (the ``sim.json`` content, see docs/simulation.md)."""
+    """Metrics of a simulation against its plan.
+
+    The result is the ``sim.json`` content, see docs/simulation.md.
+    """
     import pinocchio as pin
 
     from cimp.analysis.sequence import contact_sequence

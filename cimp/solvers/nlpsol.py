@@ -177,7 +177,9 @@ class NlpsolSolver(Solver):
             # iterate (e.g. sqpmethod whose QP subsolver left no status string): keep the
             # iterate, report the status as unknown.
             stats = {
-                "return_status": f"unknown (stats unavailable: {str(exc).splitlines()[-1].strip()})",
+                "return_status": (
+                    f"unknown (stats unavailable: {str(exc).splitlines()[-1].strip()})"
+                ),
                 "success": False,
             }
         raw = str(stats.get("return_status", "unknown"))

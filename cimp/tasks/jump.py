@@ -37,7 +37,8 @@ class JumpTask(Task):
         rest_knots: int = Field(default=2, ge=0)
         """Number of final knots at zero velocity."""
         drop_height: float = Field(default=0.0, ge=0.0)
-        """Start this far (m) above the standing posture, at rest: a drop (no initial equilibrium)."""
+        """Start this far (m) above the standing posture, at rest: a drop (no initial
+        equilibrium)."""
 
         @model_validator(mode="after")
         def _long_enough(self):

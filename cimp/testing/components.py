@@ -179,7 +179,8 @@ def check_dynamics_model(
     )
     tau = model.torques(u)
     assert tau is None or ca.SX(tau).shape == (robot.nu, 1), (
-        f"{who}: torques(u) has shape {ca.SX(tau).shape}, not ({robot.nu}, 1) (or None for a model without torques)"
+        f"{who}: torques(u) has shape {ca.SX(tau).shape}, not ({robot.nu}, 1) "
+        f"(or None for a model without torques)"
     )
     rows, labels = [], []
     for where, items in (
@@ -331,7 +332,8 @@ def check_contact_model(
     assert n_knots >= 2, f"{who}: n_knots must be >= 2"
     builder, forces, sym = _contact_nlp(contact, robot, terrain, relaxation, eps, n_knots)
     assert isinstance(forces, list) and len(forces) == n_knots, (
-        f"{who}: add_to returned {type(forces).__name__} of length {len(forces) if hasattr(forces, '__len__') else '?'}"
+        f"{who}: add_to returned {type(forces).__name__} of length "
+        f"{len(forces) if hasattr(forces, '__len__') else '?'}"
         f", expected one entry per knot ({n_knots})"
     )
     for i, fk in enumerate(forces):
@@ -550,7 +552,8 @@ def check_relaxation(relaxation, *, eps: float = 1e-4, tol: float = 1e-9) -> dic
                 f"{who}.pair: cost {c0:.3e} at exact complementarity (a = {av}, b = 0)"
             )
             assert c10 > c1, (
-                f"{who}.pair: cost at a b = 10 eps ({c10:.3e}) is not above that at a b = eps ({c1:.3e})"
+                f"{who}.pair: cost at a b = 10 eps ({c10:.3e}) is not above "
+                f"that at a b = eps ({c1:.3e})"
             )
             p0, p10 = product(av, 0.0, eps)[1], product(av, 10 * eps / av, eps)[1]
             assert abs(p0) <= tol and p10 > p0, (
@@ -583,7 +586,10 @@ def _mpcc(eps: float):
 
 
 def _mpcc_solution(eps: float) -> np.ndarray:
-    """The minimizer of ``(a - 1)^2 + (b - 0.5)^2`` on ``a b = eps`` near ``(1, 0)``, by bisection."""
+    """The minimizer of ``(a - 1)^2 + (b - 0.5)^2`` on ``a b = eps`` near ``(1, 0)``.
+
+    Found by bisection.
+    """
 
     def slope(a):  # derivative of (a - 1)^2 + (eps / a - 0.5)^2
         return 2 * (a - 1) + 2 * (eps / a - 0.5) * (-eps / a**2)
@@ -739,7 +745,8 @@ def check_solver(solver, *, atol: float = 1e-6, check_duals: bool = True) -> dic
     ref = _mpcc_solution(eps)
     err = float(np.max(np.abs(res.x - ref)))
     assert err <= atol, (
-        f"{who}: complementarity problem: x = {res.x.tolist()}, expected {ref.tolist()} (error {err:.2e})"
+        f"{who}: complementarity problem: x = {res.x.tolist()}, expected {ref.tolist()} "
+        f"(error {err:.2e})"
     )
     out["mpcc_iterations"], out["mpcc_error"] = res.iterations, err
 

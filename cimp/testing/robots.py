@@ -36,9 +36,10 @@ def check_robot(robot, *, n_samples: int = 100, seed: int = 0, atol: float = 1e-
     lim = robot.limits()
     q = robot.nominal_q
     inside = (q >= lim["q_lower"] - 1e-12) & (q <= lim["q_upper"] + 1e-12)
+    outside = np.flatnonzero(~inside)
     assert inside.all(), (
         f"{robot.name}: nominal posture outside the limits at "
-        f"{[robot.joint_names_v[i] if robot.nq == robot.nv else i for i in np.flatnonzero(~inside)]}"
+        f"{[robot.joint_names_v[i] if robot.nq == robot.nv else i for i in outside]}"
     )
     lowest = min(robot.frame_position(q, f)[2] for f in robot.contact_frames)
     assert abs(lowest) < 1e-9, (
