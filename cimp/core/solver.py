@@ -12,19 +12,202 @@ instance per option set) lives in a :class:`SolverData` made by
 of the same NLP to reuse it; without ``data`` a solve builds afresh. The solver object
 itself stays immutable. :meth:`Solver.available` reports whether the backend runs here.
 ``cimp.solvers.nlpsol.NlpsolSolver`` is the public base of casadi-backed solvers.
+
+Configs are data
+----------------
+A solver's ``options`` (and any config field that names a backend plugin or library) reach
+casadi and the solver library, and some of their options compile code (casadi's ``jit``,
+``compiler``), load a shared library (IPOPT's ``hsllib``, a ``linear_solver`` other than
+``mumps``) or write files (IPOPT's ``output_file``, casadi's ``dump``). A config is shared
+like data, so each ``Config`` declares an allow-list, :attr:`Solver.Config.safe_options`,
+of the options known to do none of this, and validating the config refuses every other
+option with a :class:`~cimp.core.errors.ConfigError` naming it and its location. Rules of
+an allow-list (:func:`check_options`): :data:`SCALAR` (any finite number, string or
+boolean), a ``frozenset`` of allowed string values, or a nested mapping of rules for a
+dictionary-valued option. The only way past the allow-list is the process-wide switch
+:func:`allow_unsafe_solver_options` (set by ``cimp plan --allow-unsafe-solver-options``;
+a config cannot set it): while it is on, ``options`` are validated for structure only.
 """
 
 from __future__ import annotations
 
+import contextlib
+import difflib
 import enum
 import math
 import time
 from abc import abstractmethod
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
+from pydantic import Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
-from cimp.core.component import Component
+from cimp.core.component import Component, Params
+
+#: allow-list rule: any finite number, string or boolean
+SCALAR = "scalar"
+
+#: what the options that no allow-list holds do, by name (casadi's Function and nlpsol
+#: options, and the solver libraries' own); used to word the refusal
+UNSAFE_OPTIONS: dict[str, str] = {
+    "jit": "compiles generated code",
+    "compiler": "runs a compiler command",
+    "jit_options": "configures the compiler command",
+    "jit_name": "names the files the compiler writes",
+    "jit_temp_suffix": "names the files the compiler writes",
+    "jit_cleanup": "keeps or removes the compiler's files",
+    "jit_serialize": "embeds compiled code",
+    "codegen_options": "configures code generation",
+    "monitor": "traces the problem functions",
+    "dump": "writes files",
+    "dump_in": "writes files",
+    "dump_out": "writes files",
+    "dump_dir": "writes files",
+    "dump_format": "writes files",
+    "record_time": "is managed by cimp",
+    "iteration_callback": "runs a callback function",
+    "oracle_options": "passes options (jit included) to the problem functions",
+    "common_options": "passes options (jit included) to generated functions",
+    "specific_options": "passes options (jit included) to generated functions",
+    "der_options": "passes options (jit included) to derivative functions",
+    "forward_options": "passes options (jit included) to derivative functions",
+    "reverse_options": "passes options (jit included) to derivative functions",
+    "jacobian_options": "passes options (jit included) to derivative functions",
+    "fd_options": "passes options (jit included) to derivative functions",
+    "post_expand_options": "passes options (jit included) to generated functions",
+    "external_transform": "runs external transformations",
+    "cache": "injects functions",
+    "custom_jacobian": "injects a function",
+    "derivative_of": "injects a function",
+    "user_data": "passes a raw pointer",
+    "sens_linsol": "can load a linear solver library",
+    "sens_linsol_options": "configures a linear solver plugin",
+    "hess_lag": "injects a function",
+    "jac_fg": "injects a function",
+    "jac_g": "injects a function",
+    "grad_f": "injects a function",
+    "hsllib": "can load a library",
+    "pardisolib": "can load a library",
+    "libhsl_path": "can load a library",
+    "linsol_plugin": "can load a library",
+    "output_file": "writes a file",
+    "file_print_level": "writes a file",
+    "file_append": "writes a file",
+    "option_file_name": "reads an options file",
+    "print_options_documentation": "prints the option documentation",
+    "write_solution_to_file": "writes a file",
+    "solution_file": "writes a file",
+    "log_file": "writes a file",
+    "write_model_file": "writes a file",
+    "write_model_to_file": "writes a file",
+    "write_solution_style": "writes a file",
+    "read_solution_file": "reads a file",
+    "read_basis_file": "reads a file",
+    "write_basis_file": "writes a file",
+    "write_presolved_model_file": "writes a file",
+    "write_presolved_model_to_file": "writes a file",
+    "write_iis_model_file": "writes a file",
+}
+
+_unsafe_allowed = False
+
+
+@contextlib.contextmanager
+def allow_unsafe_solver_options(allow: bool = True) -> Iterator[None]:
+    """Lift the solver-option allow-lists for configs validated inside the ``with`` block.
+
+    The switch is process-wide (not per thread) and is restored on exit. ``cimp plan
+    --allow-unsafe-solver-options`` sets it around loading the config; a config file
+    cannot. With the lists lifted, a config can make casadi compile and run code, load
+    shared libraries and write files: use it only for configs you wrote yourself.
+
+    Examples
+    --------
+    >>> from cimp.core.solver import allow_unsafe_solver_options
+    >>> with allow_unsafe_solver_options():
+    ...     pass  # load configs here
+    """
+    global _unsafe_allowed
+    before = _unsafe_allowed
+    _unsafe_allowed = bool(allow)
+    try:
+        yield
+    finally:
+        _unsafe_allowed = before
+
+
+def unsafe_solver_options_allowed() -> bool:
+    """Whether :func:`allow_unsafe_solver_options` is on."""
+    return _unsafe_allowed
+
+
+def _refusal(path: tuple, message: str) -> ValidationError:
+    err = PydanticCustomError("unsafe_solver_option", "{message}", {"message": message})
+    return ValidationError.from_exception_data(
+        "solver options", [InitErrorDetails(type=err, loc=path, input=None)]
+    )
+
+
+_HINT = "pass --allow-unsafe-solver-options to `cimp plan` to lift the allow-list"
+
+
+def refuse_unsafe(path: tuple, message: str) -> None:
+    """Raise the refusal of an unsafe setting at ``path`` (a tuple of keys below the
+    solver's ``params``) unless :func:`allow_unsafe_solver_options` is on. For use in a
+    ``Config`` validator (it raises a pydantic ``ValidationError``, which config loading
+    turns into a one-line :class:`~cimp.core.errors.ConfigError`)."""
+    if not _unsafe_allowed:
+        raise _refusal(path, f"{message}; {_HINT}")
+
+
+def check_options(options: Any, rules: Mapping[str, Any], path: tuple = ("options",)) -> None:
+    """Refuse every entry of ``options`` that ``rules`` does not allow (see the module
+    docstring); does nothing while :func:`allow_unsafe_solver_options` is on.
+
+    Raises a pydantic ``ValidationError`` located at the offending key, e.g.
+    ``options.hsllib: option 'hsllib' can load a library; allowed options: ...``.
+    """
+    if _unsafe_allowed:
+        return
+    if not isinstance(options, Mapping):
+        raise _refusal(path, f"expected a mapping of option names to values, got {options!r}")
+    allowed = ", ".join(sorted(rules)) or "(none)"
+    for name, value in options.items():
+        where = (*path, str(name))
+        if name not in rules:
+            what = UNSAFE_OPTIONS.get(str(name))
+            if what is None:
+                close = difflib.get_close_matches(str(name), list(rules), n=1)
+                what = "is not on the allow-list of options known to be safe" + (
+                    f" (did you mean {close[0]!r}?)" if close else ""
+                )
+            raise _refusal(where, f"option {name!r} {what}; {_HINT}; allowed options: {allowed}")
+        rule = rules[name]
+        if isinstance(rule, Mapping):
+            check_options(value, rule, where)
+        elif isinstance(rule, frozenset):
+            if not isinstance(value, str) or value not in rule:
+                raise _refusal(
+                    where,
+                    f"option {name!r} = {value!r} is not one of the values known to be safe "
+                    f"({', '.join(sorted(rule))}); {_HINT}",
+                )
+        elif not _is_scalar(value):
+            raise _refusal(
+                where,
+                f"option {name!r} must be a finite number, a string or a boolean (got {value!r})",
+            )
+
+
+def _is_scalar(value) -> bool:
+    if isinstance(value, bool | str):
+        return True
+    if isinstance(value, int | float):
+        return math.isfinite(value)
+    return False
 
 
 class Status(enum.Enum):
@@ -110,6 +293,25 @@ class Solver(Component):
     """Base class of NLP solvers. See the module docstring."""
 
     group = "solvers"
+
+    class Config(Params):
+        """Solver parameters: backend ``options`` checked against :attr:`safe_options`."""
+
+        #: allow-list of ``options`` (name -> rule; see :func:`check_options`)
+        safe_options: ClassVar[Mapping[str, Any]] = {}
+
+        options: dict[str, Any] = Field(default_factory=dict)
+        """Further backend options, passed through if the allow-list holds them."""
+
+        def option_rules(self) -> Mapping[str, Any]:
+            """The allow-list of ``options`` for this config (default
+            :attr:`safe_options`; a subclass may depend on other fields)."""
+            return self.safe_options
+
+        @model_validator(mode="after")
+        def _options_are_data(self):
+            check_options(self.options, self.option_rules())
+            return self
 
     def create_data(self, nlp) -> SolverData:
         """A fresh workspace of this solver for ``nlp``."""

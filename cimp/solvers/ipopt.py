@@ -4,10 +4,75 @@ from __future__ import annotations
 
 from typing import Any
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
-from cimp.core.solver import Status, WarmStart
+from cimp.core.solver import SCALAR, Status, WarmStart, refuse_unsafe
 from cimp.solvers.nlpsol import NlpsolSolver
+
+#: IPOPT's linear solvers that need nothing beyond the casadi wheel (the HSL solvers,
+#: pardiso and wsmp load a shared library at run time)
+SAFE_LINEAR_SOLVERS = frozenset({"mumps"})
+
+_NAMES = """
+tol s_max max_iter max_wall_time max_cpu_time dual_inf_tol constr_viol_tol compl_inf_tol
+acceptable_tol acceptable_iter acceptable_dual_inf_tol acceptable_constr_viol_tol
+acceptable_compl_inf_tol acceptable_obj_change_tol diverging_iterates_tol mu_target
+print_level print_user_options print_advanced_options print_info_string inf_pr_output
+print_frequency_iter print_frequency_time sb print_timing_statistics timing_statistics
+bound_relax_factor honor_original_bounds check_derivatives_for_naninf nlp_lower_bound_inf
+nlp_upper_bound_inf fixed_variable_treatment jac_c_constant jac_d_constant hessian_constant
+grad_f_constant kappa_d obj_scaling_factor nlp_scaling_max_gradient
+nlp_scaling_obj_target_gradient nlp_scaling_constr_target_gradient nlp_scaling_min_value
+bound_push bound_frac slack_bound_push slack_bound_frac constr_mult_init_max
+bound_mult_init_val bound_mult_init_method least_square_init_primal least_square_init_duals
+warm_start_init_point warm_start_bound_push warm_start_bound_frac warm_start_slack_bound_push
+warm_start_slack_bound_frac warm_start_mult_bound_push warm_start_mult_init_max
+warm_start_entire_iterate mu_strategy mu_oracle fixed_mu_oracle adaptive_mu_globalization
+mu_init mu_max_fact mu_max mu_min mu_linear_decrease_factor mu_superlinear_decrease_power
+mu_allow_fast_monotone_decrease barrier_tol_factor tau_min
+adaptive_mu_restore_previous_iterate adaptive_mu_monotone_init_factor
+adaptive_mu_kkterror_red_iters adaptive_mu_kkterror_red_fact quality_function_norm_type
+quality_function_centrality quality_function_balancing_term
+quality_function_max_section_steps quality_function_section_sigma_tol
+quality_function_section_qf_tol sigma_max sigma_min line_search_method alpha_red_factor
+accept_every_trial_step accept_after_max_steps alpha_for_y alpha_for_y_tol tiny_step_tol
+tiny_step_y_tol watchdog_shortened_iter_trigger watchdog_trial_iter_max theta_max_fact
+theta_min_fact eta_phi delta s_phi s_theta gamma_phi gamma_theta alpha_min_frac max_soc
+kappa_soc obj_max_inc max_filter_resets filter_reset_trigger corrector_type
+skip_corr_if_neg_curv skip_corr_in_monotone_mode corrector_compl_avrg_red_fact soc_method
+nu_init nu_inc rho recalc_y recalc_y_feas_tol mehrotra_algorithm fast_step_computation
+kappa_sigma expect_infeasible_problem expect_infeasible_problem_ctol
+expect_infeasible_problem_ytol start_with_resto soft_resto_pderror_reduction_factor
+max_soft_resto_iters required_infeasibility_reduction max_resto_iter
+evaluate_orig_obj_at_resto_trial resto_penalty_parameter resto_proximity_weight
+bound_mult_reset_threshold constr_mult_reset_threshold resto_failure_feasibility_threshold
+min_refinement_steps max_refinement_steps residual_ratio_max residual_ratio_singular
+residual_improvement_factor neg_curv_test_tol neg_curv_test_reg max_hessian_perturbation
+min_hessian_perturbation perturb_inc_fact_first perturb_inc_fact perturb_dec_fact
+first_hessian_perturbation jacobian_regularization_value jacobian_regularization_exponent
+perturb_always_cd limited_memory_update_type limited_memory_max_history
+limited_memory_max_skipping limited_memory_initialization limited_memory_init_val
+limited_memory_init_val_max limited_memory_init_val_min limited_memory_special_for_resto
+hessian_approximation_space linear_scaling_on_demand mumps_pivtol mumps_pivtolmax
+mumps_mem_percent mumps_permuting_scaling mumps_pivot_order mumps_scaling mumps_dep_tol
+derivative_test_perturbation derivative_test_tol derivative_test_print_all
+derivative_test_first_index point_perturbation_radius
+"""
+
+#: IPOPT options known to compile nothing, load no library and read or write no file:
+#: termination, output level, scaling, initialization, barrier, line search, restoration,
+#: Hessian, MUMPS and derivative-test settings (``hsllib``, ``pardisolib``, ``output_file``,
+#: ``file_print_level``, ``option_file_name``, ``print_options_documentation``,
+#: ``dependency_detector``, ... are not on it)
+SAFE_IPOPT_OPTIONS = {
+    **dict.fromkeys(_NAMES.split(), SCALAR),
+    "linear_solver": SAFE_LINEAR_SOLVERS,
+    # mc19 (HSL) scaling loads a library
+    "linear_system_scaling": frozenset({"none", "slack-based"}),
+    "nlp_scaling_method": frozenset({"none", "user-scaling", "gradient-based"}),
+    "hessian_approximation": frozenset({"exact", "limited-memory"}),
+    "derivative_test": frozenset({"none", "first-order", "second-order", "only-second-order"}),
+}
 
 _STATUS = {
     "Solve_Succeeded": Status.SUCCESS,
@@ -34,6 +99,8 @@ class Ipopt(NlpsolSolver):
     reports_progress = True
 
     class Config(NlpsolSolver.Config):
+        safe_options = SAFE_IPOPT_OPTIONS
+
         max_iter: int = Field(default=1000, ge=1)
         """Maximum IPOPT iterations."""
         tol: float = Field(default=1.0e-8, gt=0.0)
@@ -46,7 +113,8 @@ class Ipopt(NlpsolSolver):
         """IPOPT's ``acceptable_constr_viol_tol``: kept tight so that an "acceptable" plan
         still meets the dynamics to ~1e-6 N (rows are in body weights)."""
         linear_solver: str = "mumps"
-        """Linear solver (the casadi wheel ships mumps)."""
+        """Linear solver (the casadi wheel ships mumps; any other loads a library at run
+        time and needs ``--allow-unsafe-solver-options``)."""
         warm_mu_init: float = Field(default=1.0e-4, gt=0.0)
         """``mu_init`` of primal warm starts."""
         warm_dual_mu_init: float = Field(default=1.0e-6, gt=0.0)
@@ -54,7 +122,19 @@ class Ipopt(NlpsolSolver):
         warm_bound_push: float = Field(default=1.0e-6, gt=0.0)
         """``warm_start_bound_push`` / ``bound_frac`` / ``mult_bound_push`` of warm starts."""
         options: dict[str, Any] = Field(default_factory=dict)
-        """Further IPOPT options, passed through (e.g. ``{mu_strategy: adaptive}``)."""
+        """Further IPOPT options (e.g. ``{mu_strategy: adaptive}``), passed through if
+        :data:`SAFE_IPOPT_OPTIONS` holds them."""
+
+        @field_validator("linear_solver")
+        @classmethod
+        def _known_linear_solver(cls, value):
+            if value not in SAFE_LINEAR_SOLVERS:
+                refuse_unsafe(
+                    (),
+                    f"linear solver {value!r} loads a shared library at run time; "
+                    f"safe: {', '.join(sorted(SAFE_LINEAR_SOLVERS))}",
+                )
+            return value
 
     def ipopt_options(self, warm: WarmStart) -> dict:
         """The IPOPT options of one solve."""

@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
-from cimp.core.solver import Status, WarmStart
+from cimp.core.solver import SCALAR, Status, WarmStart, refuse_unsafe
 from cimp.solvers.nlpsol import NlpsolSolver
 
 # Options silencing each QP subsolver (the option names differ per plugin; passing
@@ -18,6 +18,73 @@ _QUIET_QPSOL = {
     "osqp": {"osqp": {"verbose": False}},
     "qpoases": {"printLevel": "none"},
     "highs": {"highs": {"output_flag": False}},
+}
+
+#: options of casadi's Function / nlpsol / conic base classes known to be safe (no ``jit``,
+#: ``compiler``, ``dump*``, ``monitor``, nested ``*_options`` or injected functions)
+SAFE_CASADI_OPTIONS = dict.fromkeys(
+    """expand error_on_fail print_time warn_initial_bounds eval_errors_fatal bound_consistency
+    calc_lam_x calc_lam_p calc_f calc_g calc_multipliers min_lam show_eval_warnings
+    regularity_check verbose verbose_init inputs_check detect_simple_bounds""".split(),
+    SCALAR,
+)
+
+_QPOASES = """CPUtime boundRelaxation boundTolerance enableCholeskyRefactorisation
+enableDriftCorrection enableEqualities enableFarBounds enableFlippingBounds enableFullLITests
+enableInertiaCorrection enableNZCTests enableRamping enableRegularisation epsDen epsFlipping
+epsIterRef epsLITests epsNZCTests epsNum epsRegularisation finalRamping growFarBounds
+hessian_type initialFarBounds initialRamping initialStatusBounds maxDualJump maxPrimalJump
+max_schur nWSR numRefinementSteps numRegularisationSteps printLevel schur sparse
+terminationTolerance"""
+
+_OSQP = """rho sigma max_iter eps_abs eps_rel eps_prim_inf eps_dual_inf alpha delta polish
+polish_refine_iter verbose scaled_termination check_termination warm_start warm_starting
+scaling adaptive_rho adaptive_rho_interval adaptive_rho_tolerance adaptive_rho_fraction
+time_limit"""
+
+_HIGHS = """output_flag log_to_console time_limit primal_feasibility_tolerance
+dual_feasibility_tolerance ipm_optimality_tolerance optimality_tolerance solver presolve
+parallel threads simplex_strategy simplex_scale_strategy random_seed objective_bound
+infinite_cost infinite_bound small_matrix_value large_matrix_value simplex_iteration_limit
+ipm_iteration_limit qp_iteration_limit highs_random_seed"""
+
+_CONIC = dict.fromkeys(["error_on_fail", "print_time", "print_problem", "verbose"], SCALAR)
+
+#: the QP subsolvers shipped in the casadi wheel that cimp knows how to silence, each with
+#: the allow-list of its ``qpsol_options`` (qpOASES' ``linsol_plugin``, OSQP's
+#: ``linsys_solver`` and HiGHS' file options are not on them)
+SAFE_QPSOL_OPTIONS = {
+    "qrqp": {
+        **_CONIC,
+        **dict.fromkeys(
+            "constr_viol_tol dual_inf_tol max_iter min_lam print_header print_info "
+            "print_iter print_lincomb".split(),
+            SCALAR,
+        ),
+    },
+    "qpoases": {**_CONIC, **dict.fromkeys(_QPOASES.split(), SCALAR)},
+    "osqp": {
+        **_CONIC,
+        "warm_start_primal": SCALAR,
+        "warm_start_dual": SCALAR,
+        "osqp": dict.fromkeys(_OSQP.split(), SCALAR),
+    },
+    "highs": {**_CONIC, "highs": dict.fromkeys(_HIGHS.split(), SCALAR)},
+}
+
+#: sqpmethod's own options known to be safe (``qpsol`` and ``qpsol_options`` are checked
+#: against :data:`SAFE_QPSOL_OPTIONS`; ``hess_lag`` and ``jac_fg`` inject functions)
+SAFE_SQPMETHOD_OPTIONS = {
+    **SAFE_CASADI_OPTIONS,
+    **dict.fromkeys(
+        """beta c1 convexify_margin elastic_mode gamma_0 gamma_1_min gamma_max init_feasible
+        lbfgs_memory max_iter max_iter_eig max_iter_ls merit_memory min_iter min_step_size
+        print_header print_iteration print_status second_order_corrections tol_du
+        tol_pr""".split(),
+        SCALAR,
+    ),
+    "convexify_strategy": frozenset({"NONE", "regularize", "eigen-reflect", "eigen-clip"}),
+    "hessian_approximation": frozenset({"exact", "limited-memory"}),
 }
 
 
@@ -49,10 +116,13 @@ class SqpMethod(NlpsolSolver):
     plugin = "sqpmethod"
 
     class Config(NlpsolSolver.Config):
+        safe_options = SAFE_SQPMETHOD_OPTIONS
+
         max_iter: int = Field(default=200, ge=1)
         """Maximum SQP iterations."""
         qpsol: str = "qrqp"
-        """QP subsolver plugin."""
+        """QP subsolver plugin: ``qrqp``, ``qpoases``, ``osqp`` or ``highs`` (others need
+        ``--allow-unsafe-solver-options``)."""
         tol_pr: float = Field(default=1.0e-8, gt=0.0)
         """Primal infeasibility tolerance."""
         tol_du: float = Field(default=1.0e-6, gt=0.0)
@@ -64,7 +134,24 @@ class SqpMethod(NlpsolSolver):
         (qrqp) reads each as an active constraint and then drops them one QR
         factorization at a time."""
         options: dict[str, Any] = Field(default_factory=dict)
-        """Further sqpmethod options, passed through."""
+        """Further sqpmethod options, passed through if :data:`SAFE_SQPMETHOD_OPTIONS`
+        holds them; ``qpsol_options`` is checked against the subsolver's list in
+        :data:`SAFE_QPSOL_OPTIONS`."""
+
+        @field_validator("qpsol")
+        @classmethod
+        def _shipped_qpsol(cls, value):
+            if value not in SAFE_QPSOL_OPTIONS:
+                refuse_unsafe(
+                    (),
+                    f"QP subsolver {value!r} is not one of the shipped ones known to be safe "
+                    f"({', '.join(sorted(SAFE_QPSOL_OPTIONS))})",
+                )
+            return value
+
+        def option_rules(self):
+            """:data:`SAFE_SQPMETHOD_OPTIONS` with the ``qpsol_options`` of ``qpsol``."""
+            return {**self.safe_options, "qpsol_options": SAFE_QPSOL_OPTIONS.get(self.qpsol, {})}
 
     def options(self, warm: WarmStart) -> dict:
         """sqpmethod's options, with a quiet QP subsolver (``options.qpsol_options`` merged in)."""

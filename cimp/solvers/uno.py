@@ -11,8 +11,61 @@ from typing import Any, Literal
 
 from pydantic import Field
 
-from cimp.core.solver import Status, WarmStart
+from cimp.core.solver import SCALAR, Status, WarmStart
 from cimp.solvers.nlpsol import NlpsolSolver
+
+_NAMES = """
+primal_tolerance dual_tolerance loose_primal_tolerance loose_dual_tolerance
+loose_tolerance_iteration_threshold max_iterations time_limit print_solution
+diverging_iterate_threshold unbounded_objective_threshold residual_scaling_threshold
+protect_actual_reduction_against_roundoff protected_actual_reduction_macheps_coefficient
+print_subproblem use_function_scaling function_scaling_threshold armijo_decrease_fraction
+armijo_tolerance switching_delta switching_infeasibility_exponent
+sufficient_infeasibility_decrease_ratio filter_beta filter_gamma filter_ubd filter_fact
+filter_capacity filter_sufficient_infeasibility_decrease_factor
+filter_reset_iteration_threshold max_number_filter_resets funnel_kappa funnel_beta
+funnel_gamma funnel_ubd funnel_fact funnel_update_strategy
+funnel_require_acceptance_wrt_current_iterate LS_backtracking_ratio LS_min_step_length
+LS_scale_duals_with_step_length SOC_max_iterations SOC_infeasibility_fraction
+quasi_newton_memory_size quasi_newton_delta_lower_bound quasi_newton_delta_upper_bound
+LBFGS_max_skips_before_reset LSR1_pivot_max_magnitude regularization_failure_threshold
+primal_regularization_initial_factor regularization_increase_factor
+dual_regularization_fraction primal_regularization_lb primal_regularization_decrease_factor
+primal_regularization_fast_increase_factor primal_regularization_slow_increase_factor
+threshold_unsuccessful_attempts TR_radius TR_increase_factor TR_decrease_factor
+TR_aggressive_decrease_factor TR_activity_tolerance TR_min_radius TR_radius_reset_threshold
+switch_to_optimality_requires_linearized_feasibility l1_constraint_violation_coefficient
+barrier_initial_parameter barrier_default_multiplier barrier_tau_min barrier_k_sigma
+barrier_k_mu barrier_theta_mu barrier_k_epsilon barrier_update_fraction
+barrier_regularization_exponent barrier_small_direction_factor
+barrier_push_variable_to_interior_k1 barrier_push_variable_to_interior_k2
+barrier_damping_factor barrier_small_infeasibility_factor least_square_multiplier_max_norm
+"""
+
+#: Uno options known to compile nothing, load no library and write no file: tolerances,
+#: limits, globalization, trust region, line search, regularization and barrier settings;
+#: ingredients by name (``write_solution_to_file`` and ``libhsl_path`` are not on it, and
+#: the linear, LP and QP solvers are the shipped MUMPS and BQPD)
+SAFE_UNO_OPTIONS = {
+    **dict.fromkeys(_NAMES.split(), SCALAR),
+    "logger": frozenset({"SILENT", "DISCRETE", "WARNING", "INFO", "DEBUG", "DEBUG2", "DEBUG3"}),
+    "hessian_model": frozenset({"exact", "LBFGS", "identity", "zero"}),
+    "inertia_correction_strategy": frozenset({"primal", "primal_dual", "none"}),
+    "progress_norm": frozenset({"L1", "L2", "INF"}),
+    "residual_norm": frozenset({"L1", "L2", "INF"}),
+    "filter_type": frozenset({"standard", "nonmonotone"}),
+    "barrier_function": frozenset({"log"}),
+    "globalization_mechanism": frozenset({"TR", "LS"}),
+    "globalization_strategy": frozenset(
+        {"l1_merit", "fletcher_filter_method", "waechter_filter_method", "funnel_method"}
+    ),
+    "constraint_relaxation_strategy": frozenset({"feasibility_restoration", "l1_relaxation"}),
+    "inequality_handling_method": frozenset({"inequality_constrained", "interior_point"}),
+    "linear_solver": frozenset({"MUMPS"}),
+    "QP_solver": frozenset({"BQPD"}),
+    "LP_solver": frozenset({"BQPD"}),
+    "BQPD_kmax_heuristic": frozenset({"filtersqp"}),
+}
 
 
 def _status(raw: str, stats: dict) -> Status:
@@ -49,6 +102,8 @@ class Uno(NlpsolSolver):
     plugin = "uno"
 
     class Config(NlpsolSolver.Config):
+        safe_options = SAFE_UNO_OPTIONS
+
         preset: Literal["filtersqp", "ipopt", "funnelsqp", "filterslp"] = "filtersqp"
         """Uno preset (its combination of globalization and subproblem methods)."""
         max_iterations: int = Field(default=1000, ge=1)
@@ -64,7 +119,8 @@ class Uno(NlpsolSolver):
         warm_push: float = Field(default=1.0e-6, gt=0.0)
         """Push into the interior of warm-started interior-point solves."""
         options: dict[str, Any] = Field(default_factory=dict)
-        """Further Uno options, passed through (e.g. ``{TR_radius: 1.0}``)."""
+        """Further Uno options (e.g. ``{TR_radius: 1.0}``), passed through if
+        :data:`SAFE_UNO_OPTIONS` holds them."""
 
     def uno_options(self, warm: WarmStart) -> dict:
         """The Uno options of one solve."""

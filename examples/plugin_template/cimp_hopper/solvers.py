@@ -7,8 +7,22 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from cimp.core.solver import Status, WarmStart
+from cimp.core.solver import SCALAR, Status, WarmStart
 from cimp.solvers.nlpsol import NlpsolSolver
+
+#: SLEQP settings known to compile nothing, load no library and write no file (every
+#: setting is a tolerance, a limit or an algorithmic choice; the allow-list still keeps
+#: what a config may pass to the library closed)
+SAFE_SLEQP_OPTIONS = dict.fromkeys(
+    """zero_eps eps obj_lower deadpoint_bound feas_tol slack_tol stat_tol accepted_reduction
+    deriv_pert deriv_tol cauchy_tau cauchy_eta linesearch_tau linesearch_eta linesearch_cutoff
+    newton_relative_tolerance max_newton_iterations deriv_check hess_eval bfgs_sizing
+    tr_solver polishing_type step_rule linesearch parametric_cauchy initial_tr_choice
+    dual_estimation_type quasi_newton_num_iterates enable_preprocessor
+    enable_restoration_phase perform_newton_step perform_soc use_quadratic_model
+    always_warm_start_lp lp_resolves""".split(),
+    SCALAR,
+)
 
 #: SLEQP's final states (casadi's ``return_status``) that mean a limit was hit.
 _LIMITS = ("iteration limit", "time limit", "manual abort")
@@ -74,6 +88,8 @@ class Sleqp(NlpsolSolver):
     plugin = "sleqp"
 
     class Config(NlpsolSolver.Config):
+        safe_options = SAFE_SLEQP_OPTIONS
+
         max_iter: int = Field(default=1000, ge=1)
         """Maximum SLEQP iterations."""
         feas_tol: float = Field(default=1.0e-8, gt=0.0)
@@ -92,7 +108,8 @@ class Sleqp(NlpsolSolver):
         SLEQP's warnings (e.g. trust-region subproblem failures it recovers from) come out
         through casadi's warning channel."""
         options: dict[str, Any] = Field(default_factory=dict)
-        """Further SLEQP settings (the ``sleqp`` dictionary), passed through."""
+        """Further SLEQP settings (the ``sleqp`` dictionary), passed through if
+        :data:`SAFE_SLEQP_OPTIONS` holds them."""
 
     def sleqp_options(self, warm: WarmStart) -> dict:
         """The casadi options (with the ``sleqp`` settings) of one solve."""
