@@ -12,7 +12,6 @@ import argparse
 import importlib
 import json
 import sys
-from pathlib import Path
 
 from cimp.core.errors import CimpError
 
@@ -112,12 +111,20 @@ def _cmd_presets(args) -> int:
 
 def _cmd_plan(args) -> int:
     from cimp.core.config import load
+    from cimp.core.solver import allow_unsafe_solver_options
     from cimp.run import plan
 
     overrides = list(args.set or [])
     if args.recipe:
         overrides.append(f"recipe={{kind: {args.recipe}}}")  # a recipe brings its own params
-    setup = load(args.config, overrides)
+    if args.allow_unsafe_solver_options:
+        print(
+            "cimp: warning: --allow-unsafe-solver-options: solver options are not checked; "
+            "this config may compile and run code, load libraries and write files",
+            file=sys.stderr,
+        )
+    with allow_unsafe_solver_options(args.allow_unsafe_solver_options):
+        setup = load(args.config, overrides)
     if args.recipe and setup.config.pipeline is not None:
         raise CimpError(
             "--recipe cannot be combined with a config that writes its pipeline by hand"
@@ -151,17 +158,11 @@ def _fmt(value) -> str:
 
 
 def _cmd_check(args) -> int:
-    from cimp.analysis.check import check_plan
-    from cimp.core.plan import Plan
+    from cimp.analysis.check import Tolerances, check_plan, load_checked
 
-    path = Path(args.dir)
-    plan = Plan.load(path)
-    model = path / "model.urdf" if path.is_dir() else path.parent / "model.urdf"
-    if not model.is_file():
-        raise CimpError(
-            f"{model} is missing: the check needs the exact model written beside plan.json"
-        )
-    report = check_plan(plan, model)
+    tolerances = Tolerances.parse(args.tol)  # the check's own limits, never the plan's
+    plan, model = load_checked(args.dir)  # PlanFormatError / ModelError: the input is refused
+    report = check_plan(plan, model, tolerances=tolerances)
     print(json.dumps(report.to_dict(), indent=1) if args.json else report.table())
     return 0 if report.passed else 1
 
@@ -202,11 +203,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--quiet", action="store_true", help="no progress output")
     pl.add_argument("--no-plot", action="store_true", help="skip plot.png")
+    pl.add_argument(
+        "--allow-unsafe-solver-options",
+        action="store_true",
+        help="pass solver options that are not on the allow-list of options known to be safe "
+        "(they may compile and run code, load libraries, write files); only for configs you trust",
+    )
     pl.set_defaults(fn=_cmd_plan)
 
     c = sub.add_parser("check", help="re-check a plan with pinocchio against the exact terrain")
     c.add_argument("dir", help="plan directory (or plan.json)")
     c.add_argument("--json", action="store_true")
+    c.add_argument(
+        "--tol",
+        action="append",
+        metavar="NAME=VALUE",
+        help="override one limit of the check (a field of cimp.analysis.check.Tolerances, "
+        "e.g. eps=1e-3 in body-weight metres; repeatable); the plan's own eps and friction "
+        "can only tighten the limits",
+    )
     c.set_defaults(fn=_cmd_check)
 
     for module in EXTRA_COMMANDS:

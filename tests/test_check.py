@@ -262,6 +262,9 @@ def test_actuator_limits_fail(model, tmp_path, attribute, quantity):
 def test_centroidal_plan_checks_unactuated_rows(model, tmp_path):
     plan = standing_plan(model)
     plan.tau[:] = np.nan
+    full = check_plan(plan, HYL_URDF)  # dynamics "full" claims torques: NaN ones fail
+    assert "torques" in full.failed() and full["torques"].value == plan.tau.size
+    plan.dynamics = "centroidal"
     plan = Plan.load(plan.save(tmp_path))
     report = check_plan(plan, HYL_URDF)
     assert report.passed, report.table()
@@ -316,10 +319,12 @@ def test_report_table_and_json(model):
     assert d["quantities"]["dynamics"]["knot"] == 3
     lines = report.table().splitlines()
     assert lines[0].split() == ["quantity", "value", "limit", "unit", "knot", "where", "status"]
-    assert len(lines) == 2 + len(report.items) + 1
+    assert len(lines) == 2 + len(report.items) + 2
     row = next(line for line in lines if line.startswith("dynamics"))
     assert row.endswith("FAIL") and "hfe" in row
-    assert lines[-1] == "overall: FAIL"
+    assert lines[-2] == "overall: FAIL"
+    assert lines[-1].startswith("eps: 0 N m (the smaller of the plan's 0 and the check's 0.01066")
+    assert d["eps"] == {"plan": 0.0, "check": pytest.approx(1.0656e-2, rel=1e-4), "used": 0.0}
 
 
 def test_terrain_distance_step_box():

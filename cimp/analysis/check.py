@@ -6,6 +6,12 @@ with pinocchio's own algorithms (``rnea`` with external forces,
 (:func:`~cimp.core.geometry.terrain_distance`). It shares no code with the casadi
 models that produced the plan (it imports no casadi at all), so a plan that passes is
 physically consistent whatever the planner did.
+
+The check judges with its own limits (:class:`Tolerances`: defaults, or ``cimp check DIR
+--tol NAME=VALUE``), never with the plan's: the plan's ``eps`` and ``friction`` are
+reported and may only tighten the complementarity / slip limit and the friction cone,
+never loosen them. A plan that breaks the ``plan.json`` contract, or does not fit the
+model it is checked against, raises :class:`~cimp.core.errors.PlanFormatError`.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.core.errors import ConfigError, ModelError, PlanFormatError
 from cimp.core.geometry import FACES, axis_vector, terrain_distance
 from cimp.core.plan import Plan
 from cimp.dynamics.numeric import external_forces
@@ -41,18 +48,28 @@ def _declared_normal(track, k: int):
 
 @dataclass
 class Tolerances:
-    """Limits of :func:`check_plan`; all overridable by keyword.
+    """Limits of :func:`check_plan`; all overridable by keyword (and on the command line,
+    ``cimp check DIR --tol NAME=VALUE``).
 
-    ``complementarity`` and ``slip`` are added to the plan's own ``eps`` (N m);
-    ``limits`` is relative to ``max(|limit|, 1)`` of each joint limit.
+    The complementarity and slip limits are ``min(plan.eps, eps * m g) + complementarity``
+    (``+ slip``) in N m, with ``m g`` the weight of the model checked against: the plan's
+    ``eps`` can tighten the check's relaxation ``eps`` (body-weight metres; the default
+    1e-4 is the shipped relaxations' final eps) but never loosen it. Likewise the friction
+    cone uses ``min(plan.friction, friction_coefficient)``. ``limits`` is relative to
+    ``max(|limit|, 1)`` of each joint limit.
     """
 
     dynamics: float = 1e-6  #: N or N m, generalized force residual
     kinematics: float = 1e-8  #: m or rad
     contact_position: float = 1e-6  #: m
     penetration: float = 1e-6  #: m
-    complementarity: float = 1e-6  #: N m, on top of plan.eps
-    slip: float = 1e-6  #: N m, on top of plan.eps
+    #: body-weight metres: the largest force x gap (and force x slip) product the check
+    #: allows, times the model's m g (the shipped relaxations end at eps <= 1e-4)
+    eps: float = 1e-4
+    complementarity: float = 1e-6  #: N m, on top of the eps limit
+    slip: float = 1e-6  #: N m, on top of the eps limit
+    #: the largest Coulomb coefficient the check accepts from a plan
+    friction_coefficient: float = 1.0
     friction: float = 1e-6  #: N
     #: gap (m) below which a contact counts as closed for the friction and sign checks
     #: (an open contact's force is bounded by the complementarity row instead)
@@ -62,6 +79,40 @@ class Tolerances:
     force_floor: float = 1e-3
     negative_normal_force: float = 1e-6  #: N
     limits: float = 1e-6  #: relative
+    time: float = 1e-9  #: s, of ``t[k] - k h``
+    #: m: a plan not in equilibrium at knot 0 (``initial_equilibrium: false``) must start
+    #: with every contact point at least this far off the terrain
+    initial_gap: float = 1e-6
+
+    @classmethod
+    def parse(cls, items) -> Tolerances:
+        """Tolerances from ``NAME=VALUE`` strings (the ``--tol`` options of ``cimp check``);
+        unnamed fields keep their defaults.
+
+        Raises
+        ------
+        ConfigError
+            For an unknown name, or a value that is not a number >= 0.
+        """
+        import dataclasses
+
+        names = [f.name for f in dataclasses.fields(cls)]
+        values = {}
+        for item in items or []:
+            name, sep, raw = str(item).partition("=")
+            name = name.strip()
+            if not sep:
+                raise ConfigError("--tol", "expected NAME=VALUE", value=item)
+            if name not in names:
+                raise ConfigError(f"--tol {name}", "unknown tolerance", choices=names)
+            try:
+                value = float(raw)
+            except ValueError:
+                raise ConfigError(f"--tol {name}", "expected a number", value=raw) from None
+            if not value >= 0.0:  # NaN fails too
+                raise ConfigError(f"--tol {name}", "expected a number >= 0", value=raw)
+            values[name] = value
+        return cls(**values)
 
 
 @dataclass
@@ -89,6 +140,9 @@ class CheckReport:
 
     items: dict[str, CheckItem]
     notes: list[str] = field(default_factory=list)
+    #: the relaxation behind the complementarity and slip limits (N m): the plan's
+    #: ``eps``, the check's (``Tolerances.eps`` times m g) and the one used (the smaller)
+    eps: dict = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -108,6 +162,7 @@ class CheckReport:
         return {
             "passed": self.passed,
             "notes": list(self.notes),
+            "eps": {k: num(v) for k, v in self.eps.items()},
             "quantities": {
                 name: {
                     **asdict(item),
@@ -144,6 +199,12 @@ class CheckReport:
             *map(line, rows),
             f"overall: {'PASS' if self.passed else 'FAIL'}",
         ]
+        if self.eps:
+            e = self.eps
+            out.append(
+                f"eps: {e['used']:.4g} N m (the smaller of the plan's {e['plan']:.4g} and the "
+                f"check's {e['check']:.4g})"
+            )
         return "\n".join(out + [f"note: {n}" for n in self.notes])
 
     def __str__(self) -> str:
@@ -153,11 +214,50 @@ class CheckReport:
 def _load_model(model_path):
     import pinocchio as pin
 
-    return (
-        model_path
-        if isinstance(model_path, pin.Model)
-        else pin.buildModelFromUrdf(str(Path(model_path)))
-    )
+    if isinstance(model_path, pin.Model):
+        return model_path
+    path = Path(model_path)
+    if not path.is_file():
+        raise ModelError(
+            f"{path} is missing: the check needs the exact model written beside plan.json"
+        )
+    import xml.etree.ElementTree as ET
+
+    try:  # refuse what is not URDF before pinocchio's parser prints its own errors
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise ModelError(f"{path} is not a URDF pinocchio can read: {exc}") from None
+    if root.tag != "robot":
+        raise ModelError(
+            f"{path} is not a URDF pinocchio can read: its root element is <{root.tag}>, "
+            "expected <robot>"
+        )
+    try:
+        return pin.buildModelFromUrdf(str(path))
+    except Exception as exc:  # pinocchio raises ValueError / RuntimeError on a bad file
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise ModelError(f"{path} is not a URDF pinocchio can read: {first}") from None
+
+
+def load_checked(path) -> tuple[Plan, Path]:
+    """The plan in ``path`` (a plan directory or its ``plan.json``) and the path of the
+    ``model.urdf`` beside it, as ``cimp check`` and ``cimp simulate`` read them.
+
+    Raises
+    ------
+    PlanFormatError
+        The plan file is missing or breaks the ``plan.json`` contract.
+    ModelError
+        ``model.urdf`` is missing.
+    """
+    path = Path(path)
+    plan = Plan.load(path)
+    model = (path if path.is_dir() else path.parent) / "model.urdf"
+    if not model.is_file():
+        raise ModelError(
+            f"{model} is missing: the plan needs the exact model written beside plan.json"
+        )
+    return plan, model
 
 
 def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) -> CheckReport:
@@ -178,15 +278,22 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     * ``penetration`` (m): ``max(0, -distance)``.
     * ``complementarity`` (N m): ``max(f_n, 0) * max(distance, 0)``; ``n`` is the normal of
       the exact face the plan names as carrying the force (``contacts[frame].surface``), else
-      of the nearest face.
+      of the nearest face. Limit ``min(plan.eps, tol.eps * m g) + tol.complementarity``.
     * ``slip`` (N m): ``max(f_n[k], 0)`` times the tangential displacement of the contact
-      point from knot k-1 to k.
-    * ``friction`` (N): ``max(0, |f_t| - mu f_n)``, ``mu = plan.friction``.
+      point from knot k-1 to k; limit as complementarity's (with ``tol.slip``).
+    * ``friction`` (N): ``max(0, |f_t| - mu f_n)``,
+      ``mu = min(plan.friction, tol.friction_coefficient)``.
     * ``negative_normal_force`` (N): ``max(0, -f_n)``.
     * ``position_limits`` (all coordinates), ``velocity_limits`` and ``torque_limits``
       (actuated joints): the violation of the model's limits divided by
       ``max(|limit|, 1)`` of the violated limit; position limits beyond 1e10 and velocity or
       effort limits of 0 mean none.
+    * ``torques`` (entries): the number of non-finite ``tau`` entries of a plan whose
+      ``dynamics`` is ``full`` (limit 0). A plan of another model with an all-``NaN`` ``tau``
+      (a centroidal phase) is checked on the unactuated rows only.
+    * ``time_grid`` (s): ``max |t[k] - k h|``.
+    * ``initial_contact`` (frames): for a plan not in equilibrium at knot 0, the number of
+      contact frames closer than ``tol.initial_gap`` to the terrain at knot 0 (limit 0).
 
     Parameters
     ----------
@@ -200,28 +307,63 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     Returns
     -------
     CheckReport
+
+    Raises
+    ------
+    PlanFormatError
+        The plan cannot be checked: another transcription, a non-positive or non-finite
+        ``h`` or ``eps``, arrays whose shapes do not fit the model, joints or contact
+        frames the model does not have.
+    ModelError
+        ``model_path`` is missing or not a URDF pinocchio can read.
     """
     import pinocchio as pin
 
     if plan.transcription != "backward_euler":
-        raise ValueError(f"check_plan checks backward_euler plans, not {plan.transcription!r}")
+        raise PlanFormatError(
+            f"transcription {plan.transcription!r} cannot be checked (only backward_euler)"
+        )
     tol = tolerances or Tolerances()
+    for key in ("h", "eps", "friction"):
+        value = getattr(plan, key)
+        if not isinstance(value, int | float) or not np.isfinite(value) or value < 0:
+            raise PlanFormatError(f"{key} must be a finite number >= 0 (got {value!r})")
+    if not plan.h > 0:
+        raise PlanFormatError(f"h must be > 0 (got {plan.h!r})")
     model = _load_model(model_path)
     data = model.createData()
     names = list(model.names)[1:]
     if list(plan.joint_names) != names:
-        raise ValueError(f"plan joints {list(plan.joint_names)} differ from the model's {names}")
+        raise PlanFormatError(
+            f"plan joints {list(plan.joint_names)} differ from the model's {names}"
+        )
     Q, V, tau, h, N = (
         np.asarray(plan.q, float),
         np.asarray(plan.v, float),
         np.asarray(plan.tau, float),
-        plan.h,
+        float(plan.h),
         plan.N,
     )
+    T = np.asarray(plan.t, float)
+    if T.shape != (N + 1,) or N < 1:
+        raise PlanFormatError(f"t has shape {T.shape}, expected at least 2 knot times")
     if Q.shape != (N + 1, model.nq) or V.shape != (N + 1, model.nv):
-        raise ValueError(
-            f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots and nq, nv = {model.nq}, {model.nv}"
+        raise PlanFormatError(
+            f"q {Q.shape} / v {V.shape} do not match N + 1 = {N + 1} knots and "
+            f"nq, nv = {model.nq}, {model.nv} of the model"
         )
+    unknown = [j for j in plan.actuated_joints if not model.existJointName(j)]
+    if unknown:
+        raise PlanFormatError(f"actuated joints {unknown} are not in the model")
+    if tau.shape != (N + 1, len(plan.actuated_joints)):
+        raise PlanFormatError(
+            f"tau {tau.shape} does not match N + 1 = {N + 1} knots and "
+            f"{len(plan.actuated_joints)} actuated joints"
+        )
+    weight = float(pin.computeTotalMass(model) * np.linalg.norm(model.gravity.linear))
+    check_eps = tol.eps * weight
+    eps = min(float(plan.eps), check_eps)
+    mu = min(float(plan.friction), tol.friction_coefficient)
     v_labels = [
         n if j.nv == 1 else f"{n}.{i}"
         for n, j in zip(names, list(model.joints)[1:])
@@ -230,12 +372,19 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     act = [model.joints[model.getJointId(j)].idx_v for j in plan.actuated_joints]
     S = np.zeros((len(act), model.nv))
     S[range(len(act)), act] = 1.0
-    centroidal = bool(np.all(np.isnan(tau)))
+    full = plan.dynamics == "full"
+    centroidal = not full and bool(np.all(np.isnan(tau)))
     rows = [i for i in range(model.nv) if i not in act] if centroidal else list(range(model.nv))
     frames = {}
-    for name in plan.contacts:
+    for name, track in plan.contacts.items():
         if not model.existFrame(name):
-            raise ValueError(f"contact frame {name!r} is not in the model")
+            raise PlanFormatError(f"contact frame {name!r} is not in the model")
+        for key in ("force", "position"):
+            if np.shape(getattr(track, key)) != (N + 1, 3):
+                raise PlanFormatError(
+                    f"contacts.{name}.{key} has shape {np.shape(getattr(track, key))}, "
+                    f"expected ({N + 1}, 3)"
+                )
         fid = model.getFrameId(name)
         frames[name] = (fid, model.frames[fid].parentJoint)
 
@@ -273,6 +422,7 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     )
     no_lower = np.full(len(act), -np.inf)
     previous = {}
+    touching = []  # contact frames on the terrain at knot 0 of a plan not in equilibrium
     for k in range(N + 1):
         q, v = Q[k], V[k]
         a = np.zeros(model.nv) if k == 0 else (V[k] - V[k - 1]) / h
@@ -297,9 +447,11 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             fn = float(f @ n)
             bump("penetration", max(0.0, -dist), k, name)
             bump("complementarity", max(fn, 0.0) * max(dist, 0.0), k, name)
+            if k == 0 and not plan.initial_equilibrium and not dist >= tol.initial_gap:
+                touching.append(name)
             if dist <= tol.contact_gap and np.linalg.norm(f) > tol.force_floor:
                 # a closed contact carrying force: the force must lie in the cone
-                bump("friction", max(0.0, np.linalg.norm(f - fn * n) - plan.friction * fn), k, name)
+                bump("friction", max(0.0, np.linalg.norm(f - fn * n) - mu * fn), k, name)
                 bump("negative_normal_force", max(0.0, -fn), k, name)
             if k > 0:
                 dp = p - previous[name]
@@ -328,7 +480,17 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
         if not centroidal:
             limit_violation("torque_limits", np.abs(tau[k]), no_lower, tmax, act_labels, k)
 
-    eps = float(plan.eps)
+    if full:
+        bad = ~np.isfinite(tau)
+        if bad.any():
+            k, j = np.argwhere(bad)[0]
+            worst["torques"] = (float(bad.sum()), int(k), act_labels[j])
+    if touching:
+        worst["initial_contact"] = (float(len(touching)), 0, ", ".join(touching))
+    with np.errstate(invalid="ignore"):
+        grid = np.abs(T - h * np.arange(N + 1))
+    i = int(np.argmax(np.nan_to_num(grid, nan=np.inf)))
+    worst["time_grid"] = (float(grid[i]), i, "")
     spec = {
         "dynamics": ("N, N m", tol.dynamics),
         "kinematics": ("m, rad", tol.kinematics),
@@ -341,6 +503,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
         "position_limits": ("rel", tol.limits),
         "velocity_limits": ("rel", tol.limits),
         "torque_limits": ("rel", tol.limits),
+        "torques": ("entries", 0.0),
+        "time_grid": ("s", tol.time),
+        "initial_contact": ("frames", 0.0),
     }
     items = {}
     for key, (unit, limit) in spec.items():
@@ -354,9 +519,16 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             "tau is NaN (centroidal-phase plan): dynamics checks only the unactuated rows "
             f"({', '.join(v_labels[i] for i in rows) or 'none'}); torque limits are not checked"
         )
+    if float(plan.friction) > tol.friction_coefficient:
+        notes.append(
+            f"the plan's friction {float(plan.friction):g} is above the check's ceiling "
+            f"{tol.friction_coefficient:g}: the cone uses {mu:g}"
+        )
     if not plan.contacts:
         notes.append("the plan has no contact frames")
-    return CheckReport(items, notes)
+    report = CheckReport(items, notes)
+    report.eps = {"plan": float(plan.eps), "check": check_eps, "used": eps}
+    return report
 
 
-__all__ = ["CheckItem", "CheckReport", "Tolerances", "check_plan"]
+__all__ = ["CheckItem", "CheckReport", "Tolerances", "check_plan", "load_checked"]

@@ -66,3 +66,13 @@ class SolveFailed(CimpError, RuntimeError):
         self.plan = plan
         self.diagnosis = diagnosis
         self.plans = plans or []
+
+
+class PlanFormatError(CimpError, ValueError):
+    """A plan file (``plan.json``) or plan object is not a valid plan: a key of the
+    ``plan.json`` contract is missing, has the wrong type or shape, or holds a non-finite
+    number where only finite ones are valid. The message starts with ``not a valid plan:``
+    and names the key (``q[3][1]``, ``contacts.foot.force``, ...)."""
+
+    def __init__(self, message: str):
+        super().__init__(f"not a valid plan: {message}")

@@ -1,8 +1,12 @@
 """The ``cimp simulate DIR`` subcommand (registered through ``cimp.cli.EXTRA_COMMANDS``).
 
 Runs the plan in ``DIR`` (``plan.json`` + ``model.urdf``) in MuJoCo and writes ``sim.json``,
-``sim.png``, ``sim.xml`` and ``sim.gif`` to ``--out`` (default ``DIR``). Exit status 0 when
-the robot ends standing, 1 when it does not, 2 on errors (MuJoCo missing included).
+``sim.png``, ``sim.xml`` and ``sim.gif`` to ``--out`` (default ``DIR``). A plan that breaks
+the ``plan.json`` contract is refused (exit 2, :class:`~cimp.core.errors.PlanFormatError`);
+a plan that fails the independent physics check (:func:`cimp.analysis.check.check_plan`,
+default limits) is refused with exit 1 unless ``--force``, which simulates it with a
+warning. Exit status 0 when the robot ends standing, 1 when it does not, 2 on errors
+(MuJoCo missing included).
 """
 
 from __future__ import annotations
@@ -23,22 +27,33 @@ def _gains(items):
 
 
 def _cmd_simulate(args) -> int:
-    from cimp.core.errors import CimpError
-    from cimp.core.plan import Plan
+    import sys
+
+    from cimp.analysis.check import check_plan, load_checked
     from cimp.sim import require_mujoco
 
+    path = Path(args.dir)
+    plan, model = load_checked(path)  # a damaged plan is refused before anything runs
+    base = model.parent
+    report = check_plan(plan, model)
+    if not report.passed:
+        failed = ", ".join(report.failed())
+        if not args.force:
+            print(
+                f"cimp simulate: the plan fails the physics check ({failed}); see `cimp check "
+                f"{args.dir}`, or pass --force to simulate it anyway",
+                file=sys.stderr,
+            )
+            return 1
+        print(
+            f"cimp simulate: warning: the plan fails the physics check ({failed}); "
+            "simulating it because of --force",
+            file=sys.stderr,
+        )
     require_mujoco()
     from cimp.sim.report import write_all
     from cimp.sim.simulate import SimOptions, resolve_gains, simulate
 
-    path = Path(args.dir)
-    plan = Plan.load(path)
-    base = path if path.is_dir() else path.parent
-    model = base / "model.urdf"
-    if not model.is_file():
-        raise CimpError(
-            f"{model} is missing: the simulation needs the exact model written beside plan.json"
-        )
     opts = SimOptions(
         timestep=args.timestep,
         control_period=args.control_period,
@@ -105,6 +120,11 @@ def add_parsers(subparsers) -> None:
         help="directory for sim.json, sim.png, sim.xml, sim.gif (default: DIR)",
     )
     s.add_argument("--no-gif", action="store_true", help="skip the animation")
+    s.add_argument(
+        "--force",
+        action="store_true",
+        help="simulate a plan that fails the physics check (with a warning) instead of refusing it",
+    )
     s.add_argument(
         "--reference",
         default="trapezoid",
