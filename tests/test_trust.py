@@ -468,6 +468,7 @@ DAMAGED = {
     "no plan.json": (None, "no plan file at"),
     "model.urdf missing": (None, "model.urdf is missing"),
     "model.urdf garbage": (None, "is not a URDF pinocchio can read"),
+    "model.urdf with markup in a name": (None, "contains markup characters"),
 }
 
 
@@ -489,6 +490,12 @@ def _damaged_dir(tmp_path, plan, model, kind) -> Path:
         (d / "model.urdf").unlink()
         if kind == "model.urdf garbage":
             (d / "model.urdf").write_text("<html><body>not found</body></html>")
+        if kind == "model.urdf with markup in a name":  # would inject MJCF elements
+            (d / "model.urdf").write_text(
+                model.read_text().replace(
+                    'name="kfe"', 'name="kfe&quot;/&gt;&lt;include file=&quot;/etc/passwd"'
+                )
+            )
         return d
     if isinstance(damage, bytes):
         return _plan_dir(tmp_path, model, text=damage)

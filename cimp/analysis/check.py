@@ -16,6 +16,7 @@ model it is checked against, raises :class:`~cimp.core.errors.PlanFormatError`.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -233,10 +234,15 @@ def _load_model(model_path):
             "expected <robot>"
         )
     try:
-        return pin.buildModelFromUrdf(str(path))
+        model = pin.buildModelFromUrdf(str(path))
     except Exception as exc:  # pinocchio raises ValueError / RuntimeError on a bad file
         first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
         raise ModelError(f"{path} is not a URDF pinocchio can read: {first}") from None
+    # names are written into generated files (the simulator's MJCF): no markup in them
+    for name in [*model.names, *(f.name for f in model.frames)]:
+        if any(c in name for c in "<>&\"'\n"):
+            raise ModelError(f"{path}: the name {name!r} contains markup characters")
+    return model
 
 
 def load_checked(path) -> tuple[Plan, Path]:
@@ -326,7 +332,12 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     tol = tolerances or Tolerances()
     for key in ("h", "eps", "friction"):
         value = getattr(plan, key)
-        if not isinstance(value, int | float) or not np.isfinite(value) or value < 0:
+        if (
+            not isinstance(value, numbers.Real)
+            or isinstance(value, bool)
+            or not np.isfinite(value)
+            or value < 0
+        ):
             raise PlanFormatError(f"{key} must be a finite number >= 0 (got {value!r})")
     if not plan.h > 0:
         raise PlanFormatError(f"h must be > 0 (got {plan.h!r})")
