@@ -10,13 +10,19 @@ the base builds the ``nlpsol`` instance once per option set (in the caller's
         plugin = "sleqp"
 
         class Config(NlpsolSolver.Config):
+            safe_options = {"feas_tol": SCALAR}  # what ``options`` may pass through
             max_iter: int = 1000
 
         def options(self, warm):
-            return {"max_iter": self.config.max_iter, "print_time": False}
+            opts = {"max_iter": self.config.max_iter, "print_time": False}
+            return {**opts, "sleqp": dict(self.config.options)}
 
         def status(self, raw, stats, result, nlp):
             return Status.SUCCESS if raw == "optimal" else Status.ERROR
+
+``options`` of every solver config is checked against ``Config.safe_options`` when the
+config is validated (see "Configs are data" in :mod:`cimp.core.solver`): a plugin lists
+the backend options known not to compile code, load a library or write a file.
 """
 
 from __future__ import annotations
