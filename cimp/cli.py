@@ -18,7 +18,12 @@ from cimp.core.errors import CimpError
 
 #: modules adding subcommands through ``add_parsers(subparsers)``; each imports its heavy
 #: (possibly optional) dependencies only when its command runs
-EXTRA_COMMANDS: list[str] = ["cimp.bench.commands", "cimp.sim.commands", "cimp.baseline.commands"]
+EXTRA_COMMANDS: list[str] = [
+    "cimp.bench.commands",
+    "cimp.sim.commands",
+    "cimp.baseline.commands",
+    "cimp.sweep.commands",
+]
 
 
 def _cmd_robot(args) -> int:

@@ -13,6 +13,15 @@ def add_parsers(sub) -> None:
     t.add_argument("--quick", action="store_true", help="3 goals per task, for a smoke run")
     t.add_argument("--tasks", nargs="+", default=None, help="subset of: jump step10 step15")
     t.add_argument("--recipes", nargs="+", default=None, help="recipes besides single")
+    t.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="Dask worker processes (one thread each); 1 runs here, in order",
+    )
+    t.add_argument(
+        "--scheduler", default=None, metavar="tcp://HOST:PORT", help="an existing Dask cluster"
+    )
     t.set_defaults(fn=_cmd_table1)
 
 
@@ -21,6 +30,8 @@ def _cmd_table1(args) -> int:
 
     if args.repeats < 1:
         raise SystemExit("cimp: error: --repeats must be >= 1")
+    if args.workers < 1:
+        raise SystemExit("cimp: error: --workers must be >= 1")
     bad = [t for t in args.tasks or [] if t not in TASKS]
     if bad:
         raise SystemExit(f"cimp: error: unknown task(s) {bad}; valid: {', '.join(TASKS)}")
@@ -31,5 +42,7 @@ def _cmd_table1(args) -> int:
         tasks=args.tasks,
         recipes=args.recipes,
         log=lambda s: print(s, flush=True),
+        workers=args.workers,
+        scheduler=args.scheduler,
     )
     return 0

@@ -79,11 +79,63 @@ def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, dat
     }
 
 
-def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print) -> dict:
-    """Run the benchmark; return the JSON-friendly results (see the module docstring)."""
-    from cimp.bench.machine import machine_info
+#: per process: (preset, recipe) -> (setup, pipeline workspace, model path), so every goal
+#: and repeat a process runs re-solves the NLPs it built for that task and recipe
+_WORKSPACES: dict = {}
+
+
+def cell(task_name: str, recipe: str, goal: float, repeats: int) -> dict:
+    """One cell of the table: ``task_name`` planned with ``recipe`` at ``goal``, ``repeats``
+    times (the row of the first repeat, with the median solve time). Runs in any process;
+    each process builds the NLPs of a (task, recipe) once."""
     from cimp.core.config import load
     from cimp.run import write_model
+
+    preset = TASKS[task_name][0]
+    key = (preset, recipe)
+    if key not in _WORKSPACES:
+        setup = load(preset, [f"recipe={{kind: {recipe}}}"])
+        model_path = write_model(
+            setup.robot, Path(tempfile.mkdtemp()) / f"{task_name}_{recipe}.urdf"
+        )
+        _WORKSPACES[key] = (setup, setup.pipeline.create_data(), model_path)
+    setup, data, model_path = _WORKSPACES[key]
+    reps = [
+        _run_one(
+            setup.robot,
+            type(setup.task),
+            setup.config.task.params,
+            goal,
+            setup.terrain,
+            setup.pipeline,
+            model_path,
+            data,
+        )
+        for _ in range(repeats)
+    ]
+    row = dict(reps[0])
+    row["solve_time"] = statistics.median(r["solve_time"] for r in reps)
+    row["solve_times"] = [r["solve_time"] for r in reps]
+    row["build_time"] = max(r["build_time"] for r in reps)
+    return row
+
+
+def run(
+    *,
+    repeats: int = 3,
+    quick: bool = False,
+    tasks=None,
+    recipes=None,
+    log=print,
+    workers: int = 1,
+    scheduler: str | None = None,
+) -> dict:
+    """Run the benchmark; return the JSON-friendly results (see the module docstring).
+
+    With ``workers > 1`` (or a ``scheduler`` address) the cells run on Dask distributed, as
+    :mod:`cimp.sweep.engine` runs sweeps; ``workers = 1`` runs them here, in order.
+    """
+    from cimp.bench.machine import machine_info
 
     tasks = tasks or list(TASKS)
     recipes = recipes or list(RECIPES)
@@ -94,50 +146,70 @@ def run(*, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=
         "repeats": repeats,
         "quick": quick,
         "recipes": recipes,
+        "workers": workers,
+        "scheduler": scheduler,
         "runs": {},
     }
+    cells = [
+        (t, r, g)
+        for t in tasks
+        for r in recipes
+        for g in (TASKS[t][1][::3] if quick else TASKS[t][1])
+    ]
     t_start = time.perf_counter()
-    tmp = Path(tempfile.mkdtemp())
-    for task_name in tasks:
-        preset, goals = TASKS[task_name]
-        if quick:
-            goals = goals[::3]
-        for recipe in recipes:
-            setup = load(preset, [f"recipe={{kind: {recipe}}}"])
-            robot, terrain, pipeline = setup.robot, setup.terrain, setup.pipeline
-            data = pipeline.create_data()  # every goal and repeat re-solves the same NLPs
-            model_path = write_model(robot, tmp / f"{task_name}_{recipe}.urdf")
-            rows = []
-            for goal in goals:
-                reps = [
-                    _run_one(
-                        robot,
-                        type(setup.task),
-                        setup.config.task.params,
-                        goal,
-                        terrain,
-                        pipeline,
-                        model_path,
-                        data,
-                    )
-                    for _ in range(repeats)
-                ]
-                row = dict(reps[0])
-                row["solve_time"] = statistics.median(r["solve_time"] for r in reps)
-                row["solve_times"] = [r["solve_time"] for r in reps]
-                row["build_time"] = max(r["build_time"] for r in reps)
-                rows.append(row)
-                log(
-                    f"{task_name:<7} {recipe:<13} goal {goal:.2f}: {'ok' if row['ok'] else 'FAIL'}"
-                    f"{'' if row['check'] else ' (check failed)'}  it {row['iterations']}  "
-                    f"solve {row['solve_time']:.3f} s  cost {row['cost']:.4f}  "
-                    f"apex {row['apex']:.3f}"
-                    f"  final {row['final_surface']}"
-                )
-            results["runs"].setdefault(task_name, {})[recipe] = rows
+
+    def report(c, row):
+        log(
+            f"{c[0]:<7} {c[1]:<13} goal {c[2]:.3f}: {'ok' if row['ok'] else 'FAIL'}"
+            f"{'' if row['check'] else ' (check failed)'}  it {row['iterations']}  "
+            f"solve {row['solve_time']:.3f} s  cost {row['cost']:.4f}  apex {row['apex']:.3f}"
+            f"  final {row['final_surface']}"
+        )
+
+    rows = {}
+    if workers <= 1 and scheduler is None:
+        for c in cells:
+            rows[c] = cell(*c, repeats)
+            report(c, rows[c])
+    else:
+        rows = _run_on_dask(cells, repeats, workers, scheduler, report, log)
+    for c in cells:
+        results["runs"].setdefault(c[0], {}).setdefault(c[1], []).append(rows[c])
     results["wall_time"] = time.perf_counter() - t_start
     results["table"] = table(results)
     return results
+
+
+def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
+    import logging
+
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+            silence_logs=logging.ERROR,
+        )
+    client = Client(cluster if cluster is not None else scheduler)
+    try:
+        if getattr(client, "dashboard_link", None):
+            log(f"Dask dashboard: {client.dashboard_link}")
+        futures = {client.submit(cell, *c, repeats, pure=False): c for c in cells}
+        rows = {}
+        for fut in as_completed(futures):
+            c = futures[fut]
+            rows[c] = fut.result()
+            report(c, rows[c])
+        return rows
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def _stats(values):
@@ -251,12 +323,28 @@ def plot(results: dict, path: Path) -> Path:
 
 
 def main(
-    out: str | Path, *, repeats: int = 3, quick: bool = False, tasks=None, recipes=None, log=print
+    out: str | Path,
+    *,
+    repeats: int = 3,
+    quick: bool = False,
+    tasks=None,
+    recipes=None,
+    log=print,
+    workers: int = 1,
+    scheduler: str | None = None,
 ) -> dict:
     """Run and write ``table1.json``, ``table1.md`` and ``table1.png`` into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = run(repeats=repeats, quick=quick, tasks=tasks, recipes=recipes, log=log)
+    results = run(
+        repeats=repeats,
+        quick=quick,
+        tasks=tasks,
+        recipes=recipes,
+        log=log,
+        workers=workers,
+        scheduler=scheduler,
+    )
     (out / "table1.json").write_text(json.dumps(results, indent=1, default=str))
     (out / "table1.md").write_text(markdown(results))
     plot(results, out / "table1.png")

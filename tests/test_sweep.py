@@ -1,0 +1,245 @@
+"""Sweeps: grids, resumable jobs, Dask local clusters (loopback only), worker deaths,
+identical tables serial vs cluster vs resumed, and the robustness statistics."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from cimp.core.errors import ConfigError
+from cimp.sweep.engine import run_sweep
+from cimp.sweep.grid import expand, parse_axis
+from cimp.sweep.jobs import VOLATILE, resolve_jobs
+
+SHORT = ["task.params.N=20"]
+
+
+def _stable(rows):
+    return [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows]
+
+
+def _csv(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# -- grids ---------------------------------------------------------------------------
+def test_ranges_lists_and_zip():
+    assert parse_axis("a.b=0.75:0.95:0.01").values[-1] == 0.95
+    assert len(parse_axis("a.b=0.75:0.95:0.01").values) == 21
+    assert parse_axis("a.b=0.1:0.3:0.1").values == (0.1, 0.2, 0.3)
+    assert parse_axis("x=0.8,0.85,true,{kind: uno}").values == (0.8, 0.85, True, {"kind": "uno"})
+    axes = [parse_axis("a=1,2"), parse_axis("b=3,4")]
+    assert expand(axes) == [["a=1", "b=3"], ["a=1", "b=4"], ["a=2", "b=3"], ["a=2", "b=4"]]
+    assert expand(axes, zip_axes=True) == [["a=1", "b=3"], ["a=2", "b=4"]]
+
+
+@pytest.mark.parametrize(
+    "item, match",
+    [
+        ("goal", "KEY=VALUES"),
+        ("a=", "KEY=VALUES"),
+        ("a=1:0:0.1", "start <= stop"),
+        ("a=0:1:0", "step must be > 0"),
+        ("a=0:x:1", "not a number"),
+        ("a=0:inf:1", "not finite"),
+        ("a=0:1e9:1e-3", "at most"),
+    ],
+)
+def test_bad_axes_are_refused(item, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_axis(item)
+
+
+def test_zip_needs_equal_lengths_and_keys_once():
+    with pytest.raises(ConfigError, match="same number"):
+        expand([parse_axis("a=1,2"), parse_axis("b=1")], zip_axes=True)
+    with pytest.raises(ConfigError, match="given twice"):
+        expand([parse_axis("a=1,2"), parse_axis("a=3")])
+
+
+def test_a_bad_key_fails_before_anything_runs(tmp_path):
+    with pytest.raises(ConfigError, match="goal_hieght"):
+        resolve_jobs("hyl-jump", SHORT, [["task.params.goal_hieght=0.8"]])
+    assert not list(tmp_path.iterdir())
+
+
+def test_job_keys_follow_the_resolved_config():
+    a = resolve_jobs(
+        "hyl-jump", SHORT, [["task.params.goal_height=0.8"], ["task.params.goal_height=0.80"]]
+    )
+    assert a[0].key == a[1].key  # the same config, however written
+    b = resolve_jobs("hyl-jump", SHORT, [["task.params.goal_height=0.8"]], repeats=2)
+    assert b[0].key != b[1].key and a[0].key == b[0].key
+
+
+# -- running ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def jobs():
+    points = expand([parse_axis("task.params.goal_height=0.80,0.84,0.88")])
+    return resolve_jobs("hyl-jump", SHORT, points)
+
+
+@pytest.fixture(scope="module")
+def serial(jobs, tmp_path_factory):
+    root = tmp_path_factory.mktemp("serial")
+    return run_sweep(jobs, root, workers=0, progress=False), root
+
+
+def test_serial_sweep_writes_a_row_and_a_folder_per_job(serial, jobs):
+    rows, root = serial
+    assert [r["index"] for r in rows] == [0, 1, 2]
+    assert all(r["ok"] and r["check"] and r["status"] == "success" for r in rows)
+    table = _csv(root / "results.csv")
+    assert [t["key"] for t in table] == [j.key for j in jobs]
+    assert {"metrics.apex_trunk_height", "cimp_version", "casadi_version", "worker"} <= set(
+        table[0]
+    )
+    for j in jobs:
+        assert (root / "jobs" / j.key / "result" / "plan.json").is_file()
+        assert json.loads((root / "jobs" / j.key / "row.json").read_text())["key"] == j.key
+
+
+def test_a_rerun_skips_finished_jobs(serial, jobs):
+    rows, root = serial
+    again = run_sweep(jobs, root, workers=0, progress=False)
+    assert [r["started"] for r in again] == [r["started"] for r in rows]  # nothing ran again
+    assert len(_csv(root / "results.csv")) == len(jobs)  # no duplicate rows
+
+
+def test_local_cluster_gives_the_serial_table(serial, jobs, tmp_path):
+    """A LocalCluster of two worker processes on loopback gives the same rows (timings and
+    worker names aside)."""
+    rows = run_sweep(jobs, tmp_path, workers=2, progress=False)
+    assert _stable(rows) == _stable(serial[0])
+
+
+def test_a_killed_worker_is_replaced_and_the_sweep_completes(jobs, tmp_path):
+    from distributed import Client, LocalCluster
+
+    more = resolve_jobs(
+        "hyl-jump",
+        ["task.params.N=30"],
+        expand([parse_axis("task.params.goal_height=0.80,0.82,0.84,0.86")]),
+    )
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        pids = client.run(os.getpid)  # worker address -> process id
+        out = {}
+        thread = threading.Thread(
+            target=lambda: out.update(rows=run_sweep(more, tmp_path, client=client, progress=False))
+        )
+        thread.start()
+        deadline = time.time() + 60
+        while not client.processing() or not any(client.processing().values()):
+            assert time.time() < deadline
+            time.sleep(0.05)
+        busy = next(addr for addr, keys in client.processing().items() if keys)
+        os.kill(pids[busy], signal.SIGKILL)  # mid-sweep, a worker that is running a job
+        thread.join(timeout=300)
+    rows = out["rows"]
+    assert len(rows) == len(more) and all(r["ok"] for r in rows), [r.get("error") for r in rows]
+
+
+def test_a_solver_failure_is_a_row_not_a_crash(tmp_path):
+    failing = resolve_jobs(
+        "hyl-jump", SHORT + ["recipe.params.solver={kind: ipopt, params: {max_iter: 2}}"], [[]]
+    )
+    rows = run_sweep(failing, tmp_path, workers=0, progress=False)
+    assert rows[0]["status"] == "max_iter" and not rows[0]["ok"] and "max_iter" in rows[0]["error"]
+
+
+def test_two_drivers_on_one_folder_refuse(tmp_path, jobs):
+    from cimp.core.errors import CimpError
+    from cimp.sweep.engine import _lock
+
+    held = _lock(tmp_path)
+    try:
+        with pytest.raises(CimpError, match="another sweep"):
+            run_sweep(jobs[:1], tmp_path, workers=0, progress=False)
+    finally:
+        held.close()
+
+
+def test_cli_sweep_serial(tmp_path):
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "cimp.cli",
+            "sweep",
+            "hyl-jump",
+            "--grid",
+            "task.params.goal_height=0.8",
+            "--set",
+            "task.params.N=20",
+            "--workers",
+            "0",
+            "--out",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "1 jobs: 1 ok" in r.stdout and "1/1: 1 done" in r.stderr
+
+
+# -- robustness ----------------------------------------------------------------------------
+def test_wilson_interval_known_values():
+    from cimp.sweep.robustness import wilson
+
+    lo, hi = wilson(95, 100)
+    assert lo == pytest.approx(0.8882, abs=1e-4) and hi == pytest.approx(0.9785, abs=1e-4)
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == pytest.approx(1.0)
+
+
+def test_samples_are_seeded_and_inside_the_documented_ranges():
+    from cimp.core.config import load
+    from cimp.sweep.robustness import STEP_SPACE, draw_samples
+
+    setup = load("hyl-step10")
+    space, a = draw_samples(setup, 20, 7)
+    assert (
+        space == "step"
+        and a == draw_samples(setup, 20, 7)[1]
+        and a != draw_samples(setup, 20, 8)[1]
+    )
+    h = np.array([p["terrain.params.height"] for p in a])
+    assert np.all(
+        (h >= STEP_SPACE["terrain.params.height"][0])
+        & (h <= STEP_SPACE["terrain.params.height"][1])
+    )
+    off = np.array([p["task.params.goal_height"] for p in a]) - h
+    assert np.all((off >= 0.67 - 1e-4) & (off <= 0.72 + 1e-4))
+
+
+def test_a_small_jump_study_reports_rates_and_reproducible_failures(tmp_path):
+    from cimp.sweep.robustness import run_study
+
+    report = run_study(
+        "hyl-jump", tmp_path, samples=3, seed=1, workers=0, overrides=SHORT, progress=False
+    )
+    assert report["samples"] == 3 and set(report["rates"]) == {"success", "check"}
+    assert (tmp_path / "robustness.png").is_file() and (tmp_path / "robustness.md").is_file()
+    for f in report["failures"]:
+        assert f["command"].startswith("cimp plan hyl-jump")
