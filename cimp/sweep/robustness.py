@@ -5,8 +5,10 @@ Perturbations (uniform, drawn with ``numpy.random.default_rng(seed)``, values ro
 
 * a **step** terrain (``kind: step``): the step height ``terrain.params.height`` in
   [0.05, 0.17] m, its edge ``terrain.params.edge_x`` in [0.10, 0.20] m, the goal
-  ``task.params.goal_height`` = height + [0.67, 0.72] m (a trunk height kept only by
-  standing on the step top), and the friction ``robot.params.friction`` in [0.6, 1.0];
+  ``task.params.goal_height`` = height + [0.67, 0.72] m but at least 1 cm above the
+  highest trunk height standing on the ground
+  (:func:`~cimp.tasks.jump.max_stance_trunk_height`), so that the goal is kept only by
+  standing on the step top, and the friction ``robot.params.friction`` in [0.6, 1.0];
 * a **flat** terrain (jumps): the goal ``task.params.goal_height`` in [0.78, 0.90] m, the
   friction in [0.6, 1.0], and joints weaker than modelled: every actuated joint's effort
   limit scaled by [0.85, 1.0] (``robot.params.effort_limits``).
