@@ -63,11 +63,13 @@ def draw_samples(config, n: int, seed: int) -> tuple[str, list[dict[str, object]
     rng = np.random.default_rng(seed)
     out = []
     if kind == "step":
+        from cimp.tasks.jump import max_stance_trunk_height
+
+        floor = max_stance_trunk_height(setup.robot) + 0.01
         for _ in range(n):
             d = {k: round(float(rng.uniform(*r)), 4) for k, r in STEP_SPACE.items()}
-            d["task.params.goal_height"] = round(
-                d["terrain.params.height"] + d.pop("goal_offset"), 4
-            )
+            goal = max(d["terrain.params.height"] + d.pop("goal_offset"), floor)
+            d["task.params.goal_height"] = round(goal, 4)
             out.append(d)
         return "step", out
     if kind == "flat":
