@@ -231,7 +231,9 @@ def test_samples_are_seeded_and_inside_the_documented_ranges():
     )
     goal = np.array([p["task.params.goal_height"] for p in a])
     assert np.all(goal >= 0.772 - 1e-4)  # above every standing posture on the ground (0.762 m)
-    assert np.all((goal - h <= 0.72 + 1e-4) & ((goal - h >= 0.67 - 1e-4) | (goal <= 0.7721)))
+    floor = np.isclose(goal, 0.772, atol=1e-4)
+    off = goal - h
+    assert np.all(floor | ((off >= 0.67 - 1e-4) & (off <= 0.72 + 1e-4)))
 
 
 def test_a_small_jump_study_reports_rates_and_reproducible_failures(tmp_path):
