@@ -4,6 +4,12 @@
 re-checks a plan independently; ``cimp robot NAME`` describes a robot; ``cimp plugins``
 lists every registered plugin; ``cimp schema`` prints the config JSON schema;
 ``cimp presets`` lists the shipped configs.
+
+Exit status of every command (:data:`EXIT_CODES`, docs/guarantees.md): 0 success; 1 the
+plan exists but fails the physics check (or the simulation did not stand); 2 the input
+was refused (one line on stderr naming the problem); 3 the solver failed (the last
+iterate is still written, marked failed); 4 an internal error (a bug: the message asks
+for a report, and ``cimp --debug ...`` prints the traceback).
 """
 
 from __future__ import annotations
@@ -12,9 +18,20 @@ import argparse
 import importlib
 import json
 import sys
+import traceback
 from pathlib import Path
 
-from cimp.core.errors import CimpError
+from cimp.core.errors import CimpError, SolveFailed
+
+#: the meaning of each exit status of ``cimp``
+EXIT_CODES = {
+    0: "success",
+    1: "the plan exists but fails the physics check (or the simulation did not stand)",
+    2: "the input was refused",
+    3: "the solver failed (the last iterate is still written, marked failed)",
+    4: "internal error (a bug: please report it)",
+}
+OK, CHECK_FAILED, REFUSED, SOLVE_FAILED, INTERNAL = 0, 1, 2, 3, 4
 
 #: modules adding subcommands through ``add_parsers(subparsers)``; each imports its heavy
 #: (possibly optional) dependencies only when its command runs
@@ -111,23 +128,22 @@ def _cmd_presets(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from cimp.core.config import load
-    from cimp.run import plan
+    from cimp.core.config import apply_overrides, load_raw, parse, with_recipe
+    from cimp.run import plan  # checks and locks --out before the solve
 
-    overrides = list(args.set or [])
+    data = load_raw(args.config)
     if args.recipe:
-        overrides.append(f"recipe={{kind: {args.recipe}}}")  # a recipe brings its own params
-    setup = load(args.config, overrides)
-    if args.recipe and setup.config.pipeline is not None:
-        raise CimpError(
-            "--recipe cannot be combined with a config that writes its pipeline by hand"
-        )
+        data, note = with_recipe(data, args.recipe)
+        if note:
+            print(f"note: {note}", flush=True)
+    setup = parse(apply_overrides(data, list(args.set or [])), source=str(args.config))
     log = None if args.quiet else (lambda s: print(s, flush=True))
     outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
     s = outcome.summary
+    cost = f"{s['cost']:.6g}" if s["cost"] is not None else "none"
     print(
         f"status: {s['status']}; {s['iterations']} iterations; solve {s['solve_time']:.3f} s, "
-        f"build {s['build_time']:.2f} s; cost {s['cost']:.6g}; flight: {s['flight']}"
+        f"build {s['build_time']:.2f} s; cost {cost}; flight: {s['flight']}"
     )
     if s["metrics"]:
         print("metrics: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in s["metrics"].items()))
@@ -137,13 +153,20 @@ def _cmd_plan(args) -> int:
             f"final foothold: {ff['surface']} at x = {ff['foothold'][0]:.4f} m, z = {ff['foothold'][2]:.4f} m"
         )
     if "check" in s:
-        print(f"independent check: {'PASS' if s['check']['passed'] else 'FAIL'}")
+        verdict = "PASS" if s["check"]["passed"] else "FAIL"
+        if s["result"] == "solve_failed":
+            print(f"independent check of the failed solve's last iterate: {verdict} (not a plan)")
+        else:
+            print(f"independent check: {verdict}")
     if args.out:
         print(f"wrote {', '.join(str(p) for p in outcome.files.values())}")
+    if s["result"] == "solve_failed":
+        print(f"cimp: solver failed: {outcome.error}", file=sys.stderr)
+        return SOLVE_FAILED
     if not outcome.ok:
-        print(f"error: {outcome.error}", file=sys.stderr)
-        return 2
-    return 0
+        print(f"cimp: check failed: {outcome.error}", file=sys.stderr)
+        return CHECK_FAILED
+    return OK
 
 
 def _fmt(value) -> str:
@@ -153,8 +176,10 @@ def _fmt(value) -> str:
 def _cmd_check(args) -> int:
     from cimp.analysis.check import check_plan
     from cimp.core.plan import Plan
+    from cimp.run import verify_files
 
     path = Path(args.dir)
+    verify_files(path)  # a result whose files do not match summary.json's sha256: exit 2
     plan = Plan.load(path)
     model = path / "model.urdf" if path.is_dir() else path.parent / "model.urdf"
     if not model.is_file():
@@ -169,7 +194,13 @@ def _cmd_check(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every ``cimp`` subcommand."""
     p = argparse.ArgumentParser(
-        prog="cimp", description="Contact-implicit trajectory optimization for legged robots."
+        prog="cimp",
+        description="Contact-implicit trajectory optimization for legged robots.",
+        epilog="exit status: "
+        + "; ".join(f"{code} {meaning}" for code, meaning in EXIT_CODES.items()),
+    )
+    p.add_argument(
+        "--debug", action="store_true", help="print the traceback of an error (for reports)"
     )
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -215,13 +246,48 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the ``cimp`` command line; return the exit status (0 ok, 1 check failed, 2 error)."""
-    args = build_parser().parse_args(argv)
+    """Run the ``cimp`` command line; return the exit status (:data:`EXIT_CODES`).
+
+    A :class:`~cimp.core.errors.SolveFailed` is 3, any other
+    :class:`~cimp.core.errors.CimpError` (a config, plugin, model, plan-format or output
+    error), a missing or unreadable file and a command's refusal are 2, each printed as
+    one line; anything else is a bug: 4, with a request to report it. ``--debug`` prints
+    the traceback in every case.
+    """
+    args = build_parser().parse_args(argv)  # usage errors: argparse exits with 2
+    debug = getattr(args, "debug", False)
     try:
         return args.fn(args)
-    except (CimpError, FileNotFoundError) as exc:
-        print(f"cimp: error: {exc}", file=sys.stderr)
-        return 2
+    except SolveFailed as exc:
+        return _fail(SOLVE_FAILED, f"cimp: solver failed: {exc}", debug)
+    except (CimpError, FileNotFoundError, PermissionError, IsADirectoryError) as exc:
+        return _fail(REFUSED, f"cimp: error: {_one_line(exc)}", debug)
+    except SystemExit as exc:
+        if exc.code is None or isinstance(exc.code, int):
+            raise
+        return _fail(REFUSED, f"cimp: error: {_one_line(exc.code)}", debug)
+    except KeyboardInterrupt:
+        return _fail(130, "cimp: interrupted", debug)
+    except Exception as exc:
+        return _fail(
+            INTERNAL,
+            f"cimp: internal error: {type(exc).__name__}: {_one_line(exc)}. This is a bug in "
+            "cimp or a plugin; please report it with the command line and the output of "
+            "`cimp --debug ...` (which prints the traceback).",
+            debug,
+        )
+
+
+def _one_line(msg) -> str:
+    text = " ".join(str(msg).split())
+    return text.removeprefix("cimp: error: ")
+
+
+def _fail(code: int, message: str, debug: bool) -> int:
+    if debug:
+        traceback.print_exc()
+    print(message, file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-from pydantic import Field
 
+from cimp.core.component import Positive
 from cimp.core.contact import ContactModel
 
 EY = np.array([0.0, 1.0, 0.0])
@@ -47,7 +47,7 @@ class ComplementarityContact(ContactModel):
     """
 
     class Config(ContactModel.Config):
-        max_normal_force: float = Field(default=4.0, gt=0.0)
+        max_normal_force: Positive = 4.0
         """Upper bound of each normal force, in body weights."""
 
     def _surfaces(self, robot, terrain):

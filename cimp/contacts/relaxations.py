@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import casadi as ca
-from pydantic import Field
 
+from cimp.core.component import Positive
 from cimp.core.relaxation import Relaxation, Relaxed
 
 
@@ -33,7 +33,7 @@ class Penalty(Relaxation):
     constrains = False
 
     class Config(Relaxation.Config):
-        weight: float = Field(default=1.0e-2, gt=0.0)
+        weight: Positive = 1.0e-2
         """Penalty weight multiplying 1/eps."""
 
     def pair(self, a, b, eps):

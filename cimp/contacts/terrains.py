@@ -7,19 +7,21 @@ from typing import Literal
 import casadi as ca
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from cimp.core.component import Finite, NonNegative, Positive
 from cimp.core.terrain import AXIS, Solid, Surface, Terrain, vertical
 
 
 class Box(BaseModel):
     """An axis-aligned box, corners ``min`` and ``max`` (m, world frame)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    min: tuple[float, float, float]
-    max: tuple[float, float, float]
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    min: tuple[Finite, Finite, Finite]
+    max: tuple[Finite, Finite, Finite]
 
     @model_validator(mode="after")
     def _ordered(self):
-        if any(a >= b for a, b in zip(self.min, self.max)):
+        # ``not a < b`` (rather than ``a >= b``) also refuses NaN, should one get here
+        if not all(a < b for a, b in zip(self.min, self.max)):
             raise ValueError(f"box min {self.min} must be below max {self.max} on every axis")
         return self
 
@@ -34,11 +36,11 @@ class BoxesTerrain(Terrain):
     """
 
     class Config(Terrain.Config):
-        ground_height: float = 0.0
+        ground_height: Finite = 0.0
         """Height of the ground plane (m)."""
         boxes: list[Box] = Field(default_factory=list)
         """The boxes standing on the ground."""
-        edge_margin: float = Field(default=0.005, ge=0.0)
+        edge_margin: NonNegative = 0.005
         """How far inside a box top's edges its force may act (m)."""
 
     def _boxes(self) -> list[Box]:
@@ -94,7 +96,7 @@ class FlatTerrain(BoxesTerrain):
     """Flat ground at ``ground_height`` (m)."""
 
     class Config(Terrain.Config):
-        ground_height: float = 0.0
+        ground_height: Finite = 0.0
         """Height of the ground plane (m)."""
 
     def _boxes(self):
@@ -111,17 +113,17 @@ class StepTerrain(BoxesTerrain):
     """
 
     class Config(Terrain.Config):
-        height: float = Field(default=0.10, gt=0.0)
+        height: Positive = 0.10
         """Step height above the ground (m)."""
-        edge_x: float = 0.125
+        edge_x: Finite = 0.125
         """x of the step's front edge (m)."""
-        length: float = Field(default=1.0, gt=0.0)
+        length: Positive = 1.0
         """Extent of the step along x (m)."""
-        width: float = Field(default=1.0, gt=0.0)
+        width: Positive = 1.0
         """Extent of the step along y (m)."""
-        ground_height: float = 0.0
+        ground_height: Finite = 0.0
         """Height of the ground plane (m)."""
-        edge_margin: float = Field(default=0.005, ge=0.0)
+        edge_margin: NonNegative = 0.005
         """How far inside the step top's edges its force may act (m)."""
 
     def exploration(self, smoothing):
@@ -171,13 +173,13 @@ class SmoothStepTerrain(StepTerrain):
     relaxed = True
 
     class Config(StepTerrain.Config):
-        smoothing: float = Field(default=0.02, gt=0.0)
+        smoothing: Positive = 0.02
         """Width of the ramp (m)."""
-        shift: float = 0.0
+        shift: Finite = 0.0
         """Ramp centre relative to the edge (m); negative moves it to the ground side."""
         profile: Literal["smoothstep", "logistic"] = "smoothstep"
         """Ramp profile: compact ``smoothstep`` or everywhere-sloped ``logistic``."""
-        anchor_x: float | None = None
+        anchor_x: Finite | None = None
         """``logistic`` only: x where the surface meets the ground exactly (m); behind it
         the surface is below the ground. ``None``: no shift (the surface is slightly above
         the ground everywhere)."""

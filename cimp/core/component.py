@@ -8,17 +8,27 @@ fails loudly with the valid keys listed.
 from __future__ import annotations
 
 import abc
-from typing import Any, ClassVar
+from typing import Annotated, Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cimp.core.errors import ConfigError
 
+#: a float that must be finite: NaN, ``inf`` and ``-inf`` are refused
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+#: a finite float > 0
+Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+#: a finite float >= 0
+NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+
 
 class Params(BaseModel):
-    """Base class of plugin parameter models: frozen, unknown keys forbidden."""
+    """Base class of plugin parameter models: frozen, unknown keys forbidden, and every
+    float finite (``allow_inf_nan=False``: NaN and infinities are refused at validation,
+    so they never reach an NLP). A field where infinity means something documented opts
+    out with ``Annotated[float, Field(allow_inf_nan=True)]``."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 def validate_params(
@@ -54,7 +64,8 @@ def config_error_from(exc: ValidationError, model: type[BaseModel], location: st
     if err["type"] == "missing":
         return ConfigError(loc, "required key is missing")
     value = err.get("input")
-    return ConfigError(loc, err["msg"], value=value)
+    msg = err["msg"].removeprefix("Value error, ")
+    return ConfigError(loc, msg, value=value)
 
 
 def _submodel(model, path):

@@ -7,11 +7,19 @@ resolves every ``{kind, params}`` component through the registry, validates its
 (:class:`~cimp.core.pipeline.PlanSetup`), each built once. Errors name the location, the bad value
 and the valid choices. Files are YAML or TOML; presets are shipped YAML files found by
 name.
+
+Reading is strict: an empty, comment-only or non-mapping file is refused, a key that
+appears twice in one YAML mapping is refused with both line numbers, and a parse error
+names the file, line and column. :func:`setup` estimates the size of every phase's NLP
+before building it and refuses one above :data:`MAX_NLP_VARIABLES`.
 """
 
 from __future__ import annotations
 
+import copy
 import json
+import os
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -20,10 +28,20 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cimp.core import registry
-from cimp.core.component import config_error_from, validate_params
+from cimp.core.component import Positive, config_error_from, validate_params
 from cimp.core.errors import ConfigError
 
 PRESETS = Path(__file__).resolve().parents[1] / "presets"
+
+#: the largest NLP (estimated variables of one phase) :func:`setup` lets through; the
+#: environment variable ``CIMP_MAX_NLP_VARIABLES`` replaces it. Building takes about 1 ms
+#: per variable for HyL (N = 2000: 20 010 variables, ~19 s), so the default refuses
+#: problems that would spend minutes in casadi before the first iteration.
+MAX_NLP_VARIABLES = 50_000
+
+#: the most values (mappings, lists and scalars, aliases expanded) one YAML document may
+#: hold: a guard against alias bombs, far above any real config
+MAX_YAML_VALUES = 100_000
 
 
 class ComponentSpec(BaseModel):
@@ -37,8 +55,10 @@ class ComponentSpec(BaseModel):
 class PhaseSpec(BaseModel):
     """One phase of a hand-written pipeline. Omitted components take the defaults shown."""
 
-    model_config = ConfigDict(extra="forbid")
-    name: str
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+    """Phase name: letters, digits, ``_ . -`` (it names the phase's file,
+    ``phase<i>_<name>.json``)."""
     dynamics: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="full"))
     contact: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="complementarity"))
     relaxation: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="scholtes"))
@@ -50,7 +70,7 @@ class PhaseSpec(BaseModel):
     terrain: ComponentSpec | None = None
     N: int | None = Field(default=None, ge=1)
     """Knot intervals of this phase (default: the task's)."""
-    h: float | None = Field(default=None, gt=0.0)
+    h: Positive | None = None
     """Knot spacing of this phase in s (default: the task's). A phase on another grid than
     the previous one needs the ``resample`` warm start."""
 
@@ -63,7 +83,7 @@ class PlanConfig(BaseModel):
     terrain: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="flat"))
     task: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="jump"))
     recipe: ComponentSpec | None = None
-    pipeline: list[PhaseSpec] | None = None
+    pipeline: list[PhaseSpec] | None = Field(default=None, min_length=1)
     description: str = ""
 
 
@@ -100,7 +120,11 @@ def parse(data: dict, *, source: str = "config"):
 def parse_structure(data: dict, *, source: str = "config") -> PlanConfig:
     """Stage 1 only: the structure of a config (no component is resolved)."""
     if not isinstance(data, dict):
-        raise ConfigError(source, "a config must be a mapping", value=type(data).__name__)
+        raise ConfigError(
+            source,
+            "a config must be a mapping of robot, terrain, task, recipe, pipeline, description",
+            value=data,
+        )
     try:
         return PlanConfig.model_validate(data)
     except ValidationError as exc:
@@ -109,10 +133,63 @@ def parse_structure(data: dict, *, source: str = "config") -> PlanConfig:
 
 def setup(config: PlanConfig):
     """Stage 2: resolve, validate and build every component of ``config`` once
-    (:func:`cimp.core.pipeline.build_setup`)."""
+    (:func:`cimp.core.pipeline.build_setup`), then check every phase's grid and the
+    estimated size of its NLP (:func:`check_size`) — all before any NLP is built."""
     from cimp.core.pipeline import build_setup
 
-    return build_setup(config)
+    s = build_setup(config)
+    check_size(s)
+    return s
+
+
+def estimate_variables(robot, terrain, dynamics, N: int) -> tuple[int, int]:
+    """``(total, per_knot)``: an estimate of the variables of one phase's NLP, ``(N + 1)``
+    knots of the dynamics model's state and control blocks plus, per contact frame, the
+    force components of every terrain surface and the face weights of every solid. Cheap:
+    nothing symbolic is built."""
+    import numpy as np
+
+    axes = robot.meta.contact_axes
+    per = sum(b.dim for b in dynamics.state_blocks(robot))
+    per += sum(b.dim for b in dynamics.control_blocks(robot))
+    faces = sum(len(solid.faces(np.zeros(3))) for solid in terrain.solids(axes))
+    per += len(robot.contact_frames) * (len(terrain.surfaces(axes)) * len(axes) + faces)
+    return (int(N) + 1) * per, per
+
+
+def max_nlp_variables() -> int:
+    """The NLP size limit: ``CIMP_MAX_NLP_VARIABLES`` if set, else :data:`MAX_NLP_VARIABLES`."""
+    raw = os.environ.get("CIMP_MAX_NLP_VARIABLES")
+    if raw is None:
+        return MAX_NLP_VARIABLES
+    try:
+        value = int(raw)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ConfigError("CIMP_MAX_NLP_VARIABLES", "must be a positive integer", value=raw)
+    return value
+
+
+def check_size(s) -> None:
+    """Refuse a :class:`~cimp.core.pipeline.PlanSetup` whose phases are off their task's
+    valid grid or whose estimated NLP (:func:`estimate_variables`) exceeds
+    :func:`max_nlp_variables`; the message gives the estimate."""
+    limit = max_nlp_variables()
+    where = "pipeline" if s.config.pipeline is not None else "recipe"
+    for i, phase in enumerate(s.pipeline.phases):
+        loc = f"{where}[{i}]" if phase.grid else "task.params"
+        task = phase.task_for(s.task) if phase.grid else s.task
+        terrain = phase.terrain or s.terrain
+        total, per = estimate_variables(s.robot, terrain, phase.dynamics, task.N)
+        if total > limit:
+            raise ConfigError(
+                f"{loc}.N",
+                f"phase {phase.name!r} with N = {task.N} knot intervals would build an NLP of "
+                f"about {total:,} variables ({per} per knot), above the limit of {limit:,} "
+                f"(about {total / 1000:,.0f} s of building); use a shorter horizon, a larger h, "
+                "or raise CIMP_MAX_NLP_VARIABLES",
+            )
 
 
 def presets() -> list[str]:
@@ -120,21 +197,173 @@ def presets() -> list[str]:
     return sorted(p.stem for p in PRESETS.glob("*.yaml"))
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a key that appears twice in one mapping."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:  # an unhashable key: PyYAML reports it below
+                    continue
+                if first is not None:
+                    raise DuplicateKeyError(key, first, key_node.start_mark)
+                seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+class DuplicateKeyError(yaml.MarkedYAMLError):
+    """A key appears twice in one YAML mapping (PyYAML would keep the last silently)."""
+
+    def __init__(self, key, first_line: int, mark):
+        super().__init__(
+            problem=f"duplicate key {key!r} (first at line {first_line}, again at line "
+            f"{mark.line + 1}); a key may appear once per mapping",
+            problem_mark=mark,
+        )
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def parse_yaml(text: str, source: str):
+    """Parse YAML ``text`` strictly (:class:`_StrictLoader`); a syntax error, a duplicate
+    key or an unsafe tag is a :class:`ConfigError` naming ``source``, the line and the
+    column."""
+    try:
+        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark is not None else source
+        what = exc.problem or exc.context or "invalid YAML"
+        if exc.context and exc.problem and isinstance(exc, yaml.scanner.ScannerError):
+            what = f"{exc.problem} ({exc.context})"
+        raise ConfigError(where, f"invalid YAML: {_one_line(what)}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(source, f"invalid YAML: {_one_line(exc)}") from None
+    if _count_values(data, MAX_YAML_VALUES) > MAX_YAML_VALUES:
+        raise ConfigError(
+            source,
+            f"holds more than {MAX_YAML_VALUES:,} values (aliases expanded); a config "
+            "is small plain data",
+        )
+    return data
+
+
+def _count_values(data, limit: int) -> int:
+    """Number of values in ``data`` with shared (aliased) parts counted every time, stopping
+    once above ``limit``."""
+    count, stack = 0, [data]
+    while stack and count <= limit:
+        item = stack.pop()
+        count += 1
+        if isinstance(item, dict):
+            stack.extend(item.keys())
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            stack.extend(item)
+    return count
+
+
+def parse_toml(text: str, source: str) -> dict:
+    """Parse TOML ``text``; a syntax error is a :class:`ConfigError` naming ``source``,
+    the line and the column."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = re.search(r"\s*\(at line (\d+), column (\d+)\)$", msg)
+        if m:
+            raise ConfigError(
+                f"{source}:{m.group(1)}:{m.group(2)}", f"invalid TOML: {msg[: m.start()]}"
+            ) from None
+        m = re.search(r"\s*\(at end of document\)$", msg)
+        where = f"{source}: end of file" if m else source
+        raise ConfigError(where, f"invalid TOML: {msg[: m.start()] if m else msg}") from None
+
+
+def read_text(path: Path, what: str) -> str:
+    """The UTF-8 text of ``path``; a missing file, a folder, an unreadable or a binary
+    file is a :class:`ConfigError` naming ``what`` and the path."""
+    if not path.exists():
+        raise ConfigError(what, "no such file", value=str(path))
+    if path.is_dir():
+        raise ConfigError(what, "is a folder, not a file", value=str(path))
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            what, f"is not UTF-8 text (byte {exc.start} cannot be decoded)", value=str(path)
+        ) from None
+    except OSError as exc:
+        raise ConfigError(what, f"cannot be read: {exc.strerror}", value=str(path)) from None
+
+
 def load_raw(source: str | Path) -> dict:
-    """Read a YAML/TOML file, or a shipped preset by name, into a dictionary."""
+    """Read a YAML/TOML file, or a shipped preset by name, into a dictionary.
+
+    Refused with a :class:`ConfigError`: a missing file (that is not a preset name), a
+    folder, a file that is not UTF-8, a syntax error (with line and column), a duplicate
+    YAML key, and a document that is empty, holds only comments or is not a non-empty
+    mapping (``0``, ``false``, ``[]``, ``{}``)."""
     path = Path(source)
-    if not path.is_file():
+    if not path.exists():
         candidate = PRESETS / f"{source}.yaml"
-        if candidate.is_file():
+        if str(source) and candidate.is_file():
             path = candidate
         else:
             raise ConfigError(
                 "config", "no such file or preset", value=str(source), choices=presets()
             )
-    text = path.read_text()
-    if path.suffix == ".toml":
-        return tomllib.loads(text)
-    return yaml.safe_load(text) or {}
+    text = read_text(path, "config")
+    data = parse_toml(text, str(path)) if path.suffix == ".toml" else parse_yaml(text, str(path))
+    if data is None:
+        raise ConfigError(
+            str(path),
+            "the config is empty (or only comments); a config is a mapping such as "
+            "'task: {kind: jump, params: {goal_height: 0.8}}'",
+        )
+    if not isinstance(data, dict):
+        raise ConfigError(
+            str(path),
+            "a config must be a mapping of robot, terrain, task, recipe, pipeline, description",
+            value=data,
+        )
+    if not data:
+        raise ConfigError(str(path), "the config is an empty mapping: it sets nothing")
+    return data
+
+
+def _top_default(part: str, key: str) -> dict:
+    """The mapping an override creates for an absent top-level component key."""
+    field = PlanConfig.model_fields[part]
+    default = field.get_default(call_default_factory=True)
+    if isinstance(default, ComponentSpec):
+        return {"kind": default.kind}
+    if part == "recipe":
+        return {"kind": "single"}
+    raise ConfigError(f"--set {key}", f"the config has no {part!r} to set entries of")
+
+
+def parse_override(item: str) -> tuple[list[str], Any]:
+    """``(dotted key parts, value)`` of one ``--set dotted.key=value`` (the value parsed as
+    YAML, strictly; errors name the override and the column)."""
+    if "=" not in item:
+        raise ConfigError("--set", "expected dotted.key=value", value=item)
+    key, raw = item.split("=", 1)
+    parts = key.strip().split(".")
+    if not key.strip() or any(not p.strip() for p in parts):
+        raise ConfigError(
+            "--set", "the key has an empty part; expected dotted.key=value", value=item
+        )
+    value = parse_yaml(raw, f"--set {key.strip()}")
+    return [p.strip() for p in parts], value
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
@@ -144,15 +373,10 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     Every intermediate key must exist (or be a component's ``params``), so a typo fails
     with the valid keys of that level listed.
     """
-    import copy
-
     data = copy.deepcopy(data)
     for item in overrides:
-        if "=" not in item:
-            raise ConfigError("--set", "expected dotted.key=value", value=item)
-        key, raw = item.split("=", 1)
-        value = yaml.safe_load(raw)
-        parts = key.strip().split(".")
+        parts, value = parse_override(item)
+        key = ".".join(parts)
         cur = data
         for i, part in enumerate(parts[:-1]):
             if isinstance(cur, list):
@@ -161,19 +385,17 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
                         f"--set {key}", f"{part!r} is not an index of a list of {len(cur)}"
                     )
                 cur = cur[int(part)]
-                continue
-            if part not in cur:
-                if part == "params" or (i > 0 and parts[i - 1] == "params"):
-                    cur[part] = {}
-                elif part in PlanConfig.model_fields and i == 0:
-                    cur[part] = {
-                        "kind": PlanConfig.model_fields[part]
-                        .get_default(call_default_factory=True)
-                        .kind
-                    }
-                else:
-                    raise ConfigError(f"--set {key}", f"unknown key {part!r}", choices=list(cur))
-            cur = cur[part]
+            else:
+                if part not in cur or (i == 0 and cur[part] is None):
+                    if part == "params" or (i > 0 and parts[i - 1] == "params"):
+                        cur[part] = {}
+                    elif part in PlanConfig.model_fields and i == 0:
+                        cur[part] = _top_default(part, key)
+                    else:
+                        raise ConfigError(
+                            f"--set {key}", f"unknown key {part!r}", choices=[str(k) for k in cur]
+                        )
+                cur = cur[part]
             if not isinstance(cur, (dict, list)):
                 raise ConfigError(f"--set {key}", f"{part!r} is not a mapping", value=cur)
         if isinstance(cur, list):
@@ -187,10 +409,44 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     return data
 
 
-def load(source: str | Path, overrides: list[str] | None = None):
+def with_recipe(data: dict, kind: str) -> tuple[dict, str | None]:
+    """``data`` planned with the recipe ``kind`` (``cimp plan --recipe``), and a note to
+    print, or None.
+
+    The config's recipe of the same kind is kept with its params; a recipe of another kind
+    is replaced by ``{kind}`` and the note says which params were dropped (they belong to
+    the other recipe). A config with a hand-written ``pipeline`` is refused. Apply ``--set``
+    overrides after this, so that ``recipe.params`` entries reach (and are validated by)
+    the new recipe.
+    """
+    data = copy.deepcopy(data)
+    if data.get("pipeline") is not None:
+        raise ConfigError(
+            "--recipe", "cannot replace the config's hand-written pipeline", value=kind
+        )
+    current = data.get("recipe")
+    if isinstance(current, dict) and current.get("kind") == kind:
+        return data, None
+    note = None
+    if isinstance(current, dict) and current.get("params"):
+        old = current.get("kind")
+        note = (
+            f"--recipe {kind}: dropped the config's recipe params "
+            f"({', '.join(map(str, current['params']))}): they belong to recipe {old!r}, "
+            f"not {kind!r}; set them again with --set recipe.params.KEY=VALUE if {kind!r} has them"
+        )
+    data["recipe"] = {"kind": kind}
+    return data, note
+
+
+def load(source: str | Path, overrides: list[str] | None = None, *, recipe: str | None = None):
     """Load, override, validate and build a config file or preset: a
-    :class:`~cimp.core.pipeline.PlanSetup`."""
-    return parse(apply_overrides(load_raw(source), overrides or []), source=str(source))
+    :class:`~cimp.core.pipeline.PlanSetup`. ``recipe`` replaces the config's recipe first
+    (:func:`with_recipe`; its note is dropped), then ``overrides`` apply."""
+    data = load_raw(source)
+    if recipe is not None:
+        data, _ = with_recipe(data, recipe)
+    return parse(apply_overrides(data, overrides or []), source=str(source))
 
 
 def json_schema() -> dict:

@@ -13,12 +13,43 @@ without rebuilding it. The caller imposes ``a >= 0`` and, for pairs, ``b >= 0``.
 
 from __future__ import annotations
 
+import math
 from abc import abstractmethod
 from dataclasses import dataclass, field
+from typing import Annotated
 
-from pydantic import Field
+from pydantic import BeforeValidator
 
 from cimp.core.component import Component
+
+_EPS_VALID = (
+    "must be a finite number > 0 or a non-empty list of them (body-weight metres), "
+    "e.g. 1.0e-4 or [1.0e-2, 1.0e-4]"
+)
+
+
+def _eps_value(v) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise ValueError(_EPS_VALID)
+    try:
+        x = float(v)
+    except ValueError:
+        raise ValueError(_EPS_VALID) from None
+    if not (math.isfinite(x) and x > 0.0):
+        raise ValueError(_EPS_VALID)
+    return x
+
+
+def _eps_schedule(value):
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise ValueError(_EPS_VALID)
+        return [_eps_value(v) for v in value]
+    return _eps_value(value)
+
+
+#: a relaxation eps or a continuation schedule: a finite number > 0, or a non-empty list of them
+EpsSchedule = Annotated[float | list[float], BeforeValidator(_eps_schedule)]
 
 
 @dataclass
@@ -43,7 +74,7 @@ class Relaxation(Component):
     group = "relaxations"
 
     class Config(Component.Config):
-        eps: float | list[float] = Field(default=1.0e-4)
+        eps: EpsSchedule = 1.0e-4
         """Relaxation parameter (body-weight metres); a list is a continuation schedule."""
 
     #: whether the condition is kept exactly as ``eps -> 0`` by constraints (not only a cost)

@@ -8,16 +8,18 @@ takes both paths from its config.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import os
 from abc import abstractmethod
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
-from cimp.core.component import Component, Params, validate_params
-from cimp.core.errors import ModelError
+from cimp.core.component import Component, Finite, NonNegative, Params, Positive, validate_params
+from cimp.core.errors import ConfigError, ModelError
 
 BASE_AXES = ("x", "y", "z", "rx", "ry", "rz")
 
@@ -53,18 +55,72 @@ class RobotMetadata(BaseModel):
         Joint name -> [P, D] gains used when executing plans.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str
-    contact_frames: list[str]
-    actuated_joints: list[str]
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    name: str = Field(min_length=1)
+    contact_frames: list[str] = Field(min_length=1)
+    actuated_joints: list[str] = Field(min_length=1)
     trunk_frame: str
-    base_height_index: int = 0
-    base_axes: list[str] = Field(default_factory=lambda: list(BASE_AXES))
-    contact_axes: list[str] = Field(default_factory=lambda: ["x", "y", "z"])
-    nominal_joints: dict[str, float] = Field(default_factory=dict)
-    friction: float = 0.8
-    foot_radius: float = 0.0
-    pd_gains: dict[str, tuple[float, float]] = Field(default_factory=dict)
+    base_height_index: int = Field(default=0, ge=0)
+    base_axes: list[Literal["x", "y", "z", "rx", "ry", "rz"]] = Field(
+        default_factory=lambda: list(BASE_AXES)
+    )
+    contact_axes: list[Literal["x", "y", "z"]] = Field(
+        default_factory=lambda: ["x", "y", "z"], min_length=1
+    )
+    nominal_joints: dict[str, Finite] = Field(default_factory=dict)
+    friction: Positive = 0.8
+    foot_radius: NonNegative = 0.0
+    pd_gains: dict[str, tuple[NonNegative, NonNegative]] = Field(default_factory=dict)
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Collect what C libraries write to file descriptor 2 meanwhile (a list of lines,
+    filled on exit) instead of letting it reach the terminal."""
+    import sys
+    import tempfile
+
+    lines: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            lines += tmp.read().decode(errors="replace").splitlines()
+
+
+def check_urdf(path: Path) -> None:
+    """Refuse, as one-line :class:`~cimp.core.errors.ModelError`, a URDF path that is
+    missing, a folder, empty, not UTF-8 XML (with line and column) or not a ``<robot>``."""
+    import xml.etree.ElementTree as ET
+
+    where = f"URDF {path}"
+    if not path.exists():
+        raise ModelError(f"{where}: no such file")
+    if not path.is_file():
+        raise ModelError(f"{where}: is not a file")
+    try:
+        text = path.read_bytes()
+    except OSError as exc:
+        raise ModelError(f"{where}: cannot be read: {exc.strerror}") from None
+    if not text.strip():
+        raise ModelError(f"{where}: the file is empty")
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        line, col = exc.position
+        raise ModelError(
+            f"{where}:{line}:{col + 1}: not a URDF (not well-formed XML: {str(exc).split(':')[0]})"
+        ) from None
+    if root.tag != "robot":
+        raise ModelError(f"{where}: not a URDF (its root element is <{root.tag}>, not <robot>)")
+    if root.find("link") is None:
+        raise ModelError(f"{where}: the <robot> has no <link>")
 
 
 class Robot(Component):
@@ -80,12 +136,12 @@ class Robot(Component):
     group = "robots"
 
     class Config(Params):
-        effort_limits: dict[str, float] | None = None
-        """Joint name -> effort limit overriding the URDF's (N m or N)."""
-        velocity_limits: dict[str, float] | None = None
-        """Joint name -> velocity limit overriding the URDF's (rad/s or m/s)."""
-        friction: float | None = Field(default=None, gt=0)
-        """Friction coefficient overriding the parameter file's."""
+        effort_limits: dict[str, Positive] | None = None
+        """Joint name -> effort limit overriding the URDF's (N m or N; finite, > 0)."""
+        velocity_limits: dict[str, Positive] | None = None
+        """Joint name -> velocity limit overriding the URDF's (rad/s or m/s; finite, > 0)."""
+        friction: Positive | None = None
+        """Friction coefficient overriding the parameter file's (finite, > 0)."""
 
     @abstractmethod
     def urdf_path(self) -> Path:
@@ -98,31 +154,88 @@ class Robot(Component):
     # -- derived data -------------------------------------------------------------
     @functools.cached_property
     def meta(self) -> RobotMetadata:
-        """The validated parameter file."""
-        raw = yaml.safe_load(Path(self.metadata_path()).read_text())
-        return validate_params(RobotMetadata, raw, f"{self.metadata_path()}")
+        """The validated parameter file (a :class:`~cimp.core.errors.ConfigError` naming the
+        file and the entry when it is missing, not YAML, or holds a bad value)."""
+        from cimp.core.config import parse_yaml, read_text
+
+        path = Path(self.metadata_path())
+        where = f"robot parameter file {path}"
+        raw = parse_yaml(read_text(path, "robot parameter file"), str(path))
+        if not isinstance(raw, dict) or not raw:
+            raise ConfigError(
+                where,
+                "must be a mapping with name, contact_frames, actuated_joints, trunk_frame",
+                value=raw,
+            )
+        try:
+            return validate_params(RobotMetadata, raw, "")
+        except ConfigError as exc:
+            raise ConfigError(where, str(exc)) from None
 
     @functools.cached_property
     def model(self):
-        """The ``pinocchio.Model`` built from the URDF, with limits overridden by ``Config``."""
+        """The ``pinocchio.Model`` built from the URDF, with limits overridden by ``Config``
+        (a :class:`~cimp.core.errors.ModelError` naming the file when it is missing, empty,
+        not URDF, or lacks a frame the parameter file names)."""
         import pinocchio as pin
 
-        model = pin.buildModelFromUrdf(str(self.urdf_path()))
-        for attr, table in (
-            ("effortLimit", self.config.effort_limits),
-            ("velocityLimit", self.config.velocity_limits),
+        path = Path(self.urdf_path())
+        check_urdf(path)
+        with _captured_stderr() as said:  # urdfdom prints its reasons to the C stderr
+            try:
+                model = pin.buildModelFromUrdf(str(path))
+            except Exception as exc:  # pinocchio raises ValueError / RuntimeError
+                failure = exc
+            else:
+                failure = None
+        if failure is not None:
+            reasons = [
+                ln.strip()[len("Error:") :].strip()
+                for ln in said
+                if ln.strip().startswith("Error:")
+            ]
+            why = "; ".join(reasons) or " ".join(str(failure).split())
+            raise ModelError(f"URDF {path}: not a valid URDF model: {why}")
+        for attr, table, field in (
+            ("effortLimit", self.config.effort_limits, "effort_limits"),
+            ("velocityLimit", self.config.velocity_limits, "velocity_limits"),
         ):
             if table:
                 arr = np.array(getattr(model, attr))
                 for joint, value in table.items():
-                    arr[self._v_index(model, joint)] = value
+                    try:
+                        arr[self._v_index(model, joint)] = value
+                    except ModelError as exc:
+                        raise ConfigError(f"robot.params.{field}", str(exc)) from None
                 setattr(model, attr, arr)
-        for frame in self.meta.contact_frames + [self.meta.trunk_frame]:
-            if not model.existFrame(frame):
-                raise ModelError(
-                    f"{self.meta.name}: frame {frame!r} is not in {self.urdf_path()}; "
-                    f"frames: {', '.join(f.name for f in model.frames)}"
-                )
+        meta = self.meta
+        for key, frames in (
+            ("contact_frames", meta.contact_frames),
+            ("trunk_frame", [meta.trunk_frame]),
+        ):
+            for frame in frames:
+                if not model.existFrame(frame):
+                    raise ModelError(
+                        f"robot parameter file {self.metadata_path()}: {key}: frame {frame!r} "
+                        f"is not in {path}; frames: {', '.join(f.name for f in model.frames)}"
+                    )
+        joints = list(model.names)[1:]
+        for key, names in (
+            ("actuated_joints", meta.actuated_joints),
+            ("nominal_joints", list(meta.nominal_joints)),
+            ("pd_gains", list(meta.pd_gains)),
+        ):
+            for joint in names:
+                if not model.existJointName(joint):
+                    raise ModelError(
+                        f"robot parameter file {self.metadata_path()}: {key}: joint {joint!r} "
+                        f"is not in {path}; joints: {', '.join(joints)}"
+                    )
+        if meta.base_height_index >= model.nq:
+            raise ModelError(
+                f"robot parameter file {self.metadata_path()}: base_height_index "
+                f"{meta.base_height_index} is not an index of q (nq = {model.nq})"
+            )
         return model
 
     @staticmethod

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from pydantic import Field
 
-from cimp.core.component import Component
+from cimp.core.component import Component, Positive
 
 
 @dataclass
@@ -44,7 +44,7 @@ class Task(Component):
     class Config(Component.Config):
         N: int = Field(default=50, ge=1)
         """Number of knot intervals."""
-        h: float = Field(default=0.025, gt=0.0)
+        h: Positive = 0.025
         """Knot spacing (s)."""
 
     @property

@@ -5,6 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from cimp.core.component import Positive
 from cimp.core.dynamics import BlockSpec, Defect, DynamicsModel
 from cimp.dynamics.numeric import even_stance_forces
 from cimp.dynamics.symbolic import symbolic_robot
@@ -21,7 +22,7 @@ class FullDynamics(DynamicsModel):
     """
 
     class Config(DynamicsModel.Config):
-        torque_scale: float = 100.0
+        torque_scale: Positive = 100.0
         """NLP scale of the torques (N m per NLP unit)."""
 
     def state_blocks(self, robot):

@@ -7,8 +7,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from cimp.core.component import Finite, Positive
 from cimp.core.config import ComponentSpec, PhaseSpec
 from cimp.core.recipe import Recipe
+from cimp.core.relaxation import EpsSchedule
 
 
 def _eps(value):
@@ -19,7 +21,7 @@ class Single(Recipe):
     """One full-dynamics phase from the standing guess (the paper's baseline)."""
 
     class Config(Recipe.Config):
-        eps: float | list[float] = 1.0e-4
+        eps: EpsSchedule = 1.0e-4
         """Relaxation eps (body-weight metres) or a continuation schedule."""
         relaxation: str = "scholtes"
         """Relaxation kind."""
@@ -50,13 +52,13 @@ class Hierarchical(Recipe):
     """
 
     class Config(Recipe.Config):
-        centroidal_eps: float | list[float] = 1.0e-4
+        centroidal_eps: EpsSchedule = 1.0e-4
         """eps (schedule) of the centroidal phase (body-weight metres)."""
-        full_eps: float | list[float] = 1.0e-4
+        full_eps: EpsSchedule = 1.0e-4
         """eps (schedule) of the full phase."""
         relax_terrain: bool = True
         """Explore on the terrain's relaxed variant in the centroidal phase."""
-        smoothing: float = Field(default=0.02, gt=0.0)
+        smoothing: Positive = 0.02
         """Edge smoothing of the relaxed terrain (m)."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of both phases."""
@@ -88,17 +90,17 @@ class ExplorationStage(BaseModel):
     """One centroidal exploration phase of :class:`Discovery`: the relaxed terrain it sees
     (``smooth_step`` parameters) and its eps schedule."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    smoothing: float = Field(default=0.1, gt=0.0)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    smoothing: Positive = 0.1
     """Ramp width of the relaxed terrain (m)."""
-    shift: float = -0.02
+    shift: Finite = -0.02
     """Ramp centre relative to the edge (m)."""
     profile: Literal["smoothstep", "logistic"] = "logistic"
     """Ramp profile (see :class:`~cimp.contacts.terrains.SmoothStepTerrain`)."""
-    anchor_x: float | None = None
+    anchor_x: Finite | None = None
     """``logistic``: x where the relaxed surface meets the ground (m); ``None`` takes the
     recipe's ``anchor_x``."""
-    eps: float | list[float] = 1.0e-4
+    eps: EpsSchedule = 1.0e-4
     """eps (schedule) of this phase (body-weight metres)."""
 
 
@@ -124,22 +126,24 @@ class Discovery(Recipe):
     """
 
     class Config(Recipe.Config):
-        stages: list[ExplorationStage] = Field(default_factory=lambda: [ExplorationStage()])
+        stages: list[ExplorationStage] = Field(
+            default_factory=lambda: [ExplorationStage()], min_length=1
+        )
         """The centroidal exploration phases, in order."""
-        anchor_x: float | None = None
+        anchor_x: Finite | None = None
         """x (m) where a ``logistic`` relaxed surface meets the ground exactly; ``None`` takes
         the initial contact point (the front-most one), since the initial knot is fixed and
         in contact. Contacts behind it would stand above the relaxed surface: on robots whose
         initial feet differ in x, use the ``smoothstep`` profile or set stages explicitly."""
         stage_warmstart: Literal["same_structure", "resample"] = "same_structure"
         """Warm start between exploration stages."""
-        full_eps: float | list[float] = 1.0e-4
+        full_eps: EpsSchedule = 1.0e-4
         """eps (schedule) of the full phase (body-weight metres). A schedule such as
         ``[1.0e-4, 1.0e-5, 1.0e-6]`` shrinks the small forces the relaxation lets act at a
         distance in flight (about eps / gap), at ~80 more iterations."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of every phase."""
-        refine_h: float | None = Field(default=None, gt=0.0)
+        refine_h: Positive | None = None
         """If set, a last full phase on a fine grid of this step (s) over the same horizon,
         warm-started by ``resample``: contact constraints then hold every ``refine_h``, so
         the foot cannot cut a box corner between coarse knots."""
@@ -184,6 +188,11 @@ class Discovery(Recipe):
             if horizon is None:
                 raise ValueError("refine_h needs the task's horizon in the recipe context")
             n = int(round(horizon / c.refine_h))
+            if n < 1:
+                raise ValueError(
+                    f"refine_h = {c.refine_h} s is longer than the {horizon} s horizon; "
+                    "use a step below the task's h"
+                )
             out.append(
                 PhaseSpec(
                     name="refined",

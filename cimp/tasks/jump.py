@@ -6,6 +6,7 @@ import casadi as ca
 import numpy as np
 from pydantic import Field, model_validator
 
+from cimp.core.component import NonNegative, Positive
 from cimp.core.errors import ModelError
 from cimp.core.task import Task
 
@@ -24,19 +25,19 @@ class JumpTask(Task):
     """
 
     class Config(Task.Config):
-        goal_height: float = Field(default=0.85, gt=0.0)
+        goal_height: Positive = 0.85
         """Desired trunk height ``w*`` (m). An NLP parameter."""
-        goal_weight: float = Field(default=100.0, ge=0.0)
+        goal_weight: NonNegative = 100.0
         """``Q`` (1/m^2)."""
-        torque_weight: float = Field(default=1.0e-4, ge=0.0)
+        torque_weight: NonNegative = 1.0e-4
         """``R`` (1/(N m)^2)."""
-        velocity_weight: float = Field(default=1.0e-3, ge=0.0)
+        velocity_weight: NonNegative = 1.0e-3
         """``V``: a small regularisation of the joint velocities."""
-        terminal_weight: float = Field(default=0.1, ge=0.0)
+        terminal_weight: NonNegative = 0.1
         """``Q_T`` of the terminal posture term (1/rad^2)."""
         rest_knots: int = Field(default=2, ge=0)
         """Number of final knots at zero velocity."""
-        drop_height: float = Field(default=0.0, ge=0.0)
+        drop_height: NonNegative = 0.0
         """Start this far (m) above the standing posture, at rest: a drop (no initial equilibrium)."""
 
         @model_validator(mode="after")
