@@ -262,6 +262,15 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(SOLVE_FAILED, f"cimp: solver failed: {exc}", debug)
     except (CimpError, FileNotFoundError, PermissionError, IsADirectoryError) as exc:
         return _fail(REFUSED, f"cimp: error: {_one_line(exc)}", debug)
+    except ModuleNotFoundError as exc:
+        if not exc.name or exc.name.split(".")[0] == "cimp":
+            return _internal(exc, debug)
+        return _fail(
+            REFUSED,
+            f"cimp: error: this command needs the Python package {exc.name!r}, which is not "
+            f"installed (pip install {exc.name.split('.')[0]})",
+            debug,
+        )
     except SystemExit as exc:
         if exc.code is None or isinstance(exc.code, int):
             raise
@@ -269,13 +278,17 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         return _fail(130, "cimp: interrupted", debug)
     except Exception as exc:
-        return _fail(
-            INTERNAL,
-            f"cimp: internal error: {type(exc).__name__}: {_one_line(exc)}. This is a bug in "
-            "cimp or a plugin; please report it with the command line and the output of "
-            "`cimp --debug ...` (which prints the traceback).",
-            debug,
-        )
+        return _internal(exc, debug)
+
+
+def _internal(exc: BaseException, debug: bool) -> int:
+    return _fail(
+        INTERNAL,
+        f"cimp: internal error: {type(exc).__name__}: {_one_line(exc)}. This is a bug in "
+        "cimp or a plugin; please report it with the command line and the output of "
+        "`cimp --debug ...` (which prints the traceback).",
+        debug,
+    )
 
 
 def _one_line(msg) -> str:

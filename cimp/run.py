@@ -237,12 +237,12 @@ def _fsync(path: Path) -> None:
         os.close(fd)
 
 
-def check_out(out) -> Path:
+def check_out(out, *, replace: bool = True) -> Path:
     """The absolute folder ``--out`` names, refused with a one-line
     :class:`~cimp.core.errors.ConfigError` before anything is solved when it is empty, a
-    file, under a file, the file system root, holds the current folder, or is an existing
-    folder that holds no cimp result (a result folder is replaced as a whole, so cimp never
-    replaces a folder it did not write)."""
+    file, under a file or the file system root; with ``replace`` (a result folder, which a
+    run replaces as a whole) also when it holds the current folder or is an existing folder
+    that holds no cimp result, so cimp never replaces a folder it did not write."""
     raw = str(out)
     if not raw.strip():
         raise ConfigError("--out", "is empty; give the folder to write the result to", value=raw)
@@ -256,6 +256,8 @@ def check_out(out) -> Path:
             break
     if path.exists() and not path.is_dir():
         raise ConfigError("--out", "is a file; give a folder", value=raw)
+    if not replace:
+        return path
     cwd = Path.cwd().resolve()
     if cwd == path or path in cwd.parents:
         raise ConfigError(

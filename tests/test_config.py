@@ -146,3 +146,45 @@ def test_overrides_index_pipeline_phases():
     assert cfg.pipeline.phases[1].solver.config.max_iter == 7
     with pytest.raises(ConfigError, match="not an index of a list of 2"):
         load("hyl-jump-polish", ["pipeline.5.solver.kind=ipopt"])
+
+
+def test_strict_yaml_allows_merge_keys_and_equal_keys_in_different_mappings():
+    from cimp.core.config import parse_yaml
+
+    text = "base: &b {kind: jump}\ntask:\n  <<: *b\n  kind: jump\nterrain: {kind: flat}\n"
+    assert parse_yaml(text, "x")["task"] == {"kind": "jump"}
+    assert parse_yaml("a: 1\nb: {a: 1}\n", "x") == {"a": 1, "b": {"a": 1}}
+    with pytest.raises(
+        ConfigError, match=r"x:2:1: invalid YAML: duplicate key 'a' \(first at line 1"
+    ):
+        parse_yaml("a: 1\na: 2\n", "x")
+
+
+def test_every_component_float_is_finite():
+    from cimp.contacts.relaxations import Scholtes
+    from cimp.core.component import Params
+
+    class P(Params):
+        x: float = 0.0
+        xs: list[float] = []
+
+    for bad in ({"x": float("inf")}, {"x": float("nan")}, {"xs": [1.0, float("-inf")]}):
+        with pytest.raises(Exception, match="finite"):
+            P(**bad)
+    assert Scholtes(eps=[1e-2, 1e-4]).schedule() == [1e-2, 1e-4]
+    assert Scholtes(eps="1e-3").schedule() == [1e-3]  # YAML reads 1e-3 (no dot) as a string
+    for bad in ([], 0, -1e-4, float("inf"), [1e-2, float("nan")], True):
+        with pytest.raises(ConfigError, match="finite number > 0"):
+            Scholtes(eps=bad)
+
+
+def test_nlp_size_is_estimated_before_building():
+    from cimp.core.config import estimate_variables
+
+    s = load("hyl-jump", ["task.params.N=20"])
+    phase = s.pipeline.phases[0]
+    total, per = estimate_variables(s.robot, s.terrain, phase.dynamics, 20)
+    prob, _, _, _ = phase.problem(s.robot, s.task, s.terrain, phase.create_data())
+    assert (total, per) == (prob.nlp.nx, 10)
+    with pytest.raises(ConfigError, match="task.params.N: .* above the limit of 50,000"):
+        load("hyl-jump", ["task.params.N=5000"])

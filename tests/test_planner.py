@@ -167,7 +167,7 @@ def test_cli_plan_exit_status_on_failure(tmp_path):
         text=True,
         timeout=300,
     )
-    assert r.returncode == 2 and "error:" in r.stderr and "hint" in r.stderr
+    assert r.returncode == 3 and "solver failed:" in r.stderr and "hint" in r.stderr
     assert (tmp_path / "plan.json").is_file()
 
 

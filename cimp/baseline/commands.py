@@ -4,7 +4,8 @@ Prints the highest stance trunk height found by placo (on the ground with the fo
 free, on the ground with the foot where it stands, and on every step top with the foot
 just inside the step's front edge), cimp's own grid search for comparison, and the
 toppra time of the fastest stand-up from the nominal posture to the highest posture
-with the foot held. ``--json`` prints the same as JSON.
+with the foot held. ``--json`` prints the same as JSON. Exit status 0, or 2 when the
+config is refused.
 """
 
 from __future__ import annotations

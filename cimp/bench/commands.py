@@ -1,4 +1,5 @@
-"""``cimp bench table1``."""
+"""``cimp bench table1``. Exit status 0 once the table is written (failed solves are
+rows of the table, not errors), 2 when the arguments are refused."""
 
 from __future__ import annotations
 
@@ -18,12 +19,15 @@ def add_parsers(sub) -> None:
 
 def _cmd_table1(args) -> int:
     from cimp.bench.table1 import TASKS, main
+    from cimp.core.errors import ConfigError
+    from cimp.run import check_out
 
     if args.repeats < 1:
-        raise SystemExit("cimp: error: --repeats must be >= 1")
+        raise ConfigError("--repeats", "must be >= 1", value=args.repeats)
     bad = [t for t in args.tasks or [] if t not in TASKS]
     if bad:
-        raise SystemExit(f"cimp: error: unknown task(s) {bad}; valid: {', '.join(TASKS)}")
+        raise ConfigError("--tasks", f"unknown task(s) {', '.join(bad)}", choices=TASKS)
+    check_out(args.out, replace=False)
     main(
         args.out,
         repeats=args.repeats,
