@@ -138,8 +138,9 @@ class Robot(Component):
     class Config(Params):
         effort_limits: dict[str, Positive] | None = None
         """Joint name -> effort limit overriding the URDF's (N m or N; finite, > 0)."""
-        velocity_limits: dict[str, Positive] | None = None
-        """Joint name -> velocity limit overriding the URDF's (rad/s or m/s; finite, > 0)."""
+        velocity_limits: dict[str, NonNegative] | None = None
+        """Joint name -> velocity limit overriding the URDF's (rad/s or m/s; finite, >= 0:
+        0 locks the joint)."""
         friction: Positive | None = None
         """Friction coefficient overriding the parameter file's (finite, > 0)."""
 
