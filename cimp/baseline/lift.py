@@ -94,7 +94,7 @@ class Lift(WarmStartMap):
                 )
             plan = resample(previous[-1], N, h)
             return np.array([robot.trunk_height(q) for q in plan.q]), None
-        q0, _ = task.initial_state(robot)
+        q0, _ = task.start_state(robot)
         return ballistic_heights(N, h, robot.trunk_height(q0), reach, self._goal(task), self.config)
 
     def _goal(self, task) -> float:
@@ -112,7 +112,7 @@ class Lift(WarmStartMap):
 
         c = self.config
         N, h = problem.N, problem.h
-        q0, _ = task.initial_state(robot)
+        q0, _ = task.start_state(robot)
         feet = {f: robot.frame_position(q0, f) for f in robot.contact_frames}
         xs = {round(float(p[0]), 12) for p in feet.values()}
         top = kinematic_limit(

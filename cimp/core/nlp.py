@@ -71,6 +71,7 @@ class NLPBuilder:
         self._nx = self._np = self._ng = 0
         self._pending: dict[str, list] = {}
         self._hints: dict[str, str] = {}
+        self._fixed: list[tuple[str, str, int]] = []
 
     # -- variables ------------------------------------------------------------------
     def variable(
@@ -118,6 +119,22 @@ class NLPBuilder:
         self._p.append(sym)
         self._p0.append(np.broadcast_to(np.asarray(value, float), (dim,)).copy())
         return sym
+
+    def fix(self, variable: str, knot_index: int, parameter: str) -> None:
+        """Fix the entries of variable block ``variable`` at its ``knot_index``-th knot row to
+        the (physical) value of parameter block ``parameter``: a *parameterized bound*
+        ``lbx = ubx = p[parameter] / scale``, applied by :meth:`NLP.bounds` at every solve.
+
+        The bounds stored in the NLP keep the parameter's default value, so a solver that
+        reads ``nlp.lbx`` / ``nlp.ubx`` directly solves the default problem. Both blocks
+        must exist and have the same dimension."""
+        v, p = self.var_blocks[variable], self.par_blocks[parameter]
+        if v.shape[1] != p.size:
+            raise ValueError(
+                f"parameter {parameter!r} has {p.size} entries, variable {variable!r} "
+                f"{v.shape[1]} per knot"
+            )
+        self._fixed.append((parameter, variable, int(knot_index)))
 
     # -- constraints ----------------------------------------------------------------
     def constraint(
@@ -189,6 +206,11 @@ class NLPBuilder:
                 self._ubg.append(ub)
         self._pending = {}
         cat = lambda parts: np.concatenate(parts) if parts else np.zeros(0)
+        fixed = []
+        for parameter, variable, i in self._fixed:
+            v = self.var_blocks[variable]
+            start = v.rows.start + i * v.shape[1]
+            fixed.append((parameter, slice(start, start + v.shape[1])))
         terms = dict(self._costs)
         f = sum(terms.values()) if terms else ca.SX(0)
         return NLP(
@@ -207,6 +229,7 @@ class NLPBuilder:
             par_blocks=self.par_blocks,
             con_blocks=self.con_blocks,
             cost_terms=terms,
+            fixed=fixed,
         )
 
 
@@ -234,6 +257,8 @@ class NLP:
     con_blocks: dict[str, Block]
     cost_terms: dict[str, ca.SX] = field(default_factory=dict)
     build_time: float = 0.0
+    #: parameterized bounds: (parameter block, variable rows) pairs (see NLPBuilder.fix)
+    fixed: list[tuple[str, slice]] = field(default_factory=list)
 
     @property
     def nx(self) -> int:
@@ -282,6 +307,26 @@ class NLP:
         if missing:
             raise ValueError(f"NLP parameters without a value: {', '.join(missing)}")
         return p
+
+    def bounds(self, p=None) -> tuple[np.ndarray, np.ndarray]:
+        """``(lbx, ubx)`` of a solve with parameter vector ``p``: the stored bounds with every
+        parameterized bound (:meth:`NLPBuilder.fix`) set from ``p`` (scaled units)."""
+        if not self.fixed or p is None:
+            return self.lbx, self.ubx
+        p = np.asarray(p, float).reshape(-1)
+        lbx, ubx = self.lbx.copy(), self.ubx.copy()
+        for parameter, rows in self.fixed:
+            value = p[self.par_blocks[parameter].rows]
+            scale = self._scale(rows)
+            lbx[rows] = ubx[rows] = value / scale
+        return lbx, ubx
+
+    def _scale(self, rows: slice) -> np.ndarray:
+        """Per-entry scale of the variable entries ``rows`` (all within one block)."""
+        for b in self.var_blocks.values():
+            if b.rows.start <= rows.start and rows.stop <= b.rows.stop:
+                return b.scale[rows.start - b.rows.start : rows.stop - b.rows.start]
+        raise ValueError(f"variable rows {rows} span more than one block")
 
     def signature(self) -> tuple:
         """Block layout: equal signatures mean iterates can be exchanged between the NLPs."""

@@ -36,8 +36,9 @@ class PhaseData:
 
 
 def _structure_key(robot, task, terrain) -> str:
-    """Everything a transcribed problem depends on except the task's NLP parameters."""
-    params = task.parameters()
+    """Everything a transcribed problem depends on except the task's NLP parameters and
+    its initial state (both NLP data)."""
+    params = set(task.parameters()) | {"initial_state"}
     structure = {k: v for k, v in task.config.model_dump(mode="json").items() if k not in params}
     return json.dumps(
         [
@@ -98,11 +99,25 @@ class Phase:
             )
         return (*data.problems[key], built)
 
-    def run(self, robot, task, terrain, previous: list, *, data: PhaseData | None = None, log=None):
+    def run(
+        self,
+        robot,
+        task,
+        terrain,
+        previous: list,
+        *,
+        data: PhaseData | None = None,
+        log=None,
+        guess=None,
+        schedule: list[float] | None = None,
+    ):
         """Solve this phase; return its Plan (raises :class:`SolveFailed` keeping the last iterate).
 
         ``data`` is the phase's workspace (:meth:`create_data`); without it the problem is
-        built afresh and dropped afterwards.
+        built afresh and dropped afterwards. ``guess`` (a
+        :class:`~cimp.core.warmstart.Guess` for this phase's NLP) replaces the warm start's,
+        and ``schedule`` the relaxation's eps schedule: a replan from a known iterate
+        solves at the final eps only.
         """
         terrain = self.terrain or terrain
         task = self.task_for(task)
@@ -114,10 +129,12 @@ class Phase:
             log(
                 f"[{self.name}] NLP {nlp.nx} variables, {nlp.ng} constraints, built in {build:.2f} s"
             )
-        guess = self.warmstart.guess(problem, previous, robot, task)
+        if guess is None:
+            guess = self.warmstart.guess(problem, previous, robot, task)
         x0, lam_x, lam_g, level = guess.x0, guess.lam_x0, guess.lam_g0, guess.level
         stats, result, p = [], None, None
-        for i, eps in enumerate(self.relaxation.schedule()):
+        schedule = list(schedule) if schedule is not None else self.relaxation.schedule()
+        for i, eps in enumerate(schedule):
             progress = None
             if log:
 
@@ -155,7 +172,7 @@ class Phase:
             x0, lam_x, lam_g, level = result.x, result.lam_x, result.lam_g, WarmStart.PRIMAL_DUAL
         plan = problem.reconstruct(result.x)
         plan.task = task.describe()
-        plan.eps = float(self.relaxation.schedule()[len(stats) - 1]) * robot.weight
+        plan.eps = float(schedule[len(stats) - 1]) * robot.weight
         plan.solver = stats
         plan.metrics["cost"] = float(result.f)
         plan.metrics["cost_terms"] = _cost_terms(terms, result.x, p)
@@ -164,6 +181,7 @@ class Phase:
             "lam_x": result.lam_x,
             "lam_g": result.lam_g,
             "signature": nlp.signature(),
+            "p": p,
         }
         if not result.status.ok:
             d = diagnose(nlp, result)

@@ -40,7 +40,7 @@ class RecipeContext:
     @classmethod
     def of(cls, robot, task) -> RecipeContext:
         """The context of planning ``task`` with ``robot``."""
-        q0, _ = task.initial_state(robot)
+        q0, _ = task.start_state(robot)
         return cls({f: robot.frame_position(q0, f) for f in robot.contact_frames}, task.N * task.h)
 
 

@@ -133,7 +133,8 @@ class Solver(Component):
         ----------
         nlp : NLP
         x0 : ndarray (nx,)
-            Initial point (scaled units); clipped into the variable bounds.
+            Initial point (scaled units); clipped into the variable bounds
+            (:meth:`~cimp.core.nlp.NLP.bounds` of ``p``).
         p : ndarray (np,)
         lam_x0, lam_g0 : ndarray, optional
             Dual values for a primal-dual warm start.
@@ -148,7 +149,8 @@ class Solver(Component):
             from cimp.core.errors import PluginUnavailableError
 
             raise PluginUnavailableError(f"solver {type(self).__name__} is not available: {why}")
-        x0 = np.clip(np.asarray(x0, float), nlp.lbx, nlp.ubx)
+        lbx, ubx = nlp.bounds(p)  # parameterized bounds (e.g. the initial state) from p
+        x0 = np.clip(np.asarray(x0, float), lbx, ubx)
         if not np.all(np.isfinite(x0)):
             bad = [nlp.locate_variable(i) for i in np.flatnonzero(~np.isfinite(x0))[:5]]
             raise ValueError(f"initial guess has non-finite entries: {', '.join(bad)}")

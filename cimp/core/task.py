@@ -19,9 +19,10 @@ from __future__ import annotations
 from abc import abstractmethod
 from dataclasses import dataclass
 
+import numpy as np
 from pydantic import Field
 
-from cimp.core.component import Component
+from cimp.core.component import Component, Params
 
 
 @dataclass
@@ -36,8 +37,24 @@ class Knot:
     forces: dict
 
 
+class InitialState(Params):
+    """An initial state given as data: configuration ``q`` (nq) and velocity ``v`` (nv,
+    zeros when omitted)."""
+
+    q: list[float]
+    """Configuration at knot 0 (pinocchio order)."""
+    v: list[float] | None = None
+    """Velocity at knot 0 (zeros when omitted)."""
+
+
 class Task(Component):
-    """Base class of tasks. See the module docstring."""
+    """Base class of tasks. See the module docstring.
+
+    The initial state is the task's own (:meth:`initial_state`) unless the config gives
+    one (``initial_state: {q: [...], v: [...]}``); :meth:`start_state` returns whichever
+    applies. Transcriptions take it as NLP data (a parameterized bound at knot 0), so
+    another initial state, like another goal, never rebuilds the NLP.
+    """
 
     group = "tasks"
 
@@ -46,6 +63,8 @@ class Task(Component):
         """Number of knot intervals."""
         h: float = Field(default=0.025, gt=0.0)
         """Knot spacing (s)."""
+        initial_state: InitialState | None = None
+        """The state at knot 0, overriding the task's own (:meth:`Task.initial_state`)."""
 
     @property
     def N(self) -> int:
@@ -64,7 +83,34 @@ class Task(Component):
 
     @abstractmethod
     def initial_state(self, robot):
-        """``(q0, v0)``: the state at knot 0."""
+        """``(q0, v0)``: the task's own state at knot 0 (see :meth:`start_state`)."""
+
+    def start_state(self, robot) -> tuple[np.ndarray, np.ndarray]:
+        """``(q0 (nq,), v0 (nv,))``: the config's ``initial_state`` if given, else
+        :meth:`initial_state`. Raises :class:`~cimp.core.errors.ConfigError` for a state of
+        the wrong size, or a nonzero velocity when knot 0 is in equilibrium."""
+        from cimp.core.errors import ConfigError
+
+        given = self.config.initial_state
+        if given is None:
+            q0, v0 = self.initial_state(robot)
+            return np.asarray(q0, float), np.asarray(v0, float)
+        q0 = np.asarray(given.q, float)
+        v0 = np.zeros(robot.nv) if given.v is None else np.asarray(given.v, float)
+        for name, arr, n in (("q", q0, robot.nq), ("v", v0, robot.nv)):
+            if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+                raise ConfigError(
+                    f"task.params.initial_state.{name}",
+                    f"needs {n} finite entries for robot {robot.name!r}",
+                    value=list(arr.tolist()),
+                )
+        if self.initial_equilibrium and np.any(v0 != 0.0):
+            raise ConfigError(
+                "task.params.initial_state.v",
+                "must be zero: this task starts in equilibrium (at rest before t = 0)",
+                value=v0.tolist(),
+            )
+        return q0, v0
 
     def parameters(self) -> dict[str, float]:
         """NLP parameters of the task with their values."""

@@ -148,7 +148,8 @@ class NlpsolSolver(Solver):
 
     def _run(self, fn, nlp, x0, p, lam_x0, lam_g0, build_time) -> SolveResult:
         name = self.plugin
-        args = {"x0": x0, "p": p, "lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": nlp.lbg, "ubg": nlp.ubg}
+        lbx, ubx = nlp.bounds(p)
+        args = {"x0": x0, "p": p, "lbx": lbx, "ubx": ubx, "lbg": nlp.lbg, "ubg": nlp.ubg}
         if lam_x0 is not None:
             args["lam_x0"] = lam_x0
         if lam_g0 is not None:

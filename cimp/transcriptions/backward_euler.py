@@ -1,9 +1,11 @@
 """Backward Euler with a fixed step, as in the paper (eq. 5-9 and 11-13).
 
 Knots ``k = 0..N`` at ``t = k h``. Every state, control and contact block has one row
-per knot. Knot 0 is the task's initial state (fixed by bounds), by default in
-equilibrium: its dynamics rows use a zero state difference, as if the robot had been at
-rest before (a task starting in mid-air, e.g. a drop, has no dynamics rows at knot 0).
+per knot. Knot 0 is the task's initial state, fixed by *parameterized bounds*: the
+parameter block ``initial.<state block>`` (e.g. ``initial.q``, ``initial.v``) sets the
+knot-0 row of that block at every solve, so another initial state needs no rebuild.
+Knot 0 is by default in equilibrium: its dynamics rows use a zero state difference, as
+if the robot had been at rest before (a task starting in mid-air, e.g. a drop, has no dynamics rows at knot 0).
 For ``k >= 1`` the model's implicit dynamics is evaluated at the end of the interval
 with ``dx = x[k] - x[k-1]`` (the manifold difference for ``q``), e.g. for the full model
 ``q[k-1] - q[k] + h v[k] = 0`` and ``M(q[k]) (v[k] - v[k-1]) + h (c(q[k], v[k]) -
@@ -21,6 +23,9 @@ from cimp.core.nlp import NLPBuilder
 from cimp.core.plan import Plan
 from cimp.core.task import Knot
 from cimp.core.transcription import Problem, Transcription
+
+#: prefix of the parameter blocks holding the initial state (``initial.q``, ``initial.v``)
+INITIAL = "initial."
 
 
 class BackwardEuler(Transcription):
@@ -46,7 +51,7 @@ class BackwardEulerProblem(Problem):
         self.contact_data = contact.create_data(robot, terrain)
         knots = list(range(N + 1))
         b = NLPBuilder(f"{registry.kind_name('dynamics', type(dynamics))}/backward_euler")
-        q0, v0 = task.initial_state(robot)
+        q0, v0 = task.start_state(robot)
         self.q0, self.v0 = q0, v0
         init = dynamics.initial_values(robot, q0, v0)
         self.state_names = [s.name for s in dynamics.state_blocks(robot)]
@@ -78,6 +83,11 @@ class BackwardEulerProblem(Problem):
             )
         eps = b.parameter("eps")
         params = {name: b.parameter(name) for name in task.parameters()}
+        # The initial state is data: one parameter block per state block, fixing that
+        # block's knot-0 row (a parameterized bound; the stored bounds hold the default).
+        for spec in dynamics.state_blocks(robot):
+            b.parameter(INITIAL + spec.name, spec.dim)
+            b.fix(spec.name, 0, INITIAL + spec.name)
 
         col = lambda blocks, k: {n: v[:, k] for n, v in blocks.items()}
         points = []
@@ -119,6 +129,14 @@ class BackwardEulerProblem(Problem):
             h=h,
             transcribe_time=nlp.build_time,
         )
+
+    def params(self, task, *, eps: float) -> np.ndarray:
+        """The NLP parameters of ``task``: eps, the task's parameters and the knot-0 values
+        of every state block at the task's :meth:`~cimp.core.task.Task.start_state`."""
+        q0, v0 = task.start_state(self.robot)
+        init = self.dynamics.initial_values(self.robot, q0, v0)
+        initial = {INITIAL + n: init[n] for n in self.state_names}
+        return self.nlp.params({**task.parameters(), "eps": eps, **initial})
 
     # -- maps ------------------------------------------------------------------------
     def initial_guess(self, plan: Plan) -> np.ndarray:

@@ -15,7 +15,7 @@ def standing_plan(robot, task, terrain_geometry) -> Plan:
     """The initial state held over the whole horizon, the weight shared by the contacts."""
     import pinocchio as pin
 
-    q0, v0 = task.initial_state(robot)
+    q0, v0 = task.start_state(robot)
     N, h = task.N, task.h
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q0)
