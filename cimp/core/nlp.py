@@ -259,6 +259,10 @@ class NLP:
     build_time: float = 0.0
     #: parameterized bounds: (parameter block, variable rows) pairs (see NLPBuilder.fix)
     fixed: list[tuple[str, slice]] = field(default_factory=list)
+    #: stage structure of a stage-wise NLP (None otherwise): per stage ``{x, u, link, path}``,
+    #: the indices of its state and control entries, of its rows linking it to the next
+    #: stage (``x_{k+1} - F(x_k, u_k) = 0``, in the order of ``x_{k+1}``) and of its own rows
+    stages: list[dict] | None = None
 
     @property
     def nx(self) -> int:

@@ -5,7 +5,8 @@ per knot. Knot 0 is the task's initial state, fixed by *parameterized bounds*: t
 parameter block ``initial.<state block>`` (e.g. ``initial.q``, ``initial.v``) sets the
 knot-0 row of that block at every solve, so another initial state needs no rebuild.
 Knot 0 is by default in equilibrium: its dynamics rows use a zero state difference, as
-if the robot had been at rest before (a task starting in mid-air, e.g. a drop, has no dynamics rows at knot 0).
+if the robot had been at rest before (a task starting in mid-air, e.g. a drop, has no
+dynamics rows at knot 0).
 For ``k >= 1`` the model's implicit dynamics is evaluated at the end of the interval
 with ``dx = x[k] - x[k-1]`` (the manifold difference for ``q``), e.g. for the full model
 ``q[k-1] - q[k] + h v[k] = 0`` and ``M(q[k]) (v[k] - v[k-1]) + h (c(q[k], v[k]) -
@@ -15,7 +16,9 @@ sum J_j^T f_j[k] - S^T tau[k]) = 0``, written through one RNEA pass per knot.
 from __future__ import annotations
 
 import time
+from typing import Literal
 
+import casadi as ca
 import numpy as np
 
 from cimp.core import registry
@@ -29,10 +32,27 @@ INITIAL = "initial."
 
 
 class BackwardEuler(Transcription):
-    """The paper's transcription. See the module docstring."""
+    """The paper's transcription. See the module docstring.
+
+    ``layout: stagewise`` emits the same NLP in the form a Riccati-based solver (fatrop)
+    needs: per knot ``k`` a *stage* with states ``x_k = (s_k, prev.s_k)`` for every state
+    block ``s`` and controls ``u_k`` (the knot's other blocks and ``next.s_k``); the
+    stage's constraints are the links ``s_{k+1} = next.s_k``, ``prev.s_{k+1} = s_k``
+    (equalities with an identity on ``x_{k+1}``), then every row of knot ``k`` with
+    ``s_{k-1}`` replaced by ``prev.s_k``. The copies are exact (the links hold at any
+    feasible point), so the plans are those of the block layout; the NLP's
+    :attr:`~cimp.core.nlp.NLP.stages` records the structure.
+    """
+
+    class Config(Transcription.Config):
+        layout: Literal["blocks", "stagewise"] = "blocks"
+        """``blocks``: one block per variable kind (the paper's NLP); ``stagewise``: the
+        same NLP with a stage structure (per knot: states, then controls) for fatrop."""
 
     def transcribe(self, robot, task, terrain, dynamics, contact, relaxation):
-        return BackwardEulerProblem(robot, task, terrain, dynamics, contact, relaxation)
+        return BackwardEulerProblem(
+            robot, task, terrain, dynamics, contact, relaxation, layout=self.config.layout
+        )
 
 
 class BackwardEulerProblem(Problem):
@@ -43,8 +63,9 @@ class BackwardEulerProblem(Problem):
     contact model's numeric evaluators).
     """
 
-    def __init__(self, robot, task, terrain, dynamics, contact, relaxation):
+    def __init__(self, robot, task, terrain, dynamics, contact, relaxation, *, layout="blocks"):
         t0 = time.perf_counter()
+        self.layout = layout
         self.dynamics, self.contact, self.relaxation = dynamics, contact, relaxation
         N, h = task.N, task.h
         self.sym = sym = dynamics.create_data(robot)
@@ -118,7 +139,10 @@ class BackwardEulerProblem(Problem):
                 )
             )
         task.add_to(b, robot, sym, task_knots, params)
-        nlp = b.build()
+        if layout == "stagewise":
+            nlp = _stagewise(b, dynamics.state_blocks(robot), N)
+        else:
+            nlp = b.build()
         nlp.build_time = time.perf_counter() - t0
         super().__init__(
             robot=robot,
@@ -155,6 +179,10 @@ class BackwardEulerProblem(Problem):
         if "tau" in self.nlp.var_blocks and np.all(np.isfinite(plan.tau)):
             values["tau"] = plan.tau
         values["q"] = plan.q
+        if self.layout == "stagewise":
+            for n in self.state_names:
+                values[f"prev.{n}"] = np.vstack([values[n][:1], values[n][:-1]])
+                values[f"next.{n}"] = values[n][1:]
         positions = {f: c.position for f, c in plan.contacts.items()}
         forces = {f: c.force for f, c in plan.contacts.items()}
         values.update(
@@ -196,3 +224,74 @@ class BackwardEulerProblem(Problem):
             friction=robot.friction,
             initial_equilibrium=self.task.initial_equilibrium,
         )
+
+
+def _stagewise(b: NLPBuilder, states, N: int):
+    """Build ``b`` in the stage-wise layout (see :class:`BackwardEuler`)."""
+    knots = list(range(N + 1))
+    for spec in states:
+        lo, hi, scale = spec.lb, spec.ub, spec.scale
+        b.variable(f"prev.{spec.name}", spec.dim, knots=knots, lb=lo, ub=hi, scale=scale)
+        b.variable(f"next.{spec.name}", spec.dim, knots=knots[:-1], lb=lo, ub=hi, scale=scale)
+        b.fix(f"prev.{spec.name}", 0, INITIAL + spec.name)
+    nlp = b.build()
+    x = nlp.x
+
+    def rows(name, i):
+        blk = nlp.var_blocks[name]
+        dim = blk.shape[1]
+        return list(range(blk.rows.start + i * dim, blk.rows.start + (i + 1) * dim))
+
+    names = [s.name for s in states]
+    # Every row of knot k reads s_{k-1} through prev.s_k.
+    g = [nlp.g[i] for i in range(nlp.ng)]
+    row_knot = np.full(nlp.ng, -1)
+    for blk in nlp.con_blocks.values():
+        nk, dim = blk.shape
+        for j in range(nk):
+            k = blk.knots[j] if blk.knots is not None else -1
+            row_knot[blk.rows.start + j * dim : blk.rows.start + (j + 1) * dim] = k
+    for k in range(1, N + 1):
+        old = sum((rows(n, k - 1) for n in names), [])
+        new = sum((rows(f"prev.{n}", k) for n in names), [])
+        idx = np.flatnonzero(row_knot == k)
+        if len(idx):
+            sub = ca.substitute([ca.vertcat(*[g[i] for i in idx])], [x[old]], [x[new]])[0]
+            for j, i in enumerate(idx):
+                g[i] = sub[j]
+    # Links x_{k+1} = (next.s_k, s_k): appended as one block, in x_{k+1}'s order.
+    link, stages = [], []
+    n0 = nlp.ng
+    var_of_knot = {}
+    for name, blk in nlp.var_blocks.items():
+        nk, dim = blk.shape
+        for j in range(nk):
+            k = blk.knots[j] if blk.knots is not None else 0
+            var_of_knot.setdefault(k, {})[name] = list(
+                range(blk.rows.start + j * dim, blk.rows.start + (j + 1) * dim)
+            )
+    for k in knots:
+        xs = sum((rows(n, k) for n in names), []) + sum((rows(f"prev.{n}", k) for n in names), [])
+        us = [i for n, r in var_of_knot[k].items() for i in r if i not in set(xs)]
+        link_rows = []
+        if k < N:
+            nxt = sum((rows(n, k + 1) for n in names), [])
+            nxt += sum((rows(f"prev.{n}", k + 1) for n in names), [])
+            src = sum((rows(f"next.{n}", k) for n in names), []) + sum(
+                (rows(n, k) for n in names), []
+            )
+            for a, c in zip(nxt, src):
+                link_rows.append(n0 + len(link))
+                link.append(x[a] - x[c])
+        path = [int(i) for i in np.flatnonzero(row_knot == k)]
+        stages.append({"x": xs, "u": us, "link": link_rows, "path": path})
+    nlp.g = ca.vertcat(*g, *link)
+    nlp.lbg = np.concatenate([nlp.lbg, np.zeros(len(link))])
+    nlp.ubg = np.concatenate([nlp.ubg, np.zeros(len(link))])
+    from cimp.core.nlp import Block
+
+    nlp.con_blocks["link"] = Block(
+        "link", slice(n0, n0 + len(link)), (len(link), 1), None, None, None, None
+    )
+    nlp.stages = stages
+    return nlp

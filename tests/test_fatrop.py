@@ -1,0 +1,88 @@
+"""The fatrop solver plugin and the stage-wise layout of the backward-Euler transcription."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cimp.core.config import load
+from cimp.solvers.fatrop import Fatrop, _stage_order
+from cimp.testing import check_solver
+
+SHORT = ["task.params.N=20"]
+
+
+def _pipeline(phases):
+    return SHORT + ["recipe=null", f"pipeline={phases}"]
+
+
+STAGEWISE = "{kind: backward_euler, params: {layout: stagewise}}"
+
+
+def test_fatrop_passes_the_solver_conformance_suite():
+    out = check_solver(Fatrop(tol=1.0e-9, constr_viol_tol=1.0e-9))
+    assert out["rosenbrock_error"] < 1e-6 and out["warm_iterations"] <= out["rosenbrock_iterations"]
+
+
+def test_fatrop_is_a_registered_solver():
+    from cimp.core import registry
+
+    assert registry.resolve("solvers", "fatrop", location="solver.kind") is Fatrop
+
+
+@pytest.fixture(scope="module")
+def stagewise():
+    s = load("hyl-jump", _pipeline(f"[{{name: full, transcription: {STAGEWISE}}}]"))
+    phase = s.pipeline.phases[0]
+    data = phase.create_data()
+    prob = phase.problem(s.robot, s.task, s.terrain, data)[0]
+    return s, prob
+
+
+def test_the_stagewise_layout_has_a_valid_stage_structure(stagewise):
+    import casadi as ca
+
+    _, prob = stagewise
+    nlp = prob.nlp
+    perm, gperm, dims = _stage_order(nlp)
+    assert sorted(perm) == list(range(nlp.nx)) and sorted(gperm) == list(range(nlp.ng))
+    assert len(nlp.stages) == prob.N + 1 and dims["nx"][0] == 2 * 6  # (q, v) and their copies
+    J = ca.Function("J", [nlp.x, nlp.p], [ca.jacobian(nlp.g[gperm], nlp.x[perm])])
+    sp = J.sparsity_out(0)
+    rows, cols = np.array(sp.get_triplet())
+    # every row depends only on its own stage's variables and, for the links, on the next
+    # stage's states (through an identity)
+    col_stage = np.repeat(np.arange(len(nlp.stages)), np.add(dims["nx"], dims["nu"]))
+    row_stage = np.repeat(
+        np.arange(len(nlp.stages)), [len(s["link"]) + len(s["path"]) for s in nlp.stages]
+    )
+    assert np.all((col_stage[cols] == row_stage[rows]) | (col_stage[cols] == row_stage[rows] + 1))
+
+
+def test_the_stagewise_layout_gives_the_block_layouts_plan(stagewise):
+
+    s, _ = stagewise
+    plan = s.pipeline.run(s.robot, s.task, s.terrain).plan
+    ref_setup = load("hyl-jump", SHORT)
+    ref = ref_setup.pipeline.run(ref_setup.robot, ref_setup.task, ref_setup.terrain).plan
+    np.testing.assert_allclose(plan.q, ref.q, atol=1e-4)
+    assert plan.metrics["cost"] == pytest.approx(ref.metrics["cost"], rel=1e-5)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="on the generic stage-wise layout (copies of the previous state) the kinematics "
+    "rows are state-only equalities at each stage; fatrop's Riccati recursion regularizes "
+    "them and does not converge on the HyL jump (a layout with the next velocity as the "
+    "control and the kinematics inside the stage link is needed)",
+)
+def test_fatrop_solves_the_hyl_jump_on_the_stagewise_layout():
+    s = load(
+        "hyl-jump",
+        _pipeline(
+            f"[{{name: full, transcription: {STAGEWISE}, "
+            "solver: {kind: fatrop, params: {max_iter: 300}}}]"
+        ),
+    )
+    plan = s.pipeline.run(s.robot, s.task, s.terrain).plan
+    assert plan.solver[0]["status"] == "success"
