@@ -18,7 +18,13 @@ from cimp.core.errors import CimpError
 
 #: modules adding subcommands through ``add_parsers(subparsers)``; each imports its heavy
 #: (possibly optional) dependencies only when its command runs
-EXTRA_COMMANDS: list[str] = ["cimp.bench.commands", "cimp.sim.commands", "cimp.baseline.commands"]
+EXTRA_COMMANDS: list[str] = [
+    "cimp.bench.commands",
+    "cimp.sim.commands",
+    "cimp.baseline.commands",
+    "cimp.cache",
+    "cimp.library",
+]
 
 
 def _cmd_robot(args) -> int:
@@ -114,6 +120,10 @@ def _cmd_plan(args) -> int:
     from cimp.core.config import load
     from cimp.run import plan
 
+    if args.library:
+        from cimp.library import plan_command
+
+        return plan_command(args)
     overrides = list(args.set or [])
     if args.recipe:
         overrides.append(f"recipe={{kind: {args.recipe}}}")  # a recipe brings its own params
@@ -202,6 +212,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--quiet", action="store_true", help="no progress output")
     pl.add_argument("--no-plot", action="store_true", help="skip plot.png")
+    pl.add_argument(
+        "--library", default=None, help="warm-start from the nearest entry of a motion library"
+    )
     pl.set_defaults(fn=_cmd_plan)
 
     c = sub.add_parser("check", help="re-check a plan with pinocchio against the exact terrain")

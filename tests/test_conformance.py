@@ -72,9 +72,15 @@ def test_builtin_relaxations(kind):
     assert out["schedule"] == [1.0e-4]
 
 
+#: solver params of the conformance run: fatrop's defaults (tol 1e-4, the tolerance at which
+#: it converges on contact-implicit plans) are looser than the suite's 1e-6
+SOLVER_PARAMS = {"fatrop": {"tol": 1.0e-9, "constr_viol_tol": 1.0e-9}}
+
+
 @pytest.mark.parametrize("kind", builtin("solvers"))
 def test_builtin_solvers(kind):
-    out = check_solver(build("solvers", {"kind": kind}, "solver"))
+    spec = {"kind": kind, "params": SOLVER_PARAMS.get(kind, {})}
+    out = check_solver(build("solvers", spec, "solver"))
     assert out["rosenbrock_error"] < 1e-6 and out["mpcc_error"] < 1e-6
     assert out["warm_iterations"] <= out["rosenbrock_iterations"]
 

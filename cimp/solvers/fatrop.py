@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 from pydantic import Field
 
+from cimp.core import compiled
 from cimp.core.solver import SolveResult, Status, WarmStart
 from cimp.solvers.nlpsol import NlpsolSolver
 
@@ -92,7 +93,10 @@ class Fatrop(NlpsolSolver):
 
         def build():
             prob = {"x": nlp.x[perm], "p": nlp.p, "f": nlp.f, "g": nlp.g[gperm]}
-            return ca.nlpsol(nlp.name.replace("/", "_") + "_stages", "fatrop", prob, opts)
+            name = nlp.name.replace("/", "_") + "_stages"
+            if compiled.enabled(self.config.compile):
+                return compiled.nlpsol(name, "fatrop", nlp, opts, prob=prob)
+            return ca.nlpsol(name, "fatrop", prob, opts)
 
         fn, build_time = data.get(key, build)
         lbx, ubx = nlp.bounds(p)

@@ -27,6 +27,7 @@ from typing import ClassVar
 import casadi as ca
 import numpy as np
 
+from cimp.core import compiled
 from cimp.core.solver import Solver, SolveResult, Status, WarmStart
 
 
@@ -88,6 +89,11 @@ class NlpsolSolver(Solver):
     multipliers reach the backend) and :attr:`reports_progress`.
     """
 
+    class Config(Solver.Config):
+        compile: bool | None = None
+        """Use compiled NLP functions from the on-disk cache (:mod:`cimp.core.compiled`);
+        ``None`` follows ``$CIMP_COMPILE``."""
+
     #: the casadi nlpsol plugin name (``ipopt``, ``sqpmethod``, ``uno``, ...)
     plugin: ClassVar[str] = ""
     #: whether the plugin calls casadi's ``iteration_callback`` every iteration
@@ -136,9 +142,12 @@ class NlpsolSolver(Solver):
             callback is not None,
         )
         prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
-        fn, build = data.get(
-            key, lambda: ca.nlpsol(nlp.name.replace("/", "_"), self.plugin, prob, opts)
-        )
+        name = nlp.name.replace("/", "_")
+        if compiled.enabled(self.config.compile):
+            build_fn = lambda: compiled.nlpsol(name, self.plugin, nlp, opts)
+        else:
+            build_fn = lambda: ca.nlpsol(name, self.plugin, prob, opts)
+        fn, build = data.get(key, build_fn)
         lam_x0, lam_g0 = self.duals(nlp, lam_x0, lam_g0, warm)
         try:
             return self._run(fn, nlp, x0, p, lam_x0, lam_g0, build)

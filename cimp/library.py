@@ -1,0 +1,295 @@
+"""Motion libraries: checked plans over a grid of tasks, with their primal-dual iterates.
+
+``cimp library build CONFIG --grid task.params.goal_height=0.75:0.95:0.01 --out LIB``
+plans every grid point cold (a :class:`~cimp.planner.Planner` built once), checks each
+plan independently and stores the checked ones. ``cimp plan CONFIG --library LIB`` and
+``Planner(config, library=LIB)`` then warm-start from the nearest entry (the distance of
+:mod:`cimp.planner`: task parameters in their units, initial ``q``, ``0.1 s`` times the
+initial ``v``).
+
+Format (version 1)
+------------------
+``LIB/library.json``::
+
+    {"format": "cimp-motion-library", "version": 1,
+     "config": {...},                  # the validated config the entries were solved with
+     "parameter_names": ["goal_height"],
+     "nlp": {"nx": 510, "ng": 616, "signature": "..."},   # the last phase's NLP layout
+     "grid": {"goal_height": [0.75, ...]},
+     "entries": [{"id": "0000", "task_params": {"goal_height": 0.75},
+                  "initial_state": {"q": [...], "v": [...]},
+                  "status": "success", "iterations": 131, "solve_time": 0.41,
+                  "check": true, "metrics": {...}, "plan": "plans/0000"}],
+     "skipped": [{"task_params": {...}, "reason": "..."}]}
+
+``LIB/iterates.npz`` holds ``x_<id>``, ``lam_x_<id>`` and ``lam_g_<id>`` (the last phase's
+scaled NLP iterate); ``LIB/plans/<id>/`` a ``plan.json`` and ``model.urdf`` that
+``cimp check`` reads. Only plans that passed the check are entries.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cimp.core.errors import ConfigError
+
+FORMAT = "cimp-motion-library"
+VERSION = 1
+
+
+def parse_grid(items: list[str]) -> dict[str, list[float]]:
+    """``task.params.NAME=start:stop:step`` (inclusive) or ``=a,b,c`` -> ``{NAME: values}``."""
+    grid = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError("--grid", "expected task.params.NAME=start:stop:step", value=item)
+        key, spec = item.split("=", 1)
+        if not key.startswith("task.params."):
+            raise ConfigError("--grid", "only task parameters can be gridded", value=key)
+        name = key.removeprefix("task.params.")
+        try:
+            if ":" in spec:
+                start, stop, step = (float(v) for v in spec.split(":"))
+                if step <= 0 or stop < start:
+                    raise ValueError
+                n = int(np.floor((stop - start) / step + 1e-9)) + 1
+                values = [round(start + i * step, 12) for i in range(n)]
+            else:
+                values = [float(v) for v in spec.split(",")]
+        except ValueError:
+            raise ConfigError(
+                f"--grid {key}", "expected start:stop:step with step > 0, or a,b,c", value=spec
+            ) from None
+        grid[name] = values
+    return grid
+
+
+@dataclass
+class Library:
+    """A loaded motion library (see the module docstring)."""
+
+    meta: dict
+    arrays: dict = field(default_factory=dict)
+    path: Path | None = None
+
+    @property
+    def entries(self) -> list[dict]:
+        """The entries' metadata."""
+        return self.meta["entries"]
+
+    @classmethod
+    def load(cls, path) -> Library:
+        """Read ``LIB/library.json`` and ``LIB/iterates.npz``."""
+        path = Path(path)
+        index = path / "library.json"
+        if not index.is_file():
+            raise FileNotFoundError(f"no motion library at {path} (library.json missing)")
+        meta = json.loads(index.read_text())
+        if meta.get("format") != FORMAT or meta.get("version") != VERSION:
+            raise ConfigError(
+                "library",
+                f"unsupported library (expected format {FORMAT!r} version {VERSION})",
+                value=f"{meta.get('format')} {meta.get('version')}",
+            )
+        with np.load(path / "iterates.npz") as data:
+            arrays = {k: np.array(data[k]) for k in data.files}
+        return cls(meta, arrays, path)
+
+    def solutions(self):
+        """The entries as :class:`~cimp.planner.Solution` objects."""
+        from cimp.planner import Solution
+
+        if not hasattr(self, "_solutions"):
+            self._solutions = [
+                Solution(
+                    dict(e["task_params"]),
+                    np.array(e["initial_state"]["q"], float),
+                    np.array(e["initial_state"]["v"], float),
+                    self.arrays[f"x_{e['id']}"],
+                    self.arrays[f"lam_x_{e['id']}"],
+                    self.arrays[f"lam_g_{e['id']}"],
+                    None,
+                )
+                for e in self.entries
+            ]
+        return self._solutions
+
+    def validate_for(self, planner) -> None:
+        """Raise :class:`ConfigError` unless the library was built for ``planner``'s NLP."""
+        nlp = planner.last_problem.nlp
+        sig = _signature(nlp)
+        if self.meta["nlp"]["signature"] != sig or self.meta["parameter_names"] != (
+            planner.parameter_names
+        ):
+            raise ConfigError(
+                "library",
+                "was built for another NLP (robot, task structure, transcription or terrain "
+                "differ); rebuild it with `cimp library build`",
+                value=str(self.path),
+            )
+
+
+def _signature(nlp) -> str:
+    return json.dumps(nlp.signature())
+
+
+def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None) -> Library:
+    """Plan every point of ``grid`` cold, check it and write the library to ``out``."""
+    from cimp.core.errors import SolveFailed
+    from cimp.planner import Planner
+    from cimp.run import write_model
+
+    planner = Planner(config, overrides=overrides)
+    bad = [n for n in grid if n not in planner.parameter_names]
+    if bad:
+        raise ConfigError(
+            f"--grid task.params.{bad[0]}",
+            "is not an NLP parameter of the task",
+            choices=planner.parameter_names,
+        )
+    out = Path(out)
+    (out / "plans").mkdir(parents=True, exist_ok=True)
+    names = list(grid)
+    entries, skipped, arrays = [], [], {}
+    for values in itertools.product(*(grid[n] for n in names)):
+        params = dict(zip(names, values))
+        try:
+            plan = planner.plan(**params)
+        except SolveFailed as exc:
+            skipped.append({"task_params": params, "reason": str(exc)})
+            continue
+        report = planner.check(plan)
+        if not report.passed:
+            skipped.append(
+                {"task_params": params, "reason": "check failed: " + ", ".join(report.failed())}
+            )
+            continue
+        eid = f"{len(entries):04d}"
+        folder = out / "plans" / eid
+        plan.save(folder)
+        write_model(planner.robot, folder / "model.urdf")
+        task = planner.task_for(params)
+        q0, v0 = task.start_state(planner.robot)
+        last = plan.solver[-1]
+        for k in ("x", "lam_x", "lam_g"):
+            arrays[f"{k}_{eid}"] = np.asarray(plan.iterate[k], float)
+        entries.append(
+            {
+                "id": eid,
+                "task_params": {**task.parameters()},
+                "initial_state": {"q": q0.tolist(), "v": v0.tolist()},
+                "status": last["status"],
+                "iterations": sum(s["iterations"] for s in plan.solver),
+                "solve_time": sum(s["solve_time"] for s in plan.solver),
+                "check": True,
+                "metrics": {
+                    k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))
+                },
+                "plan": f"plans/{eid}",
+            }
+        )
+        if log:
+            log(f"entry {eid} {params}: {last['status']}, {entries[-1]['iterations']} it")
+    nlp = planner.last_problem.nlp
+    meta = {
+        "format": FORMAT,
+        "version": VERSION,
+        "config": planner.setup.config.model_dump(mode="json", exclude_none=True),
+        "parameter_names": planner.parameter_names,
+        "nlp": {"nx": nlp.nx, "ng": nlp.ng, "signature": _signature(nlp)},
+        "grid": grid,
+        "entries": entries,
+        "skipped": skipped,
+    }
+    np.savez(out / "iterates.npz", **arrays)
+    (out / "library.json").write_text(json.dumps(meta, indent=1))
+    return Library(meta, arrays, out)
+
+
+# -- command line ----------------------------------------------------------------------------
+def add_parsers(sub) -> None:
+    """Register the ``library`` subcommand."""
+    lib = sub.add_parser("library", help="motion libraries (checked plans over a task grid)")
+    lsub = lib.add_subparsers(dest="library", required=True)
+    b = lsub.add_parser("build", help="plan a grid of tasks and store the checked plans")
+    b.add_argument("config", help="config file or preset name")
+    b.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="task.params.NAME=START:STOP:STEP",
+        help="a task parameter's values (inclusive range, or a,b,c); repeatable",
+    )
+    b.add_argument("--out", required=True, help="library folder")
+    b.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config entry")
+    b.add_argument("--quiet", action="store_true")
+    b.set_defaults(fn=_cmd_build)
+    i = lsub.add_parser("info", help="describe a library")
+    i.add_argument("lib")
+    i.set_defaults(fn=_cmd_info)
+
+
+def _cmd_build(args) -> int:
+    log = None if args.quiet else (lambda s: print(s, flush=True))
+    lib = build(args.config, parse_grid(args.grid), args.out, overrides=args.set or [], log=log)
+    print(
+        f"wrote {args.out}: {len(lib.entries)} entries, {len(lib.meta['skipped'])} skipped "
+        "(failed or not passing the check)"
+    )
+    return 0
+
+
+def _cmd_info(args) -> int:
+    lib = Library.load(args.lib)
+    m = lib.meta
+    print(f"{args.lib}: {FORMAT} v{m['version']}, {len(m['entries'])} entries")
+    print(f"  parameters: {', '.join(m['parameter_names'])}; NLP {m['nlp']['nx']} variables")
+    for e in m["entries"]:
+        print(f"  {e['id']} {e['task_params']} {e['status']} {e['iterations']} it")
+    return 0
+
+
+def plan_command(args) -> int:
+    """``cimp plan CONFIG --library LIB``: a warm replan from the nearest library entry,
+    written like ``cimp plan`` writes (``plan.json``, ``model.urdf``, ``summary.json``)."""
+    import sys
+
+    from cimp.planner import Planner
+    from cimp.run import write_model
+
+    planner = Planner(args.config, library=args.library, overrides=list(args.set or []))
+    plan = planner.replan(**planner.task.parameters())
+    report = planner.check(plan)
+    s = plan.solver[-1]
+    summary = {
+        "status": s["status"],
+        "warm_start": s.get("warm_start"),
+        "warm_distance": s.get("warm_distance"),
+        "iterations": s["iterations"],
+        "solve_time": s["solve_time"],
+        "metrics": {k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))},
+        "check": report.to_dict(),
+        "ok": report.passed and s["status"] in ("success", "acceptable"),
+    }
+    print(
+        f"status: {s['status']}; warm start from the {s.get('warm_start')} entry at distance "
+        f"{s.get('warm_distance', float('nan')):.4f}; {s['iterations']} iterations; "
+        f"solve {s['solve_time']:.3f} s"
+    )
+    print(f"independent check: {'PASS' if report.passed else 'FAIL'}")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        plan.save(out / "plan.json")
+        write_model(planner.robot, out / "model.urdf")
+        (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+        print(f"wrote {out}/plan.json, model.urdf, summary.json")
+    if not summary["ok"]:
+        print("error: the replan failed or did not pass the check", file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,80 @@
+"""Motion libraries: build, round trip, and warm replans from their entries."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import cimp
+from cimp.core.errors import ConfigError
+from cimp.library import Library, build, parse_grid
+
+SHORT = ["task.params.N=20"]
+
+
+@pytest.fixture(scope="module")
+def lib(tmp_path_factory):
+    out = tmp_path_factory.mktemp("lib")
+    return build("hyl-jump", {"goal_height": [0.83, 0.86]}, out, overrides=SHORT), out
+
+
+def test_grid_specs_parse_inclusively_and_refuse_nonsense():
+    assert parse_grid(["task.params.goal_height=0.75:0.95:0.01"])["goal_height"] == [
+        pytest.approx(0.75 + 0.01 * i) for i in range(21)
+    ]
+    assert parse_grid(["task.params.goal_height=0.8,0.9"]) == {"goal_height": [0.8, 0.9]}
+    with pytest.raises(ConfigError, match="task parameters"):
+        parse_grid(["robot.params.x=1:2:1"])
+    with pytest.raises(ConfigError, match="step > 0"):
+        parse_grid(["task.params.goal_height=0.9:0.8:0.01"])
+
+
+def test_a_library_round_trips(lib):
+    built, out = lib
+    meta = json.loads((out / "library.json").read_text())
+    assert meta["format"] == "cimp-motion-library" and meta["version"] == 1
+    loaded = Library.load(out)
+    assert [e["task_params"] for e in loaded.entries] == [
+        {"goal_height": 0.83},
+        {"goal_height": 0.86},
+    ]
+    assert all(e["check"] and e["status"] == "success" for e in loaded.entries)
+    for k, v in built.arrays.items():
+        np.testing.assert_array_equal(loaded.arrays[k], v)
+    sol = loaded.solutions()[0]
+    np.testing.assert_allclose(sol.q0, loaded.entries[0]["initial_state"]["q"])
+    from cimp.cli import main
+
+    assert main(["check", str(out / "plans" / "0000")]) == 0  # entries are checked plans
+
+
+def test_a_replan_from_a_library_entry_converges_and_passes_the_check(lib):
+    _, out = lib
+    planner = cimp.Planner("hyl-jump", overrides=SHORT, library=out)
+    plan = planner.replan(goal_height=0.85)
+    s = plan.solver[0]
+    assert s["warm_start"] == "library" and s["warm_distance"] == pytest.approx(0.01, abs=1e-9)
+    assert s["status"] == "success" and s["iterations"] < 50
+    assert planner.check(plan).passed
+    cold = planner.plan(goal_height=0.85)
+    apex = plan.metrics["apex_trunk_height"]
+    assert abs(apex - cold.metrics["apex_trunk_height"]) < 0.02
+
+
+def test_a_library_of_another_nlp_is_refused(lib):
+    _, out = lib
+    with pytest.raises(ConfigError, match="another NLP"):
+        cimp.Planner("hyl-jump", overrides=["task.params.N=22"], library=out)
+
+
+def test_cimp_plan_with_a_library(lib, tmp_path, capsys):
+    from cimp.cli import main
+
+    _, out = lib
+    args = ["plan", "hyl-jump", "--library", str(out), "--out", str(tmp_path)]
+    assert main(args + ["--set", "task.params.N=20", "--set", "task.params.goal_height=0.84"]) == 0
+    text = capsys.readouterr().out
+    assert "library entry" in text and "PASS" in text
+    assert (tmp_path / "plan.json").is_file() and (tmp_path / "model.urdf").is_file()
