@@ -237,6 +237,16 @@ class Planner:
         """Drop the planner's memory of its own solutions (the library stays)."""
         self._recent.clear()
 
+    @property
+    def recent(self) -> list[Solution]:
+        """The planner's own recent solutions, oldest first (a copy)."""
+        return list(self._recent)
+
+    def remember(self, solution: Solution) -> None:
+        """Add ``solution`` to the planner's memory (e.g. one kept from an earlier plan)."""
+        self._recent.append(solution)
+        del self._recent[: -self.memory]
+
     def _finish(self, plan, task, stats):
         from cimp.analysis.sequence import contact_sequence
 

@@ -1,10 +1,10 @@
-"""``cimp bench table1``."""
+"""``cimp bench table1`` and ``cimp bench speed``."""
 
 from __future__ import annotations
 
 
 def add_parsers(sub) -> None:
-    """Register the ``bench`` subcommand."""
+    """Register the ``bench`` subcommand (``table1``, ``speed``)."""
     b = sub.add_parser("bench", help="run a benchmark")
     bsub = b.add_subparsers(dest="bench", required=True)
     t = bsub.add_parser("table1", help="the paper's Table I: hierarchical vs single over 8 goals")
@@ -14,6 +14,37 @@ def add_parsers(sub) -> None:
     t.add_argument("--tasks", nargs="+", default=None, help="subset of: jump step10 step15")
     t.add_argument("--recipes", nargs="+", default=None, help="recipes besides single")
     t.set_defaults(fn=_cmd_table1)
+    sp = bsub.add_parser("speed", help="cold/warm solve times, library replans, overhead")
+    sp.add_argument("--out", required=True, help="directory for speed.json, speed.md, speed.png")
+    sp.add_argument("--repeats", type=int, default=20, help="solves per series (>= 20 for p90)")
+    sp.add_argument("--sizes", type=int, nargs="+", default=[25, 50, 100], help="horizons N")
+    sp.add_argument(
+        "--compiled-sizes",
+        type=int,
+        nargs="*",
+        default=[25, 50],
+        help="horizons with compiled functions (the first compile of each takes minutes)",
+    )
+    sp.add_argument("--no-library", action="store_true", help="skip the library replans")
+    sp.add_argument("--no-wall", action="store_true", help="skip the `cimp plan` wall time")
+    sp.set_defaults(fn=_cmd_speed)
+
+
+def _cmd_speed(args) -> int:
+    from cimp.bench.speed import main
+
+    if args.repeats < 1:
+        raise SystemExit("cimp: error: --repeats must be >= 1")
+    main(
+        args.out,
+        sizes=args.sizes,
+        repeats=args.repeats,
+        compiled_sizes=args.compiled_sizes,
+        library=not args.no_library,
+        wall=not args.no_wall,
+        log=lambda s: print(s, flush=True),
+    )
+    return 0
 
 
 def _cmd_table1(args) -> int:

@@ -1,0 +1,403 @@
+"""``cimp bench speed``: how fast the HyL jump plans, cold and warm, and what cimp costs.
+
+For each horizon N and solver variant (``ipopt``; ``ipopt`` with compiled functions;
+``fatrop`` on the stage-wise layout) a :class:`~cimp.planner.Planner` is built once and
+
+* **cold**: the goal-0.85 jump planned from the standing guess ``repeats`` times;
+* **warm**: a primal-dual replan at goal 0.85 from the planner's own solution at 0.84;
+
+each time is the solver's wall time of the solve (``solve_time``), with IPOPT's iteration
+count and the time per iteration. The same NLP written directly in casadi
+(``benchmarks/reference_jump.py``) is solved cold in the same loop, alternating with
+cimp's cold solve, as the overhead reference, and so is cimp's own NLP handed straight
+to ``casadi.nlpsol`` with the same options (what cimp's solver and planner layers add).
+A motion library (N = 50, goals 0.80-0.90 every 0.01 m) is built and every entry's goal
+is replanned leave-one-out (from the nearest other entry, 0.01 m away), each plan
+checked and its apex compared with the cold plan's. The wall time of
+``cimp plan hyl-jump`` is measured in a subprocess on a warm cache (``CIMP_COMPILE=1``).
+Results: ``speed.json`` (every time, machine and versions), ``speed.md`` and
+``speed.png`` (solve time against N).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+
+VARIANTS = {
+    "ipopt": [],
+    "ipopt-compiled": ["recipe.params.solver={kind: ipopt, params: {compile: true}}"],
+    "fatrop": [
+        "recipe=null",
+        "pipeline=[{name: full, transcription: {kind: backward_euler, params: {layout: "
+        "stagewise}}, solver: {kind: fatrop, params: {max_iter: 300}}}]",
+    ],
+}
+
+
+def _stats(values):
+    v = [x for x in values if x is not None and np.isfinite(x)]
+    if not v:
+        return {"median": None, "p90": None, "n": 0}
+    return {
+        "median": float(statistics.median(v)),
+        "p90": float(np.percentile(v, 90)),
+        "n": len(v),
+    }
+
+
+def _reference():
+    path = ROOT / "benchmarks" / "reference_jump.py"
+    if not path.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location("reference_jump", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _solve_row(s):
+    it = s["iterations"]
+    t = s["solve_time"]
+    return {
+        "solve_time": t,
+        "iterations": it,
+        "ms_per_iteration": 1e3 * t / it if it else None,
+        "status": s["status"],
+    }
+
+
+def bench_variant(name, N, repeats, *, reference=None, log=None):
+    """Cold and warm solves of one variant at horizon ``N`` (and the reference's cold)."""
+    from cimp.core.errors import SolveFailed
+    from cimp.planner import Planner
+
+    t0 = time.perf_counter()
+    planner = Planner("hyl-jump", overrides=[f"task.params.N={N}", *VARIANTS[name]])
+    build = time.perf_counter() - t0
+    ref_solver = ref_args = None
+    if reference is not None:
+        nlp, ref_args = reference.build(N)
+        ref_solver = reference.solver(nlp)
+    direct = None
+    if reference is not None:
+        # cimp's own NLP handed straight to casadi: what the Planner/Solver layers add
+        import casadi as ca
+
+        from cimp.warmstarts.builtin import Standing
+
+        prob = planner.last_problem
+        nlp = prob.nlp
+        task = planner.task_for({"goal_height": 0.85})
+        p = prob.params(task, eps=planner.pipeline.phases[-1].relaxation.schedule()[-1])
+        lbx, ubx = nlp.bounds(p)
+        x0 = np.clip(Standing().guess(prob, [], planner.robot, task).x0, lbx, ubx)
+        direct = ca.nlpsol(
+            "direct",
+            "ipopt",
+            {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g},
+            {"ipopt": reference.IPOPT, "print_time": False},
+        )
+        direct_args = dict(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+    cold, warm, ref, raw = [], [], [], []
+    for i in range(repeats):
+        planner.forget()
+        try:
+            plan = planner.plan(goal_height=0.85)
+            cold.append(_solve_row(plan.solver[-1]))
+        except SolveFailed as exc:
+            cold.append(_solve_row(exc.plan.solver[-1]))
+        if ref_solver is not None:
+            t = time.perf_counter()
+            ref_solver(**ref_args)
+            st = ref_solver.stats()
+            ref.append(
+                {
+                    "solve_time": time.perf_counter() - t,
+                    "iterations": st["iter_count"],
+                    "status": st["return_status"],
+                }
+            )
+        if direct is not None:
+            t = time.perf_counter()
+            direct(**direct_args)
+            st = direct.stats()
+            raw.append(
+                {
+                    "solve_time": time.perf_counter() - t,
+                    "iterations": st["iter_count"],
+                    "status": st["return_status"],
+                }
+            )
+        if name == "fatrop" and i >= 2:
+            break  # fatrop does not converge on this layout yet: a few runs say so
+    base = None
+    if cold and cold[-1]["status"] in ("success", "acceptable"):
+        planner.forget()
+        planner.plan(goal_height=0.84)
+        base = planner.recent[-1]
+        for _ in range(repeats):
+            planner.forget()
+            planner.remember(base)
+            try:
+                plan = planner.replan(goal_height=0.85)
+                warm.append(_solve_row(plan.solver[-1]))
+            except SolveFailed as exc:
+                warm.append(_solve_row(exc.plan.solver[-1]))
+    out = {
+        "variant": name,
+        "N": N,
+        "build_time": build,
+        "cold": cold,
+        "warm": warm,
+        "reference_cold": ref,
+        "nlpsol_cold": raw,
+    }
+    if log:
+        c, w = _stats([r["solve_time"] for r in cold]), _stats([r["solve_time"] for r in warm])
+        log(
+            f"{name:<15} N={N:<4} cold median {c['median']} s, warm median {w['median']} s "
+            f"(build {build:.2f} s)"
+        )
+    return out
+
+
+def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None):
+    """Leave-one-out replans over a library: each entry's goal from the nearest other entry."""
+    from cimp.library import Library, build
+    from cimp.planner import Planner
+
+    start, stop, step = grid
+    goals = [round(start + i * step, 10) for i in range(int(round((stop - start) / step)) + 1)]
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        lib = build("hyl-jump", {"goal_height": goals}, tmp, overrides=[f"task.params.N={N}"])
+        build_time = time.perf_counter() - t0
+        planner = Planner("hyl-jump", overrides=[f"task.params.N={N}"])
+        rows = []
+        for i, entry in enumerate(lib.entries):
+            others = Library(
+                {**lib.meta, "entries": [e for j, e in enumerate(lib.entries) if j != i]},
+                lib.arrays,
+                lib.path,
+            )
+            planner.library = others
+            goal = entry["task_params"]["goal_height"]
+            for _ in range(repeats):
+                planner.forget()
+                plan = planner.replan(goal_height=goal)
+                s = plan.solver[-1]
+                report = planner.check(plan)
+                rows.append(
+                    {
+                        "goal": goal,
+                        "distance": s.get("warm_distance"),
+                        **_solve_row(s),
+                        "check": report.passed,
+                        "apex": plan.metrics["apex_trunk_height"],
+                        "cold_apex": entry["metrics"]["apex_trunk_height"],
+                    }
+                )
+    out = {
+        "N": N,
+        "goals": goals,
+        "entries": len(lib.entries),
+        "skipped": len(lib.meta["skipped"]),
+        "build_time": build_time,
+        "replans": rows,
+    }
+    if log:
+        t = _stats([r["solve_time"] for r in rows])
+        log(f"library replans: median {t['median']} s, p90 {t['p90']} s over {t['n']}")
+    return out
+
+
+def bench_wall(repeats=3, log=None):
+    """Wall time of ``cimp plan hyl-jump`` in a subprocess with a warm compile cache."""
+    env = {**os.environ, "CIMP_COMPILE": "1"}
+    cmd = [sys.executable, "-m", "cimp.cli", "plan", "hyl-jump", "--quiet"]
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats + 1):  # the first run warms the cache
+            t = time.perf_counter()
+            r = subprocess.run(cmd + ["--out", tmp], env=env, capture_output=True, text=True)
+            dt = time.perf_counter() - t
+            if i > 0:
+                times.append(dt)
+            if r.returncode != 0:
+                return {"error": r.stderr[-500:], "times": times}
+    if log:
+        log(f"cimp plan hyl-jump (warm cache): median {statistics.median(times):.2f} s wall")
+    return {"command": " ".join(cmd[1:]), "times": times}
+
+
+def summarize(results) -> dict:
+    """Medians and p90s of every measured series."""
+    rows = []
+    for r in results["variants"]:
+        row = {"variant": r["variant"], "N": r["N"], "build_time": r["build_time"]}
+        for kind in ("cold", "warm", "reference_cold", "nlpsol_cold"):
+            series = r[kind]
+            ok = [x for x in series if x["status"] in ("success", "acceptable", "Solve_Succeeded")]
+            row[kind] = {
+                **_stats([x["solve_time"] for x in series]),
+                "iterations": _stats([x["iterations"] for x in series])["median"],
+                "ms_per_iteration": _stats(
+                    [1e3 * x["solve_time"] / x["iterations"] for x in series if x["iterations"]]
+                )["median"],
+                "converged": f"{len(ok)}/{len(series)}",
+            }
+        rows.append(row)
+    out = {"rows": rows}
+    lib = results.get("library")
+    if lib:
+        reps = lib["replans"]
+        out["library"] = {
+            **_stats([x["solve_time"] for x in reps]),
+            "iterations": _stats([x["iterations"] for x in reps])["median"],
+            "check_passed": f"{sum(x['check'] for x in reps)}/{len(reps)}",
+            "max_apex_difference": max(abs(x["apex"] - x["cold_apex"]) for x in reps),
+            "distance": _stats([x["distance"] for x in reps])["median"],
+        }
+    wall = results.get("wall")
+    if wall and wall.get("times"):
+        out["wall"] = _stats(wall["times"])
+    return out
+
+
+def _fmt(v, scale=1.0, digits=1):
+    return "–" if v is None else f"{v * scale:.{digits}f}"
+
+
+def markdown(results) -> str:
+    """The tables of ``speed.md``."""
+    s = results["summary"]
+    m = results["machine"]
+    lines = [
+        "# cimp bench speed",
+        "",
+        f"Machine: {m['cpu']}, {m['cores']} cores; {m['platform']}; Python {m['python']}, "
+        f"casadi {m['casadi']}, IPOPT {m['ipopt']}, pinocchio {m['pinocchio']}. "
+        f"Repeats: {results['repeats']}. Times are solver wall times in ms (median / p90).",
+        "",
+        "| variant | N | cold ms (md / p90) | cold it | cold ms/it | warm ms (md / p90) "
+        "| warm it | warm ms/it | converged cold / warm | reference cold ms | ref it "
+        "| cimp / ref | cimp NLP via nlpsol ms | cimp / nlpsol |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in s["rows"]:
+        c, w, ref, raw = r["cold"], r["warm"], r["reference_cold"], r["nlpsol_cold"]
+        ratio = f"{c['median'] / ref['median']:.2f}" if c["median"] and ref["median"] else "–"
+        ratio2 = f"{c['median'] / raw['median']:.2f}" if c["median"] and raw["median"] else "–"
+        lines.append(
+            f"| {r['variant']} | {r['N']} | {_fmt(c['median'], 1e3)} / {_fmt(c['p90'], 1e3)} "
+            f"| {_fmt(c['iterations'], 1, 0)} | {_fmt(c['ms_per_iteration'], 1, 2)} "
+            f"| {_fmt(w['median'], 1e3)} / {_fmt(w['p90'], 1e3)} | {_fmt(w['iterations'], 1, 0)} "
+            f"| {_fmt(w['ms_per_iteration'], 1, 2)} | {c['converged']} / {w['converged']} "
+            f"| {_fmt(ref['median'], 1e3)} | {_fmt(ref['iterations'], 1, 0)} | {ratio} "
+            f"| {_fmt(raw['median'], 1e3)} | {ratio2} |"
+        )
+    lib = s.get("library")
+    if lib:
+        lines += [
+            "",
+            f"Library replans (N = {results['library']['N']}, entries every 0.01 m over "
+            f"{results['library']['goals'][0]}-{results['library']['goals'][-1]} m, each goal "
+            "replanned from the nearest other entry): "
+            f"median {_fmt(lib['median'], 1e3)} ms, p90 {_fmt(lib['p90'], 1e3)} ms, "
+            f"{_fmt(lib['iterations'], 1, 0)} iterations (median), check passed "
+            f"{lib['check_passed']}, largest apex difference to the cold plan "
+            f"{_fmt(lib['max_apex_difference'], 100, 2)} cm.",
+        ]
+    if "wall" in s:
+        lines += [
+            "",
+            f"`cimp plan hyl-jump` on a warm cache (CIMP_COMPILE=1): median "
+            f"{s['wall']['median']:.2f} s wall over {s['wall']['n']} runs.",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def plot(results, path) -> Path:
+    """Median solve time against N, cold and warm, per variant (log-log)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    rows = results["summary"]["rows"]
+    for variant in dict.fromkeys(r["variant"] for r in rows):
+        sub = [r for r in rows if r["variant"] == variant]
+        for kind, ls in (("cold", "-"), ("warm", "--")):
+            pts = [(r["N"], r[kind]["median"]) for r in sub if r[kind]["median"]]
+            if pts:
+                n, t = zip(*pts)
+                ax.plot(n, 1e3 * np.array(t), ls, marker="o", label=f"{variant} {kind}")
+    ref = [(r["N"], r["reference_cold"]["median"]) for r in rows if r["reference_cold"]["median"]]
+    if ref:
+        n, t = zip(*ref)
+        ax.plot(n, 1e3 * np.array(t), ":", marker="s", color="k", label="casadi reference cold")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("N (knot intervals)")
+    ax.set_ylabel("solve time [ms] (median)")
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def main(
+    out,
+    *,
+    sizes=(25, 50, 100),
+    repeats=20,
+    variants=("ipopt", "ipopt-compiled", "fatrop"),
+    compiled_sizes=(25, 50),
+    library=True,
+    wall=True,
+    log=None,
+) -> dict:
+    """Run the benchmark and write ``speed.json``, ``speed.md`` and ``speed.png`` to ``out``."""
+    from cimp.bench.machine import machine_info
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    reference = _reference()
+    results = {"machine": machine_info(), "repeats": repeats, "variants": []}
+    for N in sizes:
+        for name in variants:
+            if name == "ipopt-compiled" and N not in compiled_sizes:
+                continue
+            ref = reference if name == "ipopt" else None
+            results["variants"].append(bench_variant(name, N, repeats, reference=ref, log=log))
+            _write(out, results)
+    if library:
+        results["library"] = bench_library(log=log)
+    if wall:
+        results["wall"] = bench_wall(log=log)
+    results["wall_time"] = time.perf_counter() - t0
+    _write(out, results)
+    plot(results, out / "speed.png")
+    return results
+
+
+def _write(out: Path, results: dict) -> None:
+    results["summary"] = summarize(results)
+    (out / "speed.json").write_text(json.dumps(results, indent=1, default=str))
+    (out / "speed.md").write_text(markdown(results))
