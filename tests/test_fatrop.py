@@ -46,7 +46,8 @@ def test_the_stagewise_layout_has_a_valid_stage_structure(stagewise):
     nlp = prob.nlp
     perm, gperm, dims = _stage_order(nlp)
     assert sorted(perm) == list(range(nlp.nx)) and sorted(gperm) == list(range(nlp.ng))
-    assert len(nlp.stages) == prob.N + 1 and dims["nx"][0] == 2 * 6  # (q, v) and their copies
+    assert len(nlp.stages) == prob.N + 1 and dims["nx"] == [6] * (prob.N + 1)  # q, v
+    assert dims["nu"][-1] == 0 and dims["ng"][-1] == 0  # the last stage holds x_N only
     J = ca.Function("J", [nlp.x, nlp.p], [ca.jacobian(nlp.g[gperm], nlp.x[perm])])
     sp = J.sparsity_out(0)
     rows, cols = np.array(sp.get_triplet())
@@ -71,10 +72,9 @@ def test_the_stagewise_layout_gives_the_block_layouts_plan(stagewise):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="on the generic stage-wise layout (copies of the previous state) the kinematics "
-    "rows are state-only equalities at each stage; fatrop's Riccati recursion regularizes "
-    "them and does not converge on the HyL jump (a layout with the next velocity as the "
-    "control and the kinematics inside the stage link is needed)",
+    reason="fatrop regularizes the stage Hessians of the complementarity rows heavily "
+    "(log10 of its regularization 0.1-0.9 at every iteration) and creeps: after 300-400 "
+    "iterations its cost is still ~1.6 where IPOPT's optimum is 0.78 (N = 25)",
 )
 def test_fatrop_solves_the_hyl_jump_on_the_stagewise_layout():
     s = load(

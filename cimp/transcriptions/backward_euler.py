@@ -35,13 +35,14 @@ class BackwardEuler(Transcription):
     """The paper's transcription. See the module docstring.
 
     ``layout: stagewise`` emits the same NLP in the form a Riccati-based solver (fatrop)
-    needs: per knot ``k`` a *stage* with states ``x_k = (s_k, prev.s_k)`` for every state
-    block ``s`` and controls ``u_k`` (the knot's other blocks and ``next.s_k``); the
-    stage's constraints are the links ``s_{k+1} = next.s_k``, ``prev.s_{k+1} = s_k``
-    (equalities with an identity on ``x_{k+1}``), then every row of knot ``k`` with
-    ``s_{k-1}`` replaced by ``prev.s_k``. The copies are exact (the links hold at any
-    feasible point), so the plans are those of the block layout; the NLP's
-    :attr:`~cimp.core.nlp.NLP.stages` records the structure.
+    needs: stage ``k < N`` has the states ``x_k`` of knot ``k`` and as controls ``u_k`` a
+    copy ``next.s_k`` of every state block of knot ``k + 1`` with that knot's other
+    variables (stage 0 also holds knot 0's); its rows are the links ``s_{k+1} - next.s_k =
+    0`` (an identity on ``x_{k+1}``), then every row of knot ``k + 1`` (stage 0: of knots 0
+    and 1), reading ``s_{k+1}`` through ``next.s_k``, as does the cost. Stage ``N`` holds
+    ``x_N`` only. The copies are exact (the links hold at any feasible point), so the
+    plans are those of the block layout; :attr:`~cimp.core.nlp.NLP.stages` records the
+    structure.
     """
 
     class Config(Transcription.Config):
@@ -181,7 +182,6 @@ class BackwardEulerProblem(Problem):
         values["q"] = plan.q
         if self.layout == "stagewise":
             for n in self.state_names:
-                values[f"prev.{n}"] = np.vstack([values[n][:1], values[n][:-1]])
                 values[f"next.{n}"] = values[n][1:]
         positions = {f: c.position for f, c in plan.contacts.items()}
         forces = {f: c.force for f, c in plan.contacts.items()}
@@ -228,68 +228,82 @@ class BackwardEulerProblem(Problem):
 
 def _stagewise(b: NLPBuilder, states, N: int):
     """Build ``b`` in the stage-wise layout (see :class:`BackwardEuler`)."""
+    from cimp.core.nlp import Block
+
     knots = list(range(N + 1))
     for spec in states:
-        lo, hi, scale = spec.lb, spec.ub, spec.scale
-        b.variable(f"prev.{spec.name}", spec.dim, knots=knots, lb=lo, ub=hi, scale=scale)
-        b.variable(f"next.{spec.name}", spec.dim, knots=knots[:-1], lb=lo, ub=hi, scale=scale)
-        b.fix(f"prev.{spec.name}", 0, INITIAL + spec.name)
+        b.variable(
+            f"next.{spec.name}",
+            spec.dim,
+            knots=knots[:-1],
+            lb=spec.lb,
+            ub=spec.ub,
+            scale=spec.scale,
+        )
     nlp = b.build()
     x = nlp.x
+    names = [s.name for s in states]
 
     def rows(name, i):
         blk = nlp.var_blocks[name]
         dim = blk.shape[1]
         return list(range(blk.rows.start + i * dim, blk.rows.start + (i + 1) * dim))
 
-    names = [s.name for s in states]
-    # Every row of knot k reads s_{k-1} through prev.s_k.
-    g = [nlp.g[i] for i in range(nlp.ng)]
-    row_knot = np.full(nlp.ng, -1)
+    row_knot = np.zeros(nlp.ng, dtype=int)  # rows without a knot go to stage 0
     for blk in nlp.con_blocks.values():
         nk, dim = blk.shape
         for j in range(nk):
-            k = blk.knots[j] if blk.knots is not None else -1
+            k = blk.knots[j] if blk.knots is not None else 0
             row_knot[blk.rows.start + j * dim : blk.rows.start + (j + 1) * dim] = k
-    for k in range(1, N + 1):
-        old = sum((rows(n, k - 1) for n in names), [])
-        new = sum((rows(f"prev.{n}", k) for n in names), [])
+    # The rows of knot k >= 1 read s_k through next.s_{k-1} (s_{k-1} stays: it is x_{k-1});
+    # the cost reads every s_k so (its terms are per knot).
+    g = [nlp.g[i] for i in range(nlp.ng)]
+    for k in knots[1:]:
         idx = np.flatnonzero(row_knot == k)
-        if len(idx):
-            sub = ca.substitute([ca.vertcat(*[g[i] for i in idx])], [x[old]], [x[new]])[0]
-            for j, i in enumerate(idx):
-                g[i] = sub[j]
-    # Links x_{k+1} = (next.s_k, s_k): appended as one block, in x_{k+1}'s order.
+        if not len(idx):
+            continue
+        cur = sum((rows(n, k) for n in names), [])
+        nxt = sum((rows(f"next.{n}", k - 1) for n in names), [])
+        sub = ca.substitute([ca.vertcat(*[g[i] for i in idx])], [x[cur]], [x[nxt]])[0]
+        for j, i in enumerate(idx):
+            g[i] = sub[j]
+    old = sum((rows(n, k) for k in knots[1:] for n in names), [])
+    new = sum((rows(f"next.{n}", k - 1) for k in knots[1:] for n in names), [])
+    f = ca.substitute([nlp.f], [x[old]], [x[new]])[0]
     link, stages = [], []
     n0 = nlp.ng
-    var_of_knot = {}
+    var_knot = {}
     for name, blk in nlp.var_blocks.items():
         nk, dim = blk.shape
         for j in range(nk):
             k = blk.knots[j] if blk.knots is not None else 0
-            var_of_knot.setdefault(k, {})[name] = list(
-                range(blk.rows.start + j * dim, blk.rows.start + (j + 1) * dim)
-            )
+            var_knot.setdefault(k, []).append((name, rows(name, j)))
     for k in knots:
-        xs = sum((rows(n, k) for n in names), []) + sum((rows(f"prev.{n}", k) for n in names), [])
-        us = [i for n, r in var_of_knot[k].items() for i in r if i not in set(xs)]
-        link_rows = []
+        xs = sum((rows(n, k) for n in names), [])
+        own = lambda kk: [
+            i
+            for name, r in var_knot.get(kk, [])
+            if name not in names and not name.startswith("next.")
+            for i in r
+        ]
+        us, lk, path = [], [], []
+        if k == 0:
+            us += own(0)
+            path += [int(i) for i in np.flatnonzero(row_knot == 0)]
         if k < N:
-            nxt = sum((rows(n, k + 1) for n in names), [])
-            nxt += sum((rows(f"prev.{n}", k + 1) for n in names), [])
-            src = sum((rows(f"next.{n}", k) for n in names), []) + sum(
-                (rows(n, k) for n in names), []
-            )
-            for a, c in zip(nxt, src):
-                link_rows.append(n0 + len(link))
+            us += sum((rows(f"next.{n}", k) for n in names), []) + own(k + 1)
+            for a, c in zip(
+                sum((rows(n, k + 1) for n in names), []),
+                sum((rows(f"next.{n}", k) for n in names), []),
+            ):
+                lk.append(n0 + len(link))
                 link.append(x[a] - x[c])
-        path = [int(i) for i in np.flatnonzero(row_knot == k)]
-        stages.append({"x": xs, "u": us, "link": link_rows, "path": path})
+            path += [int(i) for i in np.flatnonzero(row_knot == k + 1)]
+        stages.append({"x": xs, "u": us, "link": lk, "path": path})
     nlp.g = ca.vertcat(*g, *link)
+    nlp.f = f
     nlp.lbg = np.concatenate([nlp.lbg, np.zeros(len(link))])
     nlp.ubg = np.concatenate([nlp.ubg, np.zeros(len(link))])
-    from cimp.core.nlp import Block
-
     nlp.con_blocks["link"] = Block(
         "link", slice(n0, n0 + len(link)), (len(link), 1), None, None, None, None
     )
