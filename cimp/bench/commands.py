@@ -25,6 +25,9 @@ def add_parsers(sub) -> None:
         default=[25, 50],
         help="horizons with compiled functions (the first compile of each takes minutes)",
     )
+    sp.add_argument(
+        "--reference-repeats", type=int, default=5, help="cold solves of the two references"
+    )
     sp.add_argument("--no-library", action="store_true", help="skip the library replans")
     sp.add_argument("--no-wall", action="store_true", help="skip the `cimp plan` wall time")
     sp.set_defaults(fn=_cmd_speed)
@@ -40,6 +43,7 @@ def _cmd_speed(args) -> int:
         sizes=args.sizes,
         repeats=args.repeats,
         compiled_sizes=args.compiled_sizes,
+        reference_repeats=args.reference_repeats,
         library=not args.no_library,
         wall=not args.no_wall,
         log=lambda s: print(s, flush=True),

@@ -78,8 +78,10 @@ def _solve_row(s):
     }
 
 
-def bench_variant(name, N, repeats, *, reference=None, log=None):
-    """Cold and warm solves of one variant at horizon ``N`` (and the reference's cold)."""
+def bench_variant(name, N, repeats, *, reference=None, reference_repeats=5, log=None):
+    """Cold and warm solves of one variant at horizon ``N``; the reference's cold solves
+    (and cimp's NLP through ``casadi.nlpsol``) alternate with the first
+    ``reference_repeats`` of cimp's."""
     from cimp.core.errors import SolveFailed
     from cimp.planner import Planner
 
@@ -118,7 +120,7 @@ def bench_variant(name, N, repeats, *, reference=None, log=None):
             cold.append(_solve_row(plan.solver[-1]))
         except SolveFailed as exc:
             cold.append(_solve_row(exc.plan.solver[-1]))
-        if ref_solver is not None:
+        if ref_solver is not None and i < reference_repeats:
             t = time.perf_counter()
             ref_solver(**ref_args)
             st = ref_solver.stats()
@@ -129,7 +131,7 @@ def bench_variant(name, N, repeats, *, reference=None, log=None):
                     "status": st["return_status"],
                 }
             )
-        if direct is not None:
+        if direct is not None and i < reference_repeats:
             t = time.perf_counter()
             direct(**direct_args)
             st = direct.stats()
@@ -289,7 +291,9 @@ def markdown(results) -> str:
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores; {m['platform']}; Python {m['python']}, "
         f"casadi {m['casadi']}, IPOPT {m['ipopt']}, pinocchio {m['pinocchio']}. "
-        f"Repeats: {results['repeats']}. Times are solver wall times in ms (median / p90).",
+        f"Repeats: {results['repeats']} (the two references: {results['reference_repeats']}, "
+        "alternating with cimp's first cold solves). Times are solver wall times in ms "
+        "(median / p90).",
         "",
         "| variant | N | cold ms (md / p90) | cold it | cold ms/it | warm ms (md / p90) "
         "| warm it | warm ms/it | converged cold / warm | reference cold ms | ref it "
@@ -370,6 +374,7 @@ def main(
     compiled_sizes=(25, 50),
     library=True,
     wall=True,
+    reference_repeats=5,
     log=None,
 ) -> dict:
     """Run the benchmark and write ``speed.json``, ``speed.md`` and ``speed.png`` to ``out``."""
@@ -379,13 +384,22 @@ def main(
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     reference = _reference()
-    results = {"machine": machine_info(), "repeats": repeats, "variants": []}
+    results = {
+        "machine": machine_info(),
+        "repeats": repeats,
+        "reference_repeats": reference_repeats,
+        "variants": [],
+    }
     for N in sizes:
         for name in variants:
             if name == "ipopt-compiled" and N not in compiled_sizes:
                 continue
             ref = reference if name == "ipopt" else None
-            results["variants"].append(bench_variant(name, N, repeats, reference=ref, log=log))
+            results["variants"].append(
+                bench_variant(
+                    name, N, repeats, reference=ref, reference_repeats=reference_repeats, log=log
+                )
+            )
             _write(out, results)
     if library:
         results["library"] = bench_library(log=log)
