@@ -86,8 +86,10 @@ def test_cache_info_and_clear(cache, tmp_path, monkeypatch, capsys):
 
     (cache / "nlp").mkdir(exist_ok=True)
     (cache / "nlp" / ("0" * 64 + ".so")).write_bytes(b"x" * 10)
+    (cache / "nlp" / ".build-interrupted").mkdir()
     assert main(["cache", "info"]) == 0
     assert str(cache) in capsys.readouterr().out
     assert main(["cache", "clear"]) == 0
     assert "removed" in capsys.readouterr().out
     assert not (cache / "nlp" / ("0" * 64 + ".so")).exists()
+    assert not (cache / "nlp" / ".build-interrupted").exists()

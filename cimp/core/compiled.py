@@ -160,9 +160,14 @@ def entries() -> list[dict]:
 
 
 def clear() -> int:
-    """Remove every cached library; return how many were removed."""
+    """Remove every cached library (and build folders left by interrupted compiles);
+    return how many libraries were removed."""
     n = 0
     for e in entries():
         Path(e["path"]).unlink(missing_ok=True)
         n += 1
+    folder = cache_dir() / "nlp"
+    if folder.is_dir():
+        for stale in folder.glob(".build-*"):
+            shutil.rmtree(stale, ignore_errors=True)
     return n
