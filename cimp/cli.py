@@ -40,6 +40,8 @@ EXTRA_COMMANDS: list[str] = [
     "cimp.sim.commands",
     "cimp.baseline.commands",
     "cimp.sweep.commands",
+    "cimp.cache",
+    "cimp.library",
 ]
 
 
@@ -140,6 +142,10 @@ def _cmd_plan(args) -> int:
     from cimp.core.solver import allow_unsafe_solver_options
     from cimp.run import plan  # checks and locks --out before the solve
 
+    if args.library:
+        from cimp.library import plan_command
+
+        return plan_command(args)
     data = load_raw(args.config)
     if args.recipe:
         data, note = with_recipe(data, args.recipe)
@@ -249,6 +255,9 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="pass solver options that are not on the allow-list of options known to be safe "
         "(they may compile and run code, load libraries, write files); only for configs you trust",
+    )
+    pl.add_argument(
+        "--library", default=None, help="warm-start from the nearest entry of a motion library"
     )
     pl.set_defaults(fn=_cmd_plan)
 

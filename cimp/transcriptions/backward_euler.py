@@ -1,9 +1,12 @@
 """Backward Euler with a fixed step, as in the paper (eq. 5-9 and 11-13).
 
 Knots ``k = 0..N`` at ``t = k h``. Every state, control and contact block has one row
-per knot. Knot 0 is the task's initial state (fixed by bounds), by default in
-equilibrium: its dynamics rows use a zero state difference, as if the robot had been at
-rest before (a task starting in mid-air, e.g. a drop, has no dynamics rows at knot 0).
+per knot. Knot 0 is the task's initial state, fixed by *parameterized bounds*: the
+parameter block ``initial.<state block>`` (e.g. ``initial.q``, ``initial.v``) sets the
+knot-0 row of that block at every solve, so another initial state needs no rebuild.
+Knot 0 is by default in equilibrium: its dynamics rows use a zero state difference, as
+if the robot had been at rest before (a task starting in mid-air, e.g. a drop, has no
+dynamics rows at knot 0).
 For ``k >= 1`` the model's implicit dynamics is evaluated at the end of the interval
 with ``dx = x[k] - x[k-1]`` (the manifold difference for ``q``), e.g. for the full model
 ``q[k-1] - q[k] + h v[k] = 0`` and ``M(q[k]) (v[k] - v[k-1]) + h (c(q[k], v[k]) -
@@ -13,7 +16,9 @@ sum J_j^T f_j[k] - S^T tau[k]) = 0``, written through one RNEA pass per knot.
 from __future__ import annotations
 
 import time
+from typing import Literal
 
+import casadi as ca
 import numpy as np
 
 from cimp.core import registry
@@ -22,12 +27,33 @@ from cimp.core.plan import Plan
 from cimp.core.task import Knot
 from cimp.core.transcription import Problem, Transcription
 
+#: prefix of the parameter blocks holding the initial state (``initial.q``, ``initial.v``)
+INITIAL = "initial."
+
 
 class BackwardEuler(Transcription):
-    """The paper's transcription. See the module docstring."""
+    """The paper's transcription. See the module docstring.
+
+    ``layout: stagewise`` emits the same NLP in the form a Riccati-based solver (fatrop)
+    needs: stage ``k < N`` has the states ``x_k`` of knot ``k`` and as controls ``u_k`` a
+    copy ``next.s_k`` of every state block of knot ``k + 1`` with that knot's other
+    variables (stage 0 also holds knot 0's); its rows are the links ``s_{k+1} - next.s_k =
+    0`` (an identity on ``x_{k+1}``), then every row of knot ``k + 1`` (stage 0: of knots 0
+    and 1), reading ``s_{k+1}`` through ``next.s_k``, as does the cost. Stage ``N`` holds
+    ``x_N`` only. The copies are exact (the links hold at any feasible point), so the
+    plans are those of the block layout; :attr:`~cimp.core.nlp.NLP.stages` records the
+    structure.
+    """
+
+    class Config(Transcription.Config):
+        layout: Literal["blocks", "stagewise"] = "blocks"
+        """``blocks``: one block per variable kind (the paper's NLP); ``stagewise``: the
+        same NLP with a stage structure (per knot: states, then controls) for fatrop."""
 
     def transcribe(self, robot, task, terrain, dynamics, contact, relaxation):
-        return BackwardEulerProblem(robot, task, terrain, dynamics, contact, relaxation)
+        return BackwardEulerProblem(
+            robot, task, terrain, dynamics, contact, relaxation, layout=self.config.layout
+        )
 
 
 class BackwardEulerProblem(Problem):
@@ -38,15 +64,16 @@ class BackwardEulerProblem(Problem):
     contact model's numeric evaluators).
     """
 
-    def __init__(self, robot, task, terrain, dynamics, contact, relaxation):
+    def __init__(self, robot, task, terrain, dynamics, contact, relaxation, *, layout="blocks"):
         t0 = time.perf_counter()
+        self.layout = layout
         self.dynamics, self.contact, self.relaxation = dynamics, contact, relaxation
         N, h = task.N, task.h
         self.sym = sym = dynamics.create_data(robot)
         self.contact_data = contact.create_data(robot, terrain)
         knots = list(range(N + 1))
         b = NLPBuilder(f"{registry.kind_name('dynamics', type(dynamics))}/backward_euler")
-        q0, v0 = task.initial_state(robot)
+        q0, v0 = task.start_state(robot)
         self.q0, self.v0 = q0, v0
         init = dynamics.initial_values(robot, q0, v0)
         self.state_names = [s.name for s in dynamics.state_blocks(robot)]
@@ -78,6 +105,11 @@ class BackwardEulerProblem(Problem):
             )
         eps = b.parameter("eps")
         params = {name: b.parameter(name) for name in task.parameters()}
+        # The initial state is data: one parameter block per state block, fixing that
+        # block's knot-0 row (a parameterized bound; the stored bounds hold the default).
+        for spec in dynamics.state_blocks(robot):
+            b.parameter(INITIAL + spec.name, spec.dim)
+            b.fix(spec.name, 0, INITIAL + spec.name)
 
         col = lambda blocks, k: {n: v[:, k] for n, v in blocks.items()}
         points = []
@@ -108,7 +140,10 @@ class BackwardEulerProblem(Problem):
                 )
             )
         task.add_to(b, robot, sym, task_knots, params)
-        nlp = b.build()
+        if layout == "stagewise":
+            nlp = _stagewise(b, dynamics.state_blocks(robot), N)
+        else:
+            nlp = b.build()
         nlp.build_time = time.perf_counter() - t0
         super().__init__(
             robot=robot,
@@ -119,6 +154,14 @@ class BackwardEulerProblem(Problem):
             h=h,
             transcribe_time=nlp.build_time,
         )
+
+    def params(self, task, *, eps: float) -> np.ndarray:
+        """The NLP parameters of ``task``: eps, the task's parameters and the knot-0 values
+        of every state block at the task's :meth:`~cimp.core.task.Task.start_state`."""
+        q0, v0 = task.start_state(self.robot)
+        init = self.dynamics.initial_values(self.robot, q0, v0)
+        initial = {INITIAL + n: init[n] for n in self.state_names}
+        return self.nlp.params({**task.parameters(), "eps": eps, **initial})
 
     # -- maps ------------------------------------------------------------------------
     def initial_guess(self, plan: Plan) -> np.ndarray:
@@ -137,6 +180,9 @@ class BackwardEulerProblem(Problem):
         if "tau" in self.nlp.var_blocks and np.all(np.isfinite(plan.tau)):
             values["tau"] = plan.tau
         values["q"] = plan.q
+        if self.layout == "stagewise":
+            for n in self.state_names:
+                values[f"next.{n}"] = values[n][1:]
         positions = {f: c.position for f, c in plan.contacts.items()}
         forces = {f: c.force for f, c in plan.contacts.items()}
         values.update(
@@ -178,3 +224,88 @@ class BackwardEulerProblem(Problem):
             friction=robot.friction,
             initial_equilibrium=self.task.initial_equilibrium,
         )
+
+
+def _stagewise(b: NLPBuilder, states, N: int):
+    """Build ``b`` in the stage-wise layout (see :class:`BackwardEuler`)."""
+    from cimp.core.nlp import Block
+
+    knots = list(range(N + 1))
+    for spec in states:
+        b.variable(
+            f"next.{spec.name}",
+            spec.dim,
+            knots=knots[:-1],
+            lb=spec.lb,
+            ub=spec.ub,
+            scale=spec.scale,
+        )
+    nlp = b.build()
+    x = nlp.x
+    names = [s.name for s in states]
+
+    def rows(name, i):
+        blk = nlp.var_blocks[name]
+        dim = blk.shape[1]
+        return list(range(blk.rows.start + i * dim, blk.rows.start + (i + 1) * dim))
+
+    row_knot = np.zeros(nlp.ng, dtype=int)  # rows without a knot go to stage 0
+    for blk in nlp.con_blocks.values():
+        nk, dim = blk.shape
+        for j in range(nk):
+            k = blk.knots[j] if blk.knots is not None else 0
+            row_knot[blk.rows.start + j * dim : blk.rows.start + (j + 1) * dim] = k
+    # The rows of knot k >= 1 read s_k through next.s_{k-1} (s_{k-1} stays: it is x_{k-1});
+    # the cost reads every s_k so (its terms are per knot).
+    g = [nlp.g[i] for i in range(nlp.ng)]
+    for k in knots[1:]:
+        idx = np.flatnonzero(row_knot == k)
+        if not len(idx):
+            continue
+        cur = sum((rows(n, k) for n in names), [])
+        nxt = sum((rows(f"next.{n}", k - 1) for n in names), [])
+        sub = ca.substitute([ca.vertcat(*[g[i] for i in idx])], [x[cur]], [x[nxt]])[0]
+        for j, i in enumerate(idx):
+            g[i] = sub[j]
+    old = sum((rows(n, k) for k in knots[1:] for n in names), [])
+    new = sum((rows(f"next.{n}", k - 1) for k in knots[1:] for n in names), [])
+    f = ca.substitute([nlp.f], [x[old]], [x[new]])[0]
+    link, stages = [], []
+    n0 = nlp.ng
+    var_knot = {}
+    for name, blk in nlp.var_blocks.items():
+        nk, dim = blk.shape
+        for j in range(nk):
+            k = blk.knots[j] if blk.knots is not None else 0
+            var_knot.setdefault(k, []).append((name, rows(name, j)))
+    for k in knots:
+        xs = sum((rows(n, k) for n in names), [])
+        own = lambda kk: [
+            i
+            for name, r in var_knot.get(kk, [])
+            if name not in names and not name.startswith("next.")
+            for i in r
+        ]
+        us, lk, path = [], [], []
+        if k == 0:
+            us += own(0)
+            path += [int(i) for i in np.flatnonzero(row_knot == 0)]
+        if k < N:
+            us += sum((rows(f"next.{n}", k) for n in names), []) + own(k + 1)
+            for a, c in zip(
+                sum((rows(n, k + 1) for n in names), []),
+                sum((rows(f"next.{n}", k) for n in names), []),
+            ):
+                lk.append(n0 + len(link))
+                link.append(x[a] - x[c])
+            path += [int(i) for i in np.flatnonzero(row_knot == k + 1)]
+        stages.append({"x": xs, "u": us, "link": lk, "path": path})
+    nlp.g = ca.vertcat(*g, *link)
+    nlp.f = f
+    nlp.lbg = np.concatenate([nlp.lbg, np.zeros(len(link))])
+    nlp.ubg = np.concatenate([nlp.ubg, np.zeros(len(link))])
+    nlp.con_blocks["link"] = Block(
+        "link", slice(n0, n0 + len(link)), (len(link), 1), None, None, None, None
+    )
+    nlp.stages = stages
+    return nlp
