@@ -147,8 +147,13 @@ def test_free_flyer_quadruped_feet_only(rng):
 
 
 def test_hyq_matches_pinocchio():
-    example_robot_data = pytest.importorskip("example_robot_data")
-    model = example_robot_data.load("hyq").model
+    from cimp.robots.hyq import hyq_available
+
+    if not hyq_available():
+        pytest.skip("example-robot-data is not installed (pip install 'cimp[robots]')")
+    from cimp.robots.hyq import HyQ
+
+    model = HyQ().model
     errors = check_symbolic_model(model, n_samples=N_SAMPLES, seed=4, atol=ATOL)
     _assert_all_small(errors)
 

@@ -150,14 +150,16 @@ class CheckReport:
         return self.table()
 
 
-def _load_model(model_path):
+def _load_model(model_path, root_joint=None):
     import pinocchio as pin
 
-    return (
-        model_path
-        if isinstance(model_path, pin.Model)
-        else pin.buildModelFromUrdf(str(Path(model_path)))
-    )
+    if isinstance(model_path, pin.Model):
+        return model_path
+    if root_joint == "free_flyer":
+        return pin.buildModelFromUrdf(str(Path(model_path)), pin.JointModelFreeFlyer())
+    if root_joint is not None:
+        raise ValueError(f"plan root_joint {root_joint!r} is not supported (free_flyer or none)")
+    return pin.buildModelFromUrdf(str(Path(model_path)))
 
 
 def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) -> CheckReport:
@@ -173,7 +175,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
 
     * ``dynamics`` (N, N m): max-abs entry of ``rnea(q, v, a, f_ext) - S^T tau``, knots 0..N;
       when ``tau`` is all NaN (a centroidal-phase plan) only the unactuated rows.
-    * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``.
+    * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``
+      (``q[k] = integrate(q[k-1], h v[k])`` on the configuration manifold, so ``nq != nv``
+      is fine); for a free-flying base (``plan.root_joint``) also ``| ||quat|| - 1 |``.
     * ``contact_position`` (m): distance between the FK and the plan's contact positions.
     * ``penetration`` (m): ``max(0, -distance)``.
     * ``complementarity`` (N m): ``max(f_n, 0) * max(distance, 0)``; ``n`` is the normal of
@@ -193,7 +197,8 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     plan : Plan
         The plan; ``plan.joint_names`` must be the model's joints in order.
     model_path : str, Path or pinocchio.Model
-        URDF of the exact model the plan was made for (or the model itself).
+        URDF of the exact model the plan was made for (or the model itself); with
+        ``plan.root_joint == "free_flyer"`` pinocchio adds the free-flyer root joint.
     tolerances : Tolerances, optional
         Limits; defaults to :class:`Tolerances`.
 
@@ -206,11 +211,13 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     if plan.transcription != "backward_euler":
         raise ValueError(f"check_plan checks backward_euler plans, not {plan.transcription!r}")
     tol = tolerances or Tolerances()
-    model = _load_model(model_path)
+    model = _load_model(model_path, plan.root_joint)
     data = model.createData()
     names = list(model.names)[1:]
-    if list(plan.joint_names) != names:
-        raise ValueError(f"plan joints {list(plan.joint_names)} differ from the model's {names}")
+    # a free-flying base is named by plan.root_joint; joint_names are the joints after it
+    listed = names[1:] if plan.root_joint is not None else names
+    if list(plan.joint_names) != listed:
+        raise ValueError(f"plan joints {list(plan.joint_names)} differ from the model's {listed}")
     Q, V, tau, h, N = (
         np.asarray(plan.q, float),
         np.asarray(plan.v, float),
@@ -317,6 +324,8 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             e = np.abs(np.array(pin.difference(model, Q[k - 1], q)) - h * v)
             i = int(np.argmax(e))
             bump("kinematics", e[i], k, v_labels[i])
+        if plan.root_joint is not None:  # the base quaternion must stay a unit quaternion
+            bump("kinematics", abs(np.linalg.norm(q[3:7]) - 1.0), k, f"{names[0]}.quaternion")
         limit_violation(
             "position_limits",
             q,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import casadi as ca
 import numpy as np
 from pydantic import Field
@@ -34,8 +36,14 @@ class ComplementarityContact(ContactModel):
       demands it (the ground);
     * ``complementarity``: ``0 <= lambda_n ⟂ gap_s(x_j) >= 0`` (relaxed with eps / n_surfaces,
       so that the summed force of all surfaces meets eps against the exact terrain);
-    * ``no_slip``: ``lambda_n (t_i . (x_j[k] - x_j[k-1])) = 0`` (relaxed likewise);
-    * ``friction``: ``|lambda_t,i| <= mu lambda_n`` (a pyramid);
+    * ``no_slip``: ``lambda_n (t_i . (x_j[k] - x_j[k-1])) = 0`` (relaxed likewise, with
+      ``eps / sqrt(n_t)`` per tangent in 3D so that the norm of the slip meets eps);
+    * ``friction``: with ``friction_cone: pyramid`` (default) ``|lambda_t,i| <= mu_p
+      lambda_n`` per tangent, ``mu_p = mu`` with one tangent (exact in a plane) and ``mu /
+      sqrt(2)`` with two (3D: the pyramid inscribed in the Coulomb cone, so every force it
+      allows is inside the cone the check judges); with ``cone`` the second-order cone
+      ``mu^2 lambda_n^2 - sum_i lambda_t,i^2 >= 0`` (one row, exact; ``lambda_n >= 0`` is
+      a bound);
     * ``region``: ``lambda_n r(x_j) >= 0`` for each region row of a bounded surface
       (a box top carries force only over the box);
     * ``clearance``: for every solid, weights ``alpha >= 0`` summing to 1 with
@@ -49,6 +57,9 @@ class ComplementarityContact(ContactModel):
     class Config(ContactModel.Config):
         max_normal_force: float = Field(default=4.0, gt=0.0)
         """Upper bound of each normal force, in body weights."""
+        friction_cone: Literal["pyramid", "cone"] = "pyramid"
+        """Friction model: the inscribed ``pyramid`` (linear rows) or the second-order
+        ``cone`` (one quadratic row per contact and surface)."""
 
     def _surfaces(self, robot, terrain):
         return terrain.surfaces(robot.meta.contact_axes)
@@ -92,21 +103,16 @@ class ComplementarityContact(ContactModel):
                     self._relaxed(nlp, f"complementarity[{tag}]", pair, k)
                     if i > 0:
                         dp = p - points[i - 1][frame]
+                        # per tangent eps_s / sqrt(n_t): the tangential displacement's
+                        # norm times the force then meets eps_s, as the check judges it
                         for j, t in enumerate(ts):
                             self._relaxed(
                                 nlp,
                                 f"no_slip[{tag}].t{j}",
-                                relaxation.product(ln, ca.dot(t, dp), eps_s),
+                                relaxation.product(ln, ca.dot(t, dp), eps_s / np.sqrt(len(ts))),
                                 k,
                             )
-                    for j, lam_t in enumerate(lt):
-                        nlp.constraint(
-                            f"friction[{tag}].t{j}",
-                            ca.vertcat(mu * ln - lam_t, mu * ln + lam_t),
-                            lb=0.0,
-                            ub=np.inf,
-                            knot=k,
-                        )
+                    self._friction(nlp, tag, ln, lt, mu, k)
                     if s.region is not None:
                         nlp.constraint(
                             f"region[{tag}]",
@@ -139,6 +145,26 @@ class ComplementarityContact(ContactModel):
                         labels=["outside", "weights"],
                     )
         return forces
+
+    def _friction(self, nlp, tag, ln, lt, mu, k):
+        if self.config.friction_cone == "cone" and len(lt) > 1:
+            nlp.constraint(
+                f"friction[{tag}]",
+                mu**2 * ln**2 - sum(lam_t**2 for lam_t in lt),
+                lb=0.0,
+                ub=np.inf,
+                knot=k,
+            )
+            return
+        mu_p = mu / np.sqrt(len(lt))  # inscribed in the cone
+        for j, lam_t in enumerate(lt):
+            nlp.constraint(
+                f"friction[{tag}].t{j}",
+                ca.vertcat(mu_p * ln - lam_t, mu_p * ln + lam_t),
+                lb=0.0,
+                ub=np.inf,
+                knot=k,
+            )
 
     @staticmethod
     def _relaxed(nlp, name, relaxed, k):

@@ -59,7 +59,9 @@ class Plan:
     robot : str
         Robot name.
     joint_names : list of str
-        Order of the entries of ``v`` (and of ``q`` when nq == nv).
+        Order of the entries of ``v`` (and of ``q`` when nq == nv); for a free-flying base
+        (``root_joint``) the joints after the base, whose 7 configuration and 6 velocity
+        entries come first.
     actuated_joints : list of str
         Order of ``tau``.
     h : float
@@ -97,6 +99,10 @@ class Plan:
     initial_equilibrium: bool = True
     #: the raw NLP iterate (x, lam_x, lam_g, p) and NLP signature; kept in memory only
     iterate: dict | None = field(default=None, repr=False, compare=False)
+    #: ``free_flyer`` for a free-flying base (``q`` rows are pinocchio configurations with
+    #: the base position and quaternion x, y, z, w; ``joint_names`` are the joints after
+    #: the root joint); ``None`` for a robot whose URDF has its own base joints
+    root_joint: str | None = None
 
     @property
     def N(self) -> int:
@@ -136,6 +142,7 @@ class Plan:
             "friction": self.friction,
             "solver": self.solver,
             "initial_equilibrium": self.initial_equilibrium,
+            "root_joint": self.root_joint,
             "contact_sequence": [i.to_dict() for i in self.contact_sequence],
             "metrics": self.metrics,
         }
@@ -172,6 +179,7 @@ class Plan:
             contact_sequence=[Interval(**i) for i in d.get("contact_sequence", [])],
             metrics=d.get("metrics", {}),
             initial_equilibrium=bool(d.get("initial_equilibrium", True)),
+            root_joint=d.get("root_joint"),
         )
 
     def save(self, path: str | Path) -> Path:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 from abc import abstractmethod
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import yaml
@@ -51,6 +52,11 @@ class RobotMetadata(BaseModel):
         Radius of the foot sphere in m (the contact point is its centre).
     pd_gains : dict
         Joint name -> [P, D] gains used when executing plans.
+    root_joint : str or None
+        ``free_flyer`` when the URDF's root link is a free-flying base (pinocchio adds a
+        ``JointModelFreeFlyer`` named ``root_joint``: ``q`` then starts with the base
+        position and quaternion ``x, y, z, w``); ``None`` when the URDF has its own base
+        joints.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -65,6 +71,7 @@ class RobotMetadata(BaseModel):
     friction: float = 0.8
     foot_radius: float = 0.0
     pd_gains: dict[str, tuple[float, float]] = Field(default_factory=dict)
+    root_joint: Literal["free_flyer"] | None = None
 
 
 class Robot(Component):
@@ -108,7 +115,10 @@ class Robot(Component):
         """The ``pinocchio.Model`` built from the URDF, with limits overridden by ``Config``."""
         import pinocchio as pin
 
-        model = pin.buildModelFromUrdf(str(self.urdf_path()))
+        if self.meta.root_joint == "free_flyer":
+            model = pin.buildModelFromUrdf(str(self.urdf_path()), pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromUrdf(str(self.urdf_path()))
         for attr, table in (
             ("effortLimit", self.config.effort_limits),
             ("velocityLimit", self.config.velocity_limits),
@@ -181,6 +191,19 @@ class Robot(Component):
         for name, j in zip(list(self.model.names)[1:], list(self.model.joints)[1:]):
             out += [name] if j.nv == 1 else [f"{name}.{i}" for i in range(j.nv)]
         return out
+
+    @property
+    def root_joint(self) -> str | None:
+        """``free_flyer`` for a free-flying base, else ``None`` (see :class:`RobotMetadata`)."""
+        return self.meta.root_joint
+
+    @property
+    def plan_joint_names(self) -> list[str]:
+        """``joint_names`` of this robot's plans: one label per entry of ``v``, or, for a
+        free-flying base, the model's joints after the root joint (``docs/plan-format.md``)."""
+        if self.root_joint is not None:
+            return self.joint_names[1:]
+        return self.joint_names_v
 
     @property
     def contact_frames(self) -> list[str]:

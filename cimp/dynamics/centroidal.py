@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from cimp.core.dynamics import BlockSpec, Defect, DynamicsModel
-from cimp.dynamics.full import robot_q_labels
+from cimp.dynamics.full import quaternion_defects, robot_q_labels
 from cimp.dynamics.symbolic import symbolic_robot
 
 LINEAR = {"x": 0, "y": 1, "z": 2}
@@ -76,6 +76,7 @@ class CentroidalDynamics(DynamicsModel):
         lin, ang = _axes(robot)
         g = ca.DM(np.array(robot.model.gravity.linear))
         out = [Defect("kinematics", dx["q"] - dt * u["v"], 1.0, robot.joint_names_v)]
+        out += quaternion_defects(robot, x["q"])
         ftot = sum((forces[c] for c in robot.contact_frames), ca.SX.zeros(3))
         if lin:
             out.append(Defect("com_kinematics", dx["com"] - dt * x["com_vel"]))

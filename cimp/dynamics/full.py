@@ -17,7 +17,11 @@ class FullDynamics(DynamicsModel):
 
     * ``kinematics``: ``dq - dt v = 0`` (m, rad);
     * ``dynamics``: ``(ID(q, v, dv / dt, f) - S^T tau) / (m g) = 0``, with the contact
-      forces entering the RNEA as external forces, so the mass matrix is never formed.
+      forces entering the RNEA as external forces, so the mass matrix is never formed;
+    * ``quaternion`` (free-flying base only, :func:`quaternion_defects`): ``|quat|^2 - 1 =
+      0``. The manifold difference is blind to the quaternion's scale, so without this
+      row its norm is a free direction of the NLP (and the kinematics built on it, which
+      assume a unit quaternion, go wrong).
     """
 
     class Config(DynamicsModel.Config):
@@ -61,7 +65,7 @@ class FullDynamics(DynamicsModel):
         f = ca.horzcat(*[forces[name] for name in robot.contact_frames])
         tau_id = sym.rnea(x["q"], x["v"], dx["v"] / dt, f)
         S = ca.DM(robot.actuation)
-        return [
+        return quaternion_defects(robot, x["q"]) + [
             Defect("kinematics", dx["q"] - dt * x["v"], 1.0, robot.joint_names_v),
             Defect(
                 "dynamics",
@@ -83,6 +87,14 @@ class FullDynamics(DynamicsModel):
             "v": np.asarray(v, float),
             "tau": robot.actuation @ tau_id,
         }
+
+
+def quaternion_defects(robot, q) -> list[Defect]:
+    """``|quat|^2 - 1 = 0`` for a free-flying base (``q[3:7]``, pinocchio's layout); none
+    for other robots."""
+    if robot.root_joint != "free_flyer":
+        return []
+    return [Defect("quaternion", ca.sumsqr(q[3:7]) - 1.0, 1.0, ["norm"])]
 
 
 def robot_q_labels(robot) -> list[str] | None:

@@ -164,7 +164,7 @@ class BackwardEulerProblem(Problem):
             contacts[frame] = ContactTrack(F, positions[frame], names)
         return Plan(
             robot=robot.name,
-            joint_names=robot.joint_names_v,
+            joint_names=robot.plan_joint_names,
             actuated_joints=list(robot.meta.actuated_joints),
             h=self.h,
             t=np.arange(self.N + 1) * self.h,
@@ -177,4 +177,5 @@ class BackwardEulerProblem(Problem):
             task=self.task.describe(),
             friction=robot.friction,
             initial_equilibrium=self.task.initial_equilibrium,
+            root_joint=robot.root_joint,
         )

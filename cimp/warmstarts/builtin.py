@@ -31,7 +31,7 @@ def standing_plan(robot, task, terrain_geometry) -> Plan:
     tau = robot.actuation @ pin.rnea(robot.model, data, q0, v0 * 0, v0 * 0, fext)
     return Plan(
         robot.name,
-        robot.joint_names_v,
+        robot.plan_joint_names,
         list(robot.meta.actuated_joints),
         h,
         np.arange(N + 1) * h,
@@ -40,6 +40,7 @@ def standing_plan(robot, task, terrain_geometry) -> Plan:
         np.tile(tau, (N + 1, 1)),
         contacts,
         terrain_geometry,
+        root_joint=robot.root_joint,
     )
 
 
@@ -82,6 +83,8 @@ def resample(plan: Plan, N: int, h: float) -> Plan:
     contacts = {f: ContactTrack(lerp(c.force), lerp(c.position)) for f, c in plan.contacts.items()}
     v = lerp(plan.v)
     q = lerp(plan.q)
+    if plan.root_joint == "free_flyer":  # interpolated quaternions back to unit length
+        q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
     return Plan(
         plan.robot,
         plan.joint_names,
@@ -98,6 +101,7 @@ def resample(plan: Plan, N: int, h: float) -> Plan:
         plan.task,
         plan.eps,
         plan.friction,
+        root_joint=plan.root_joint,
     )
 
 
