@@ -181,6 +181,10 @@ class SmoothStepTerrain(StepTerrain):
         """``logistic`` only: x where the surface meets the ground exactly (m); behind it
         the surface is below the ground. ``None``: no shift (the surface is slightly above
         the ground everywhere)."""
+        clamp: bool = False
+        """``logistic`` with ``anchor_x``: keep the surface at the ground behind the anchor
+        (not below it), so that every contact starting on the ground behind the anchor (a
+        quadruped's hind feet) starts exactly on the relaxed surface too."""
 
     def _ramp(self, d):
         c = self.config
@@ -197,6 +201,8 @@ class SmoothStepTerrain(StepTerrain):
         if c.profile == "logistic" and c.anchor_x is not None:
             a = float(self._ramp(c.anchor_x - centre))
             rise = (rise - a) / (1.0 - a)
+            if c.clamp:
+                rise = ca.fmax(rise, 0.0)
         return c.ground_height + c.height * (rise - self._ramp(x - centre - c.length))
 
     def surfaces(self, axes):

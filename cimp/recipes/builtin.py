@@ -129,8 +129,10 @@ class Discovery(Recipe):
         anchor_x: float | None = None
         """x (m) where a ``logistic`` relaxed surface meets the ground exactly; ``None`` takes
         the initial contact point (the front-most one), since the initial knot is fixed and
-        in contact. Contacts behind it would stand above the relaxed surface: on robots whose
-        initial feet differ in x, use the ``smoothstep`` profile or set stages explicitly."""
+        in contact. When the initial contacts differ in x (a quadruped) the relaxed surface
+        is also clamped to the ground behind the anchor (``clamp``), so every initial
+        contact starts exactly on it: the hind feet would otherwise stand above it, their
+        fixed first knot unable to carry weight."""
         stage_warmstart: Literal["same_structure", "resample"] = "same_structure"
         """Warm start between exploration stages."""
         full_eps: float | list[float] = 1.0e-4
@@ -152,12 +154,15 @@ class Discovery(Recipe):
             explore = None
             if relaxed:
                 anchor = st.anchor_x if st.anchor_x is not None else c.anchor_x
-                if anchor is None and context.initial_contacts:
-                    anchor = max(p[0] for p in context.initial_contacts.values())
+                xs = [p[0] for p in context.initial_contacts.values()]
+                if anchor is None and xs:
+                    anchor = max(xs)
+                logistic = st.profile == "logistic"
                 extra = {
                     "shift": st.shift,
                     "profile": st.profile,
-                    "anchor_x": anchor if st.profile == "logistic" else None,
+                    "anchor_x": anchor if logistic else None,
+                    "clamp": bool(logistic and xs and max(xs) - min(xs) > 1e-6),
                 }
                 explore = ComponentSpec(kind=relaxed["kind"], params={**relaxed["params"], **extra})
             warm = ComponentSpec(kind="standing" if i == 0 else c.stage_warmstart)

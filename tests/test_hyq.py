@@ -1,0 +1,255 @@
+"""HyQ, the whole quadruped: the robot plugin, its casadi model against pinocchio, 3D
+contact (friction pyramid and second-order cone), discovery with feet at different x,
+and a small free-flyer plan that passes the independent check."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from cimp.robots.hyq import hyq_available
+
+pytestmark = pytest.mark.skipif(
+    not hyq_available(),
+    reason="example-robot-data is not installed (pip install 'cimp[robots]')",
+)
+
+ATOL = 1e-10
+
+
+@pytest.fixture(scope="module")
+def hyq():
+    from cimp.robots.hyq import HyQ
+
+    return HyQ()
+
+
+@pytest.fixture(scope="module")
+def sym(hyq):
+    from cimp.dynamics.symbolic import symbolic_robot
+
+    return symbolic_robot(hyq)
+
+
+def _random_state(robot, rng):
+    """A random configuration within the joint limits (unit base quaternion), v, a, forces."""
+    lim = robot.limits()
+    q = robot.nominal_q.copy()
+    q[:3] += 0.2 * rng.standard_normal(3)
+    quat = rng.standard_normal(4)
+    q[3:7] = quat / np.linalg.norm(quat)
+    lo, hi = lim["q_lower"][7:], lim["q_upper"][7:]
+    q[7:] = lo + (hi - lo) * rng.uniform(size=robot.nq - 7)
+    v, a = rng.standard_normal(robot.nv), rng.standard_normal(robot.nv)
+    f = 200.0 * rng.standard_normal((3, len(robot.contact_frames)))
+    return q, v, a, f
+
+
+# -- the robot -----------------------------------------------------------------------------
+def test_hyq_passes_the_robot_conformance_suite(hyq):
+    from cimp.testing import check_robot
+
+    errors = check_robot(hyq, n_samples=20, seed=1, atol=ATOL)
+    assert max(errors.values()) < ATOL
+
+
+def test_hyq_stands_on_the_srdf_pose_with_every_foot_on_the_ground(hyq):
+    from cimp.robots.hyq import hyq_description, srdf_pose
+
+    pose = srdf_pose(hyq_description()[1])
+    q = hyq.nominal_q
+    assert hyq.nq == 19 and hyq.nv == 18 and hyq.nu == 12 and hyq.root_joint == "free_flyer"
+    np.testing.assert_allclose(q[3:7], [0, 0, 0, 1], atol=0)
+    for name, value in pose.items():
+        assert q[hyq.model.joints[hyq.model.getJointId(name)].idx_q] == value
+    heights = [hyq.frame_position(q, f)[2] for f in hyq.contact_frames]
+    np.testing.assert_allclose(heights, 0.0, atol=1e-12)
+    # the URDF's joint limits reach the model
+    assert hyq.limits()["tau_max"].tolist() == [150.0] * 12
+    assert hyq.plan_joint_names == hyq.joint_names[1:]
+
+
+def test_missing_data_gives_one_line_naming_the_extra(monkeypatch):
+    from importlib import metadata
+
+    import cimp.robots.hyq as mod
+    from cimp.core.errors import ModelError
+
+    def absent(name):
+        raise metadata.PackageNotFoundError(name)
+
+    mod.hyq_description.cache_clear()
+    monkeypatch.setattr(mod.metadata, "distribution", absent)
+    try:
+        with pytest.raises(ModelError, match=r"pip install 'cimp\[robots\]'") as err:
+            mod.hyq_description()
+        assert "\n" not in str(err.value)
+        assert not mod.hyq_available()
+    finally:
+        mod.hyq_description.cache_clear()
+
+
+# -- casadi model vs pinocchio ---------------------------------------------------------------
+def test_rnea_with_foot_forces_matches_pinocchio(hyq, sym, rng):
+    from cimp.dynamics.numeric import external_forces
+
+    model, data = hyq.model, hyq.model.createData()
+    for _ in range(20):
+        q, v, a, f = _random_state(hyq, rng)
+        pin.framesForwardKinematics(model, data, q)
+        fext = external_forces(
+            model, data, {name: f[:, i] for i, name in enumerate(hyq.contact_frames)}
+        )
+        expected = pin.rnea(model, data, q, v, a, fext)
+        np.testing.assert_allclose(
+            np.array(sym.rnea(q, v, a, f)).reshape(-1), expected, atol=ATOL, rtol=0
+        )
+
+
+def test_feet_jacobians_and_centroidal_map_match_pinocchio(hyq, sym, rng):
+    model, data = hyq.model, hyq.model.createData()
+    q_sx = ca.SX.sym("q", hyq.nq)
+    jac = ca.Function(
+        "feet_jacobians", [q_sx], [sym.model.frame_jacobian(q_sx, f) for f in hyq.contact_frames]
+    )
+    for _ in range(20):
+        q = _random_state(hyq, rng)[0]
+        pin.computeJointJacobians(model, data, q)
+        pin.framesForwardKinematics(model, data, q)
+        feet = np.array(sym.contact_points(q))
+        for i, frame in enumerate(hyq.contact_frames):
+            fid = model.getFrameId(frame)
+            np.testing.assert_allclose(feet[:, i], data.oMf[fid].translation, atol=ATOL, rtol=0)
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            ours = np.array(jac(q)[i])
+            np.testing.assert_allclose(ours[:3], J[:3], atol=ATOL, rtol=0)
+        A = pin.computeCentroidalMap(model, data, q)
+        np.testing.assert_allclose(np.array(sym.centroidal_map(q)), A, atol=ATOL, rtol=0)
+        np.testing.assert_allclose(
+            np.array(sym.com(q)).reshape(-1), pin.centerOfMass(model, data, q), atol=ATOL
+        )
+
+
+def test_manifold_integrate_keeps_a_unit_quaternion(hyq, sym, rng):
+    q = _random_state(hyq, rng)[0]
+    for _ in range(50):
+        dv = 0.05 * rng.standard_normal(hyq.nv)
+        nxt = np.array(sym.integrate_fn(q, dv)).reshape(-1)
+        np.testing.assert_allclose(nxt, pin.integrate(hyq.model, q, dv), atol=ATOL)
+        q = nxt
+    assert abs(np.linalg.norm(q[3:7]) - 1.0) < 1e-12
+
+
+# -- 3D contact ------------------------------------------------------------------------------
+def _friction_rows(kind):
+    """The friction rows of one contact at one knot as a function of (lambda_n, t0, t1)."""
+    from cimp.contacts.complementarity import ComplementarityContact
+    from cimp.core.nlp import NLPBuilder
+
+    contact = ComplementarityContact(friction_cone=kind)
+    b = NLPBuilder()
+    lam = b.variable("force", 3)
+    contact._friction(b, "foot@ground", lam[0], [lam[1], lam[2]], 0.8, 0)
+    nlp = b.build()
+    return ca.Function("rows", [nlp.x], [nlp.g]), nlp.lbg, nlp.ubg
+
+
+@pytest.mark.parametrize("kind", ["pyramid", "cone"])
+def test_3d_friction_allows_only_forces_inside_the_coulomb_cone(kind, rng):
+    rows, lbg, ubg = _friction_rows(kind)
+    mu, inside_cone, admitted = 0.8, 0, 0
+    for _ in range(2000):
+        lam = np.array([rng.uniform(0, 1), *rng.uniform(-1, 1, 2)])
+        g = np.array(rows(lam)).reshape(-1)
+        ok = bool(np.all(g >= lbg - 1e-12) and np.all(g <= ubg + 1e-12))
+        in_cone = np.linalg.norm(lam[1:]) <= mu * lam[0]
+        inside_cone += in_cone
+        admitted += ok
+        if ok:  # every admitted force is in the cone
+            assert np.linalg.norm(lam[1:]) <= mu * lam[0] + 1e-12
+        if kind == "cone":  # the cone is exact: every force in the cone is admitted
+            assert ok == in_cone
+        elif np.abs(lam[1:]).max() <= mu / np.sqrt(2) * lam[0]:
+            assert ok  # the pyramid is the inscribed square
+    assert admitted > 0 and (kind == "pyramid") == (admitted < inside_cone)
+
+
+def test_two_tangents_span_the_ground_plane():
+    from cimp.contacts.complementarity import _tangents
+
+    t = [np.array(x).reshape(-1) for x in _tangents(ca.DM([0, 0, 1]), ["x", "y", "z"])]
+    np.testing.assert_allclose(np.array(t), [[1, 0, 0], [0, 1, 0]], atol=1e-15)
+    slope = ca.DM([-0.3, 0, 1]) / np.sqrt(1.09)
+    t = [np.array(x).reshape(-1) for x in _tangents(slope, ["x", "y", "z"])]
+    n = np.array(slope).reshape(-1)
+    assert abs(t[0] @ n) < 1e-15 and abs(t[1] @ n) < 1e-15 and abs(t[0] @ t[1]) < 1e-15
+
+
+def test_discovery_puts_every_initial_foot_on_the_relaxed_surface(hyq):
+    """Feet at different x: the logistic relaxed surface is anchored at the front-most foot
+    and clamped to the ground behind it, so all four fixed first knots touch it."""
+    from cimp.contacts.terrains import SmoothStepTerrain, StepTerrain
+    from cimp.core.recipe import RecipeContext
+    from cimp.recipes.builtin import Discovery
+    from cimp.tasks.trunk import TrunkTask
+
+    task = TrunkTask(forward=1.0, N=10)
+    ctx = RecipeContext.of(hyq, task)
+    xs = sorted(p[0] for p in ctx.initial_contacts.values())
+    assert xs[-1] - xs[0] > 0.7
+    terrain = StepTerrain(height=0.10, edge_x=xs[-1] + 0.15)
+    explore = Discovery().phases(terrain, ctx)[0].terrain
+    assert explore.params["clamp"] and explore.params["anchor_x"] == pytest.approx(xs[-1])
+    relaxed = SmoothStepTerrain(**explore.params)
+    (surface,) = relaxed.surfaces(["x", "y", "z"])
+    for p in ctx.initial_contacts.values():
+        assert abs(float(surface.gap(ca.DM(p)))) < 1e-12
+    # in front of the feet the relaxed surface rises towards the box
+    ahead = np.array([xs[-1] + 0.05, 0.0, 0.0])
+    assert float(surface.gap(ca.DM(ahead))) < 0
+    # a robot with one foot keeps the unclamped logistic (HyL's behaviour)
+    single = RecipeContext({"foot": (0.0, 0.0, 0.0)}, 1.0)
+    assert not Discovery().phases(terrain, single)[0].terrain.params["clamp"]
+
+
+# -- a small free-flyer plan and the independent check ----------------------------------------
+SMALL = ["task.params.N=8", "task.params.h=0.05", "task.params.rise=0.04"]
+
+
+@pytest.fixture(scope="module")
+def small_plan(tmp_path_factory):
+    from cimp.core.config import load
+    from cimp.run import plan
+
+    out = tmp_path_factory.mktemp("hyq")
+    return plan(load("hyq-jump", SMALL), out, log=None, plot=True), out
+
+
+def test_a_small_hyq_plan_passes_the_independent_check(small_plan):
+    result, out = small_plan
+    assert result.ok, result.error
+    assert result.summary["check"]["passed"]
+    assert (out / "plot.png").is_file()
+    plan = result.plan
+    assert plan.q.shape == (9, 19) and plan.v.shape == (9, 18) and plan.tau.shape == (9, 12)
+    np.testing.assert_allclose(np.linalg.norm(plan.q[:, 3:7], axis=1), 1.0, atol=1e-8)
+    assert result.summary["metrics"]["apex_rise"] > 0.02
+    assert "gait" in result.summary["metrics"]
+
+
+def test_free_flyer_plan_file_round_trips_and_is_rechecked(small_plan):
+    from cimp.analysis.check import check_plan
+    from cimp.core.plan import Plan
+
+    _, out = small_plan
+    plan = Plan.load(out)
+    assert plan.root_joint == "free_flyer" and len(plan.joint_names) == 12
+    assert check_plan(plan, out / "model.urdf").passed
+    # a non-unit quaternion or a base off the integrated path fails the kinematics row
+    bad = Plan.load(out)
+    bad.q[5, 3:7] *= 1.01
+    report = check_plan(bad, out / "model.urdf")
+    assert "kinematics" in report.failed()
+    assert report["kinematics"].knot == 5
