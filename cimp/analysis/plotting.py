@@ -20,7 +20,8 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
     the normal contact force in N (projection on the nearest terrain face's normal).
     Stance intervals (``plan.contact_sequence``, or
     :func:`~cimp.analysis.sequence.contact_sequence` when empty) are shaded, each knot
-    widened by h/2 on both sides.
+    widened by h/2 on both sides; a robot with several contact frames gets a footfall
+    (gait) diagram instead, one bar per frame over its stance intervals.
     """
     import matplotlib
 
@@ -28,8 +29,19 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
     import matplotlib.pyplot as plt
 
     t = np.asarray(plan.t, float)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.0, 7.5), constrained_layout=True)
-    ax_task, ax_foot, ax_force = axes
+    footfall = len(plan.contacts) > 1
+    rows, ratios = (4, [3, 3, 3, 1.2]) if footfall else (3, [1, 1, 1])
+    fig, axes = plt.subplots(
+        rows,
+        1,
+        sharex=True,
+        figsize=(7.0, 7.5 + footfall * 1.5),
+        constrained_layout=True,
+        gridspec_kw={"height_ratios": ratios},
+    )
+    ax_task, ax_foot, ax_force = axes[:3]
+    ax_gait = axes[3] if footfall else None
+    axes = [ax_task, ax_foot, ax_force]
     if task is None or robot is None or not task.plot(ax_task, robot, plan):
         fig.delaxes(ax_task)
         axes = [ax_foot, ax_force]
@@ -38,7 +50,12 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
         ax_foot.plot(t, pos[:, 2], color=f"C{i + 1}", lw=2, label=frame)
         ground = [terrain_height(plan.terrain, p[0], p[1]) for p in pos]
         ax_foot.plot(
-            t, ground, color="0.35", lw=1.2, drawstyle="steps-mid", label=f"terrain under {frame}"
+            t,
+            ground,
+            color="0.35",
+            lw=1.2,
+            drawstyle="steps-mid",
+            label=(("terrain" if i == 0 else None) if footfall else f"terrain under {frame}"),
         )
         ax_foot.fill_between(
             t, ground, min(np.min(ground), np.min(pos[:, 2])) - 0.01, step="mid", color="0.85"
@@ -47,7 +64,9 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
         ax_force.plot(t, normal, color=f"C{i + 1}", lw=2, marker=".", label=frame)
     intervals = plan.contact_sequence or contact_sequence(plan)
     half = 0.5 * plan.h
-    for k, interval in enumerate(iv for iv in intervals if iv.mode == "stance"):
+    if ax_gait is not None:
+        _footfall(ax_gait, plan, intervals, half)
+    for k, interval in enumerate(iv for iv in intervals if iv.mode == "stance" and not footfall):
         for ax in axes:
             ax.axvspan(
                 max(interval.t_start - half, t[0]),
@@ -59,14 +78,35 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
             )
     ax_foot.set_ylabel("contact height [m]")
     ax_force.set_ylabel("normal force [N]")
-    ax_force.set_xlabel("time [s]")
+    (ax_gait or ax_force).set_xlabel("time [s]")
     axes[0].set_title(f"{plan.robot}: {plan.dynamics} dynamics, N = {plan.N}, h = {plan.h:g} s")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
     ax_force.set_xlim(t[0], t[-1])
+    if ax_gait is not None:
+        ax_gait.grid(alpha=0.3, axis="x")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def _footfall(ax, plan: Plan, intervals, half: float) -> None:
+    """Footfall (gait) diagram: one row per contact frame, a bar over each stance interval
+    (each knot widened by ``half`` on both sides), labelled with its surface."""
+    t = np.asarray(plan.t, float)
+    frames = list(plan.contacts)
+    for row, frame in enumerate(frames):
+        spans = [
+            (max(iv.t_start - half, t[0]), min(iv.t_end + half, t[-1]))
+            for iv in intervals
+            if iv.frame == frame and iv.mode == "stance"
+        ]
+        ax.broken_barh(
+            [(a, b - a) for a, b in spans], (row - 0.4, 0.8), color=f"C{row + 1}", alpha=0.8
+        )
+    ax.set_yticks(range(len(frames)), [f.removesuffix("_foot") for f in frames])
+    ax.set_ylim(len(frames) - 0.5, -0.5)
+    ax.set_ylabel("stance")

@@ -1,0 +1,12 @@
+description: HyQ climbs onto a 10 cm box whose front edge is 0.15 m ahead of its front feet and stands on it with all four feet (footholds discovered, no contact schedule)
+robot: {kind: hyq}
+terrain:
+  kind: step
+  # front feet stand at x = 0.3708 m: the edge is 0.15 m ahead of them
+  params: {height: 0.10, edge_x: 0.5208, length: 1.5, width: 1.0}
+task:
+  kind: trunk
+  # trunk 1.0 m forward: the hind feet (x = -0.37 at the start) end 0.11 m past the edge
+  params: {rise: 0.10, forward: 1.0, forward_weight: 10.0, terminal_forward_weight: 100.0,
+           N: 30, h: 0.04}
+recipe: {kind: discovery}

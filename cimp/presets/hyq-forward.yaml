@@ -1,0 +1,7 @@
+description: HyQ moves its trunk 0.6 m forward on flat ground in 1.2 s and stands at the end; the gait (which feet are in contact when) is the optimizer's
+robot: {kind: hyq}
+terrain: {kind: flat}
+task:
+  kind: trunk
+  params: {forward: 0.6, forward_weight: 10.0, terminal_forward_weight: 100.0, N: 30, h: 0.04}
+recipe: {kind: single}
