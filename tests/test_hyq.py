@@ -253,3 +253,19 @@ def test_free_flyer_plan_file_round_trips_and_is_rechecked(small_plan):
     report = check_plan(bad, out / "model.urdf")
     assert "kinematics" in report.failed()
     assert report["kinematics"].knot == 5
+
+
+def test_a_free_flyer_plan_runs_in_mujoco_and_stands(small_plan):
+    pytest.importorskip("mujoco", reason="the simulator needs the 'sim' extra")
+    from cimp.core.plan import Plan
+    from cimp.sim.simulate import SimOptions, _from_mujoco_q, _to_mujoco_q, simulate
+
+    _, out = small_plan
+    plan = Plan.load(out)
+    np.testing.assert_array_equal(_from_mujoco_q(_to_mujoco_q(plan.q[3])), plan.q[3])
+    res = simulate(plan, out / "model.urdf", SimOptions(settle=0.3))
+    assert res.q.shape[1] == 19 and res.v.shape[1] == 18
+    m = res.metrics
+    assert m["standing"], m["final_foothold"]
+    assert all(f["on_intended_surface"] for f in m["final_foothold"].values())
+    np.testing.assert_allclose(np.linalg.norm(res.q[:, 3:7], axis=1), 1.0, atol=1e-9)

@@ -32,7 +32,8 @@ def _fmt(a) -> str:
 
 
 def _joint_axis(joint):
-    """(MuJoCo type, axis in the joint frame) of a 1-DoF pinocchio joint."""
+    """(MuJoCo type, axis in the joint frame) of a 1-DoF pinocchio joint, or ``("free",
+    None)`` for the free-flyer (a MuJoCo ``freejoint``)."""
     name = joint.shortname()
     table = {
         "JointModelPX": ("slide", [1, 0, 0]),
@@ -48,6 +49,8 @@ def _joint_axis(joint):
         return "slide", list(joint.extract().axis)
     if name == "JointModelRevoluteUnaligned":
         return "hinge", list(joint.extract().axis)
+    if name == "JointModelFreeFlyer":
+        return "free", None
     raise ValueError(f"the simulator supports 1-DoF prismatic and revolute joints only; got {name}")
 
 
@@ -107,12 +110,18 @@ def build_mjcf(
             f'{pad}  <inertial pos="{_fmt(inertia.lever)}" mass="{mass!r}" fullinertia="'
             f'{_fmt([Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]])}"/>'
         )
-        rng = ""
-        if abs(lo[iq]) < UNBOUNDED and abs(hi[iq]) < UNBOUNDED and hi[iq] > lo[iq]:
-            rng = f' limited="true" range="{float(lo[iq])!r} {float(hi[iq])!r}" solreflimit="{sr}"'
-        lines.append(
-            f'{pad}  <joint name="{model.names[j]}" type="{kind}" axis="{_fmt(axis)}"{rng}/>'
-        )
+        if kind == "free":  # a free-flying base: pinocchio's root_joint
+            lines.append(f'{pad}  <freejoint name="{model.names[j]}"/>')
+        else:
+            rng = ""
+            if abs(lo[iq]) < UNBOUNDED and abs(hi[iq]) < UNBOUNDED and hi[iq] > lo[iq]:
+                rng = (
+                    f' limited="true" range="{float(lo[iq])!r} {float(hi[iq])!r}" '
+                    f'solreflimit="{sr}"'
+                )
+            lines.append(
+                f'{pad}  <joint name="{model.names[j]}" type="{kind}" axis="{_fmt(axis)}"{rng}/>'
+            )
         for fr in frames_of.get(j, []):
             p = _fmt(fr.placement.translation)
             lines.append(f'{pad}  <site name="{fr.name}" pos="{p}" size="{max(r, 1e-3)!r}"/>')
@@ -147,7 +156,7 @@ def build_mjcf(
     eff = np.array(model.effortLimit)
     for j in range(1, model.njoints):
         iv = model.joints[j].idx_v
-        if eff[iv] > 0:
+        if model.joints[j].nv == 1 and eff[iv] > 0:
             actuators.append(
                 f'    <motor name="{model.names[j]}" joint="{model.names[j]}" gear="1" '
                 f'ctrllimited="true" ctrlrange="{-float(eff[iv])!r} {float(eff[iv])!r}"/>'

@@ -70,14 +70,15 @@ def plot(plan, model, res, path: Path) -> Path:
 
     from cimp.core.interpolate import resample
 
-    cont = resample(plan, 1e-3, res.options.reference, t_end=res.t[-1])
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     m = res.metrics
     z_sim = _trunk_heights(model, plan, res.q)
     z_knots = _trunk_heights(model, plan, plan.q)
-    z_ref = _trunk_heights(model, plan, cont["q"])
     ax = axes[0]
-    ax.plot(cont["t"], z_ref, "C0-", lw=1, label=f"plan ({res.options.reference})")
+    if plan.root_joint is None:  # the interpolations need nq == nv
+        cont = resample(plan, 1e-3, res.options.reference, t_end=res.t[-1])
+        z_ref = _trunk_heights(model, plan, cont["q"])
+        ax.plot(cont["t"], z_ref, "C0-", lw=1, label=f"plan ({res.options.reference})")
     ax.plot(plan.t, z_knots, "C0o", ms=3, label="plan knots")
     ax.plot(res.t, z_sim, "C3-", lw=1.5, label="simulation")
     ax.axhline(
@@ -182,7 +183,11 @@ def write_all(plan, model_path, res, out: Path, *, gif: bool = True) -> dict:
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    model = pin.buildModelFromUrdf(str(model_path))
+    if plan.root_joint == "free_flyer":
+        model = pin.buildModelFromUrdf(str(model_path), pin.JointModelFreeFlyer())
+        gif = False  # the stick-figure animation draws one planar leg chain
+    else:
+        model = pin.buildModelFromUrdf(str(model_path))
     files = {
         "json": write_json(res, out / "sim.json"),
         "plot": plot(plan, model, res, out / "sim.png"),

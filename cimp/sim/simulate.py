@@ -113,7 +113,16 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
 
     mujoco = require_mujoco()
     opt = options or SimOptions()
-    model = pin.buildModelFromUrdf(str(model_path))
+    free = plan.root_joint == "free_flyer"
+    model = (
+        pin.buildModelFromUrdf(str(model_path), pin.JointModelFreeFlyer())
+        if free
+        else pin.buildModelFromUrdf(str(model_path))
+    )
+    # A free-flying base: MuJoCo's freejoint stores the quaternion w first and the base's
+    # linear velocity in the world frame; the PD references are those of the joints alone.
+    ref_plan = _joint_plan(plan) if free else plan
+    base_q, base_v = (7, 6) if free else (0, 0)
     frames = list(plan.contacts)
     friction = opt.friction if opt.friction is not None else (plan.friction or 0.8)
     xml = build_mjcf(
@@ -133,6 +142,9 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
         raise ValueError(f"model has nq = {m.nq}, plan {plan.q.shape[1]}")
     gains = resolve_gains(plan, opt)
     act_v = [model.joints[model.getJointId(j)].idx_v for j in plan.actuated_joints]
+    act_q = [model.joints[model.getJointId(j)].idx_q for j in plan.actuated_joints]
+    ref_q = [i - base_q for i in act_q]
+    ref_v = [i - base_v for i in act_v]
     act_id = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in plan.actuated_joints]
     kp = np.array([gains[j][0] for j in plan.actuated_joints])
     kd = np.array([gains[j][1] for j in plan.actuated_joints])
@@ -144,13 +156,20 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
     T = n_ctrl * opt.timestep
     t_end = plan.t[-1] + opt.settle
     steps = int(round((t_end - plan.t[0]) / opt.timestep))
-    d.qpos[:] = plan.q[0]
-    d.qvel[:] = plan.v[0] if not plan.initial_equilibrium else 0.0
+    d.qpos[:] = _to_mujoco_q(plan.q[0]) if free else plan.q[0]
+    v0 = plan.v[0] if not plan.initial_equilibrium else np.zeros(model.nv)
+    d.qvel[:] = _to_mujoco_v(plan.q[0], v0) if free else v0
     d.time = plan.t[0]
     mujoco.mj_forward(m, d)
 
     M = steps + 1
-    rec = {k: np.zeros((M, m.nv)) for k in ("q", "v", "q_ref", "v_ref")}
+    nref = ref_plan.q.shape[1]
+    rec = {
+        "q": np.zeros((M, model.nq)),
+        "v": np.zeros((M, model.nv)),
+        "q_ref": np.zeros((M, nref)),
+        "v_ref": np.zeros((M, ref_plan.v.shape[1])),
+    }
     rec_tau = np.zeros((M, len(act_v)))
     rec_t = np.zeros(M)
     rec_f = {f: np.zeros((M, 3)) for f in frames}
@@ -174,16 +193,20 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
     for i in range(M):
         if i % n_ctrl == 0:
             tc = d.time
-            qr, vr = _positions(plan, np.array([tc]), opt.reference)
+            qr, vr = _positions(ref_plan, np.array([tc]), opt.reference)
             qr, vr = qr[0], vr[0]
             k = int(_piecewise_index(plan, tc + 0.5 * T))
             ff = plan.tau[k] if np.all(np.isfinite(plan.tau[k])) else np.zeros(len(act_v))
             q, v = d.qpos.copy(), d.qvel.copy()
-            ctrl = opt.ff_scale * ff + kp * (qr[act_v] - q[act_v]) + kd * (vr[act_v] - v[act_v])
+            ctrl = opt.ff_scale * ff + kp * (qr[ref_q] - q[act_q]) + kd * (vr[ref_v] - v[act_v])
             ctrl = np.clip(ctrl, lim[:, 0], lim[:, 1])
             d.ctrl[act_id] = ctrl
         rec_t[i] = d.time
-        rec["q"][i], rec["v"][i] = d.qpos, d.qvel
+        if free:
+            rec["q"][i] = _from_mujoco_q(d.qpos)
+            rec["v"][i] = _from_mujoco_v(d.qpos, d.qvel)
+        else:
+            rec["q"][i], rec["v"][i] = d.qpos, d.qvel
         rec["q_ref"][i], rec["v_ref"][i] = qr, vr
         rec_tau[i] = ctrl
         for f, fw in contact_forces().items():
@@ -207,6 +230,48 @@ def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
     )
     res.metrics = evaluate(plan, model, res, gains)
     return res
+
+
+def _joint_plan(plan):
+    """The plan's joint coordinates alone (``q[:, 7:]``, ``v[:, 6:]``) for the PD reference
+    of a free-flying robot (the interpolations assume ``q`` and ``v`` of one size)."""
+    from dataclasses import replace
+
+    return replace(plan, q=np.asarray(plan.q)[:, 7:], v=np.asarray(plan.v)[:, 6:], root_joint=None)
+
+
+def _to_mujoco_q(q):
+    """pinocchio free-flyer configuration (quaternion x, y, z, w) -> MuJoCo qpos (w first)."""
+    q = np.asarray(q, float)
+    return np.concatenate([q[:3], [q[6]], q[3:6], q[7:]])
+
+
+def _from_mujoco_q(qpos):
+    """MuJoCo qpos of a freejoint robot -> pinocchio configuration."""
+    qpos = np.asarray(qpos, float)
+    return np.concatenate([qpos[:3], qpos[4:7], [qpos[3]], qpos[7:]])
+
+
+def _base_rotation(q_pin):
+    import pinocchio as pin
+
+    x, y, z, w = q_pin[3:7]
+    return pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
+
+
+def _to_mujoco_v(q_pin, v):
+    """pinocchio velocity (base twist in the base frame) -> MuJoCo qvel (linear part in
+    the world frame, angular in the base frame)."""
+    v = np.asarray(v, float).copy()
+    v[:3] = _base_rotation(np.asarray(q_pin, float)) @ v[:3]
+    return v
+
+
+def _from_mujoco_v(qpos, qvel):
+    """MuJoCo qvel of a freejoint robot -> pinocchio velocity."""
+    v = np.asarray(qvel, float).copy()
+    v[:3] = _base_rotation(_from_mujoco_q(qpos)).T @ v[:3]
+    return v
 
 
 def _intervals(on: np.ndarray, t: np.ndarray, min_duration: float = 0.0) -> tuple[list, list]:
@@ -278,7 +343,7 @@ def evaluate(plan, model, res: SimResult, gains: dict) -> dict:
     z_plan, z_sim = trunk(plan.q), trunk(res.q)
     in_plan = res.t <= plan.t[-1] + 1e-9
     names = list(plan.joint_names)
-    err = res.q - res.q_ref
+    err = (res.q[:, 7:] if plan.root_joint == "free_flyer" else res.q) - res.q_ref
     rms = {n: float(np.sqrt(np.mean(err[in_plan, i] ** 2))) for i, n in enumerate(names)}
     max_err = {n: float(np.max(np.abs(err[in_plan, i]))) for i, n in enumerate(names)}
     vlim = np.array(model.velocityLimit)
