@@ -47,8 +47,12 @@ def _cmd_robot(args) -> int:
         f"friction {s['friction']}; free base axes: {', '.join(s['base_axes'])}"
     )
     lo, hi = s["position_limits"]["lower"], s["position_limits"]["upper"]
-    for i, name in enumerate(s["joint_names"]):
-        print(f"  {name:<10} q in [{lo[i]}, {hi[i]}]  |v| <= {s['velocity_limits'][i]}")
+    oq, ov = (7, 6) if s.get("root_joint") == "free_flyer" else (0, 0)
+    for i, name in enumerate(s["joint_names"][1:] if oq else s["joint_names"]):
+        print(
+            f"  {name:<10} q in [{lo[oq + i]}, {hi[oq + i]}]  "
+            f"|v| <= {s['velocity_limits'][ov + i]}"
+        )
     print(f"  effort limits: {s['effort_limits']}")
     print(
         f"  nominal q: {[round(x, 4) for x in s['nominal_q']]}; "

@@ -298,6 +298,7 @@ class Robot(Component):
             "contact_frames": self.contact_frames,
             "trunk_frame": self.meta.trunk_frame,
             "base_axes": list(self.meta.base_axes),
+            "root_joint": self.root_joint,
             "position_limits": {"lower": fin(lim["q_lower"]), "upper": fin(lim["q_upper"])},
             "velocity_limits": fin(lim["v_max"]),
             "effort_limits": fin(lim["tau_max"]),
