@@ -50,8 +50,7 @@ def _cmd_robot(args) -> int:
     oq, ov = (7, 6) if s.get("root_joint") == "free_flyer" else (0, 0)
     for i, name in enumerate(s["joint_names"][1:] if oq else s["joint_names"]):
         print(
-            f"  {name:<10} q in [{lo[oq + i]}, {hi[oq + i]}]  "
-            f"|v| <= {s['velocity_limits'][ov + i]}"
+            f"  {name:<10} q in [{lo[oq + i]}, {hi[oq + i]}]  |v| <= {s['velocity_limits'][ov + i]}"
         )
     print(f"  effort limits: {s['effort_limits']}")
     print(
