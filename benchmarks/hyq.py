@@ -51,6 +51,7 @@ def main(argv=None) -> dict:
     robot, task, terrain = setup.robot, setup.task, setup.terrain
     _ = robot.model, robot.nominal_q
     out = {"preset": args.preset, "overrides": args.set, "hessian": args.hessian}
+    out["machine"] = _machine()
     out["robot_load"] = time.perf_counter() - t0
     phase = setup.pipeline.phases[0]
     t0 = time.perf_counter()
@@ -105,6 +106,22 @@ def main(argv=None) -> dict:
         with open(args.json, "w") as fh:
             json.dump(out, fh, indent=1)
     return out
+
+
+def _machine() -> dict:
+    """Platform, CPU count, load average and library versions of this run."""
+    import os
+    import platform
+
+    import pinocchio
+
+    return {
+        "platform": platform.platform(),
+        "cpus": os.cpu_count(),
+        "load_average": os.getloadavg(),
+        "casadi": ca.__version__,
+        "pinocchio": pinocchio.__version__,
+    }
 
 
 def _cold():
