@@ -212,7 +212,7 @@ class CheckReport:
         return self.table()
 
 
-def _load_model(model_path):
+def _load_model(model_path, root_joint=None):
     import pinocchio as pin
 
     if isinstance(model_path, pin.Model):
@@ -233,8 +233,13 @@ def _load_model(model_path):
             f"{path} is not a URDF pinocchio can read: its root element is <{root.tag}>, "
             "expected <robot>"
         )
+    if root_joint not in (None, "free_flyer"):
+        raise PlanFormatError(f"root_joint {root_joint!r} is not supported (free_flyer or none)")
     try:
-        model = pin.buildModelFromUrdf(str(path))
+        if root_joint == "free_flyer":
+            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        else:
+            model = pin.buildModelFromUrdf(str(path))
     except Exception as exc:  # pinocchio raises ValueError / RuntimeError on a bad file
         first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
         raise ModelError(f"{path} is not a URDF pinocchio can read: {first}") from None
@@ -279,7 +284,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
 
     * ``dynamics`` (N, N m): max-abs entry of ``rnea(q, v, a, f_ext) - S^T tau``, knots 0..N;
       when ``tau`` is all NaN (a centroidal-phase plan) only the unactuated rows.
-    * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``.
+    * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``
+      (``q[k] = integrate(q[k-1], h v[k])`` on the configuration manifold, so ``nq != nv``
+      is fine); for a free-flying base (``plan.root_joint``) also ``| ||quat|| - 1 |``.
     * ``contact_position`` (m): distance between the FK and the plan's contact positions.
     * ``penetration`` (m): ``max(0, -distance)``.
     * ``complementarity`` (N m): ``max(f_n, 0) * max(distance, 0)``; ``n`` is the normal of
@@ -306,7 +313,8 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     plan : Plan
         The plan; ``plan.joint_names`` must be the model's joints in order.
     model_path : str, Path or pinocchio.Model
-        URDF of the exact model the plan was made for (or the model itself).
+        URDF of the exact model the plan was made for (or the model itself); with
+        ``plan.root_joint == "free_flyer"`` pinocchio adds the free-flyer root joint.
     tolerances : Tolerances, optional
         Limits; defaults to :class:`Tolerances`.
 
@@ -341,12 +349,14 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             raise PlanFormatError(f"{key} must be a finite number >= 0 (got {value!r})")
     if not plan.h > 0:
         raise PlanFormatError(f"h must be > 0 (got {plan.h!r})")
-    model = _load_model(model_path)
+    model = _load_model(model_path, plan.root_joint)
     data = model.createData()
     names = list(model.names)[1:]
-    if list(plan.joint_names) != names:
+    # a free-flying base is named by plan.root_joint; joint_names are the joints after it
+    listed = names[1:] if plan.root_joint is not None else names
+    if list(plan.joint_names) != listed:
         raise PlanFormatError(
-            f"plan joints {list(plan.joint_names)} differ from the model's {names}"
+            f"plan joints {list(plan.joint_names)} differ from the model's {listed}"
         )
     Q, V, tau, h, N = (
         np.asarray(plan.q, float),
@@ -479,6 +489,8 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             e = np.abs(np.array(pin.difference(model, Q[k - 1], q)) - h * v)
             i = int(np.argmax(e))
             bump("kinematics", e[i], k, v_labels[i])
+        if plan.root_joint is not None:  # the base quaternion must stay a unit quaternion
+            bump("kinematics", abs(np.linalg.norm(q[3:7]) - 1.0), k, f"{names[0]}.quaternion")
         limit_violation(
             "position_limits",
             q,

@@ -53,6 +53,11 @@ class RobotMetadata(BaseModel):
         Radius of the foot sphere in m (the contact point is its centre).
     pd_gains : dict
         Joint name -> [P, D] gains used when executing plans.
+    root_joint : str or None
+        ``free_flyer`` when the URDF's root link is a free-flying base (pinocchio adds a
+        ``JointModelFreeFlyer`` named ``root_joint``: ``q`` then starts with the base
+        position and quaternion ``x, y, z, w``); ``None`` when the URDF has its own base
+        joints.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
@@ -71,6 +76,7 @@ class RobotMetadata(BaseModel):
     friction: Positive = 0.8
     foot_radius: NonNegative = 0.0
     pd_gains: dict[str, tuple[NonNegative, NonNegative]] = Field(default_factory=dict)
+    root_joint: Literal["free_flyer"] | None = None
 
 
 @contextlib.contextmanager
@@ -185,7 +191,10 @@ class Robot(Component):
         check_urdf(path)
         with _captured_stderr() as said:  # urdfdom prints its reasons to the C stderr
             try:
-                model = pin.buildModelFromUrdf(str(path))
+                if self.meta.root_joint == "free_flyer":
+                    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+                else:
+                    model = pin.buildModelFromUrdf(str(path))
             except Exception as exc:  # pinocchio raises ValueError / RuntimeError
                 failure = exc
             else:
@@ -297,6 +306,19 @@ class Robot(Component):
         return out
 
     @property
+    def root_joint(self) -> str | None:
+        """``free_flyer`` for a free-flying base, else ``None`` (see :class:`RobotMetadata`)."""
+        return self.meta.root_joint
+
+    @property
+    def plan_joint_names(self) -> list[str]:
+        """``joint_names`` of this robot's plans: one label per entry of ``v``, or, for a
+        free-flying base, the model's joints after the root joint (``docs/plan-format.md``)."""
+        if self.root_joint is not None:
+            return self.joint_names[1:]
+        return self.joint_names_v
+
+    @property
     def contact_frames(self) -> list[str]:
         """Names of the point-contact frames, in the order of the contact forces."""
         return list(self.meta.contact_frames)
@@ -389,6 +411,7 @@ class Robot(Component):
             "contact_frames": self.contact_frames,
             "trunk_frame": self.meta.trunk_frame,
             "base_axes": list(self.meta.base_axes),
+            "root_joint": self.root_joint,
             "position_limits": {"lower": fin(lim["q_lower"]), "upper": fin(lim["q_upper"])},
             "velocity_limits": fin(lim["v_max"]),
             "effort_limits": fin(lim["tau_max"]),
