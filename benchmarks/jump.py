@@ -175,11 +175,11 @@ def resolve_times(config, repeats: int) -> tuple[list[float], list[int], str]:
 
 
 def bench_goal(config_name: str, goal: float, solver: str | None, repeats: int) -> dict:
-    from cimp.core.config import build, load
+    from cimp.core.config import load
     from cimp.run import plan
 
     config = load(config_name, overrides(goal, solver))
-    robot = build("robots", config.robot, "robot")
+    robot = config.robot
     t0 = time.perf_counter()
     out = plan(config, None, log=None, plot=False)
     wall = time.perf_counter() - t0

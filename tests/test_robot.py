@@ -1,4 +1,4 @@
-"""HyL's data: mass, postures, limits, static torques (DESIGN.md §5)."""
+"""HyL's data: mass, postures, limits, static torques (the paper-era hyl-description values)."""
 
 from __future__ import annotations
 

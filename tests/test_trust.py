@@ -451,6 +451,7 @@ DAMAGED = {
     "surface list short": (_set(["contacts", "foot", "surface"], ["ground"]), "surface must be"),
     "interval garbage": (_set(["contact_sequence"], [{"frame": "foot"}]), "contact_sequence[0]"),
     "transcription rk4": (_set(["transcription"], "rk4"), "transcription 'rk4'"),
+    "root joint unknown": (_set(["root_joint"], "planar"), "root_joint must be"),
     "joints of another robot": (
         lambda p: p.update(joint_names=["slider", "hip", "knee"], actuated_joints=["hip", "knee"]),
         "differ from the model's",

@@ -255,8 +255,8 @@ def validate_plan_dict(d) -> dict:
     for key, kind in (("task", dict), ("metrics", dict), ("solver", list)):
         if key in d and not isinstance(d[key], kind):
             raise PlanFormatError(f"{key} must be a{'n object' if kind is dict else ' list'}")
-    if "root_joint" in d:
-        _string(d["root_joint"], "root_joint")
+    if d.get("root_joint") is not None and d["root_joint"] != "free_flyer":
+        raise PlanFormatError(f"root_joint must be null or 'free_flyer' (got {d['root_joint']!r})")
     seq = d.get("contact_sequence", [])
     if not isinstance(seq, list):
         raise PlanFormatError(f"contact_sequence must be a list (got {_kind(seq)})")
