@@ -1,8 +1,14 @@
 """Sphinx configuration of cimp's documentation (``sphinx-build -W docs docs/_build``).
 
-Two files are generated at build time into ``docs/_generated`` so that they never go
-stale: ``schema.json`` (the config JSON schema, as ``cimp schema`` prints it) and
-``api_modules.rst`` (one ``automodule`` per public module under ``cimp/``).
+Files are generated at build time into ``docs/_generated`` so that they never go
+stale: ``schema.json`` (the config JSON schema, as ``cimp schema`` prints it),
+``api_modules.rst`` (one ``automodule`` per public module under ``cimp/``) and
+``sim_jump_table.md`` (the simulation table, from ``benchmarks/results/sim_jump.json``).
+
+Measured figures (solve times, benchmark durations, machines) are never typed in the
+pages: each is a MyST substitution, ``{{ jump_solve_range }}``, computed below from the
+result files in ``benchmarks/results`` (see ``benchmarks/README.md``). A page that uses
+an undefined name fails the ``-W`` build.
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ extensions = [
 ]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build", "_generated", "Thumbs.db", ".DS_Store"]
-myst_enable_extensions = ["dollarmath", "amsmath"]
+myst_enable_extensions = ["dollarmath", "amsmath", "substitution"]
 myst_heading_anchors = 3
 
 autodoc_member_order = "bysource"
@@ -80,6 +86,90 @@ def _write_generated() -> None:
 
 
 _write_generated()
+
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+def _read(name: str):
+    return json.loads((RESULTS / name).read_text())
+
+
+def _seconds(values) -> str:
+    """A range of times in s, e.g. ``0.33-0.48 s`` (one value: ``0.44 s``)."""
+    lo, hi = min(values), max(values)
+    return f"{lo:.2f} s" if f"{lo:.2f}" == f"{hi:.2f}" else f"{lo:.2f}-{hi:.2f} s"
+
+
+def _jump_machine(m: dict) -> str:
+    return (
+        f"{m['cpu_model']}, {m['cpu_count']} CPUs; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
+        f"pinocchio {m['pinocchio']}"
+    )
+
+
+def _at(rows: list[dict], goal: float) -> dict:
+    return next(r for r in rows if abs(r["goal"] - goal) < 1e-9)
+
+
+def figures() -> dict[str, str]:
+    """Every measured figure the pages quote, by substitution name, from the result files."""
+    jump = _read("jump.json")
+    table1 = _read("table1/table1.json")
+    j85 = _at(jump["results"], 0.85)
+    wall = table1["wall_time"]
+    return {
+        "jump_goals": ", ".join(f"{r['goal']:.2f}" for r in jump["results"]),
+        "jump_solve_range": _seconds([r["solve_time_median"] for r in jump["results"]]),
+        "jump_repeats": str(jump["repeats"]),
+        "jump_machine": _jump_machine(jump["machine"]),
+        "jump_solve_085": _seconds([j85["solve_time_median"]]),
+        "jump_solves_085": _seconds(_solves(j85)),
+        "jump_iterations_085": str(j85["iterations"]),
+        "table1_wall_time": f"{wall:.0f} s ({wall / 60:.1f} min)",
+    }
+
+
+def _solves(row: dict) -> list[float]:
+    """The repeat solve times of a result row (the first plan's when none was repeated)."""
+    return row.get("solve_times") or [row["solve_time_first"]]
+
+
+def _sim_table() -> str:
+    """The simulation table of docs/simulation.md, from ``sim_jump.json``."""
+    rows = _read("sim_jump.json")
+    plan = {"hyl-jump": "coarse", "hyl-jump-refined": "refined"}
+    lines = [
+        "| plan | goal | reference | apex plan | apex sim | error | TD err "
+        "| RMS z / hfe / kfe | peak hfe / kfe | standing |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for preset in plan:
+        for variant in ("hermite", "trapezoid"):
+            for r in sorted(
+                (r for r in rows if r["preset"] == preset and r["variant"] == variant),
+                key=lambda r: r["goal"],
+            ):
+                rms, peak = r["rms"], r["v_peak"]
+                lines.append(
+                    f"| {plan[preset]} | {r['goal']:.2f} | {variant} | {r['apex_plan']:.3f} "
+                    f"| {r['apex_sim']:.3f} | {r['apex_error']:+.3f} | {r['touchdown_error']:+.3f} "
+                    f"| {rms['slider']:.3f} / {rms['hfe']:.3f} / {rms['kfe']:.3f} "
+                    f"| {peak['hfe']:.1f} / {peak['kfe']:.1f} "
+                    f"| {'yes' if r['standing'] else 'no'} |"
+                )
+    return "\n".join(lines) + "\n"
+
+
+def _write_results() -> None:
+    gen = HERE / "_generated"
+    target = gen / "sim_jump_table.md"
+    text = _sim_table()
+    if not target.is_file() or target.read_text() != text:
+        target.write_text(text)
+
+
+_write_results()
+myst_substitutions = figures()
 
 
 def setup(app):

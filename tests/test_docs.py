@@ -115,3 +115,28 @@ def test_docs_build_without_warnings(tmp_path):
     html = (tmp_path / "html" / "api.html").read_text()
     assert 'id="cimp.testing.components.check_solver"' in html
     assert 'id="cimp.core.solver.Solver"' in html
+
+
+def _layers_drawn() -> dict[str, set[str]]:
+    """The layering table of docs/architecture.md (the block after its ``layering`` comment)."""
+    lines = (ROOT / "docs/architecture.md").read_text().splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("<!-- layering:"))
+    assert lines[start + 1].startswith("```"), "the layering comment must precede its block"
+    end = next(i for i in range(start + 2, len(lines)) if lines[i].startswith("```"))
+    drawn = {}
+    for row in lines[start + 3 : end]:  # skip the fence and the header row
+        package, allowed = row.split(maxsplit=1)
+        drawn[package] = (
+            set() if allowed.strip() == "-" else {a.strip() for a in allowed.split(",")}
+        )
+    return drawn
+
+
+def test_the_architecture_page_draws_the_enforced_layering():
+    """docs/architecture.md's table is the LAYERS that tests/test_architecture.py enforces."""
+    spec = importlib.util.spec_from_file_location(
+        "cimp_test_architecture", ROOT / "tests/test_architecture.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert _layers_drawn() == module.LAYERS

@@ -190,8 +190,9 @@ def test_smoothing_relaxation_with_eps_continuation_passes_check():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="the penalty relaxation poses no complementarity row: its jump "
-    "plans slip in stance beyond eps and fail the independent check (DESIGN.md §6.16)",
+    reason="the penalty relaxation poses no complementarity row (the force x gap and "
+    "force x slip products are only penalized in the cost), so nothing bounds them by eps: "
+    "its jump plans slip in stance beyond eps and fail the independent check",
 )
 def test_penalty_relaxation_jump_passes_check():
     outcome = run_preset("hyl-jump", ["recipe.params.relaxation=penalty"])
