@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import inspect
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -140,3 +141,23 @@ def test_the_architecture_page_draws_the_enforced_layering():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     assert _layers_drawn() == module.LAYERS
+
+
+#: prose that states a measured duration ("solve time 0.77 s", "about 10 min", "took 224 s")
+_TYPED_TIME = re.compile(
+    r"(solve time|solve|wall time|took|about)\s[^.|`]{0,40}?\b\d+(\.\d+)?\s?[-–]?\s?"
+    r"(\d+(\.\d+)?)?\s?(s|min|minutes|seconds)\b",
+    re.IGNORECASE,
+)
+
+
+def test_no_measured_time_is_typed_in_the_docs():
+    """Measured times are MyST substitutions computed from benchmarks/results (see
+    benchmarks/README.md), never typed: typed copies drift apart from page to page."""
+    typed = []
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for n, line in enumerate(page.read_text().splitlines(), 1):
+            typed += [f"{page.name}:{n}: {m[0]}" for m in _TYPED_TIME.finditer(line)]
+    assert not typed, "typed measured times (use a substitution from docs/conf.py):\n" + "\n".join(
+        typed
+    )
