@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import inspect
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -115,3 +116,48 @@ def test_docs_build_without_warnings(tmp_path):
     html = (tmp_path / "html" / "api.html").read_text()
     assert 'id="cimp.testing.components.check_solver"' in html
     assert 'id="cimp.core.solver.Solver"' in html
+
+
+def _layers_drawn() -> dict[str, set[str]]:
+    """The layering table of docs/architecture.md (the block after its ``layering`` comment)."""
+    lines = (ROOT / "docs/architecture.md").read_text().splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("<!-- layering:"))
+    assert lines[start + 1].startswith("```"), "the layering comment must precede its block"
+    end = next(i for i in range(start + 2, len(lines)) if lines[i].startswith("```"))
+    drawn = {}
+    for row in lines[start + 3 : end]:  # skip the fence and the header row
+        package, allowed = row.split(maxsplit=1)
+        drawn[package] = (
+            set() if allowed.strip() == "-" else {a.strip() for a in allowed.split(",")}
+        )
+    return drawn
+
+
+def test_the_architecture_page_draws_the_enforced_layering():
+    """docs/architecture.md's table is the LAYERS that tests/test_architecture.py enforces."""
+    spec = importlib.util.spec_from_file_location(
+        "cimp_test_architecture", ROOT / "tests/test_architecture.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert _layers_drawn() == module.LAYERS
+
+
+#: prose that states a measured duration ("solve time 0.77 s", "about 10 min", "took 224 s")
+_TYPED_TIME = re.compile(
+    r"(solve time|solve|wall time|took|about)\s[^.|`]{0,40}?\b\d+(\.\d+)?\s?[-–]?\s?"
+    r"(\d+(\.\d+)?)?\s?(s|min|minutes|seconds)\b",
+    re.IGNORECASE,
+)
+
+
+def test_no_measured_time_is_typed_in_the_docs():
+    """Measured times are MyST substitutions computed from benchmarks/results (see
+    benchmarks/README.md), never typed: typed copies drift apart from page to page."""
+    typed = []
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for n, line in enumerate(page.read_text().splitlines(), 1):
+            typed += [f"{page.name}:{n}: {m[0]}" for m in _TYPED_TIME.finditer(line)]
+    assert not typed, "typed measured times (use a substitution from docs/conf.py):\n" + "\n".join(
+        typed
+    )
