@@ -314,6 +314,11 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(REFUSED, f"cimp: error: {_one_line(exc.code)}", debug)
     except KeyboardInterrupt:
         return _fail(130, "cimp: interrupted", debug)
+    except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): not a bug
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except Exception as exc:
         return _internal(exc, debug)
 

@@ -843,3 +843,30 @@ def test_two_cimp_runs_into_one_folder(tmp_path):
         a.wait(timeout=300)
     assert a.returncode == 3  # the stopped solve: a complete, failed result
     assert set(_state(out)) == {"model.urdf", "plan.json"}
+
+
+def test_a_closed_stdout_is_not_an_internal_error():
+    """`cimp presets | head -0`: the reader is gone before cimp writes; cimp exits 141 (as a
+    process killed by SIGPIPE would) without calling it a bug."""
+    import os
+    import subprocess
+    import sys
+
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "cimp.cli", "presets"],
+            stdout=w,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+            check=False,
+        )
+    finally:
+        os.close(w)
+    assert (
+        proc.returncode == 141
+        and "internal error" not in proc.stderr
+        and "Traceback" not in proc.stderr
+    )

@@ -120,6 +120,11 @@ def cell(task_name: str, recipe: str, goal: float, repeats: int) -> dict:
     return row
 
 
+def group(task_name: str, recipe: str, goals: list, repeats: int) -> list[dict]:
+    """The cells of one (task, recipe) pair at every goal, in order (see :func:`cell`)."""
+    return [cell(task_name, recipe, goal, repeats) for goal in goals]
+
+
 def run(
     *,
     repeats: int = 3,
@@ -199,12 +204,20 @@ def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
     try:
         if getattr(client, "dashboard_link", None):
             log(f"Dask dashboard: {client.dashboard_link}")
-        futures = {client.submit(cell, *c, repeats, pure=False): c for c in cells}
+        # One job per (task, recipe): a worker builds that pair's NLPs once and re-solves
+        # them for every goal (cells of one pair on two workers would build them twice).
+        # The step tasks' two-phase recipes are the longest jobs: submitted first.
+        groups: dict = {}
+        for c in cells:
+            groups.setdefault(c[:2], []).append(c[2])
+        order = sorted(groups, key=lambda g: (g[0] == "jump", g[1] == "single"))
+        futures = {client.submit(group, *g, groups[g], repeats, pure=False): g for g in order}
         rows = {}
         for fut in as_completed(futures):
-            c = futures[fut]
-            rows[c] = fut.result()
-            report(c, rows[c])
+            g = futures[fut]
+            for goal, row in zip(groups[g], fut.result()):
+                rows[(*g, goal)] = row
+                report((*g, goal), row)
         return rows
     finally:
         client.close()
