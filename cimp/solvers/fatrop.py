@@ -18,7 +18,7 @@ from pydantic import Field
 
 from cimp.core import compiled
 from cimp.core.solver import SolveResult, Status, WarmStart
-from cimp.solvers.nlpsol import NlpsolSolver
+from cimp.solvers.nlpsol import NlpsolSolver, exception_result
 
 
 class Fatrop(NlpsolSolver):
@@ -112,20 +112,7 @@ class Fatrop(NlpsolSolver):
             sol = fn(**args)
             stats = fn.stats()
         except RuntimeError as exc:
-            return SolveResult(
-                Status.ERROR,
-                f"exception: {str(exc).splitlines()[-1].strip()}",
-                x0,
-                np.zeros(nlp.nx),
-                np.zeros(nlp.ng),
-                float("nan"),
-                np.full(nlp.ng, np.nan),
-                0,
-                0.0,
-                build_time,
-                self.plugin,
-                {},
-            )
+            return exception_result(nlp, x0, exc, build_time, self.plugin)
 
         def back(values, order, n):
             out = np.zeros(n)

@@ -83,6 +83,25 @@ class _Progress(ca.Callback):
         return [0]
 
 
+def exception_result(nlp, x0, exc: Exception, build_time: float, solver: str) -> SolveResult:
+    """The :class:`~cimp.core.solver.SolveResult` of a backend call that raised ``exc``
+    (e.g. a NaN in a function evaluation): status ``ERROR``, the initial point kept."""
+    return SolveResult(
+        Status.ERROR,
+        f"exception: {str(exc).splitlines()[-1].strip()}",
+        x0,
+        np.zeros(nlp.nx),
+        np.zeros(nlp.ng),
+        float("nan"),
+        np.full(nlp.ng, np.nan),
+        0,
+        0.0,
+        build_time,
+        solver,
+        {},
+    )
+
+
 def _option_key(opts: dict) -> str:
     return repr(sorted((k, repr(v)) for k, v in opts.items()))
 
@@ -172,20 +191,7 @@ class NlpsolSolver(Solver):
         try:
             sol = fn(**args)
         except RuntimeError as exc:  # evaluation errors (NaN in a function) surface here
-            return SolveResult(
-                Status.ERROR,
-                f"exception: {str(exc).splitlines()[-1].strip()}",
-                x0,
-                np.zeros(nlp.nx),
-                np.zeros(nlp.ng),
-                float("nan"),
-                np.full(nlp.ng, np.nan),
-                0,
-                0.0,
-                build_time,
-                name,
-                {},
-            )
+            return exception_result(nlp, x0, exc, build_time, name)
         try:
             stats = fn.stats()
         except RuntimeError as exc:

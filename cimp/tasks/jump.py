@@ -84,15 +84,7 @@ class JumpTask(Task):
         q_nom = robot.nominal_q
         last = knots[-1]
         nlp.cost("terminal_posture", c.terminal_weight * ca.sumsqr(last.q[qi] - ca.DM(q_nom[qi])))
-        for kn in knots[len(knots) - c.rest_knots :] if c.rest_knots else []:
-            nlp.constraint(
-                "rest",
-                kn.v,
-                knot=kn.k,
-                labels=robot.joint_names_v,
-                hint="the robot cannot come to rest by the end of the horizon: lengthen it "
-                "(task.params.N) or lower the goal.",
-            )
+        add_rest(nlp, robot, knots, c.rest_knots, "lower the goal")
 
     # -- what the task measures ------------------------------------------------------
     def metrics(self, robot, plan) -> dict:
@@ -126,6 +118,20 @@ class JumpTask(Task):
         )
         ax.set_ylabel("trunk height [m]")
         return True
+
+
+def add_rest(nlp, robot, knots, count: int, remedy: str) -> None:
+    """Zero velocity over the last ``count`` knots (block ``rest``); ``remedy`` completes
+    its diagnosis hint ("lengthen the horizon or <remedy>")."""
+    for kn in knots[len(knots) - count :] if count else []:
+        nlp.constraint(
+            "rest",
+            kn.v,
+            knot=kn.k,
+            labels=robot.joint_names_v,
+            hint="the robot cannot come to rest by the end of the horizon: lengthen it "
+            f"(task.params.N) or {remedy}.",
+        )
 
 
 def trunk_heights(robot, plan) -> np.ndarray:

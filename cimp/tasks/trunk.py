@@ -13,6 +13,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from cimp.core.task import Task
+from cimp.tasks.jump import add_rest
 
 
 class TrunkTask(Task):
@@ -130,15 +131,7 @@ class TrunkTask(Task):
             + c.terminal_orientation_weight * ca.sumsqr(R - R0)
             + c.terminal_weight * ca.sumsqr(last.q[qi] - q_nom),
         )
-        for kn in knots[len(knots) - c.rest_knots :] if c.rest_knots else []:
-            nlp.constraint(
-                "rest",
-                kn.v,
-                knot=kn.k,
-                labels=robot.joint_names_v,
-                hint="the robot cannot come to rest by the end of the horizon: lengthen it "
-                "(task.params.N) or bring the goal closer.",
-            )
+        add_rest(nlp, robot, knots, c.rest_knots, "bring the goal closer")
 
     # -- what the task measures ------------------------------------------------------
     def metrics(self, robot, plan) -> dict:
