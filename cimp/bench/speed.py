@@ -67,6 +67,18 @@ def _reference():
     return mod
 
 
+def _timed_solve(fn, args) -> dict:
+    """Solve time, iterations and status of one call of a casadi nlpsol ``fn``."""
+    t = time.perf_counter()
+    fn(**args)
+    st = fn.stats()
+    return {
+        "solve_time": time.perf_counter() - t,
+        "iterations": st["iter_count"],
+        "status": st["return_status"],
+    }
+
+
 def _solve_row(s):
     it = s["iterations"]
     t = s["solve_time"]
@@ -121,27 +133,9 @@ def bench_variant(name, N, repeats, *, reference=None, reference_repeats=5, log=
         except SolveFailed as exc:
             cold.append(_solve_row(exc.plan.solver[-1]))
         if ref_solver is not None and i < reference_repeats:
-            t = time.perf_counter()
-            ref_solver(**ref_args)
-            st = ref_solver.stats()
-            ref.append(
-                {
-                    "solve_time": time.perf_counter() - t,
-                    "iterations": st["iter_count"],
-                    "status": st["return_status"],
-                }
-            )
+            ref.append(_timed_solve(ref_solver, ref_args))
         if direct is not None and i < reference_repeats:
-            t = time.perf_counter()
-            direct(**direct_args)
-            st = direct.stats()
-            raw.append(
-                {
-                    "solve_time": time.perf_counter() - t,
-                    "iterations": st["iter_count"],
-                    "status": st["return_status"],
-                }
-            )
+            raw.append(_timed_solve(direct, direct_args))
         if name == "fatrop" and i >= 2:
             break  # fatrop does not converge on this layout yet: a few runs say so
     base = None

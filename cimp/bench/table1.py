@@ -335,29 +335,12 @@ def plot(results: dict, path: Path) -> Path:
     return path
 
 
-def main(
-    out: str | Path,
-    *,
-    repeats: int = 3,
-    quick: bool = False,
-    tasks=None,
-    recipes=None,
-    log=print,
-    workers: int = 1,
-    scheduler: str | None = None,
-) -> dict:
-    """Run and write ``table1.json``, ``table1.md`` and ``table1.png`` into ``out``."""
+def main(out: str | Path, *, log=print, **options) -> dict:
+    """Run (``options`` are :func:`run`'s) and write ``table1.json``, ``table1.md`` and
+    ``table1.png`` into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = run(
-        repeats=repeats,
-        quick=quick,
-        tasks=tasks,
-        recipes=recipes,
-        log=log,
-        workers=workers,
-        scheduler=scheduler,
-    )
+    results = run(log=log, **options)
     (out / "table1.json").write_text(json.dumps(results, indent=1, default=str))
     (out / "table1.md").write_text(markdown(results))
     plot(results, out / "table1.png")
