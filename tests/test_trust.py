@@ -389,7 +389,6 @@ REQUIRED = [
     "robot",
     "joint_names",
     "actuated_joints",
-    "transcription",
     "dynamics",
     "h",
     "t",

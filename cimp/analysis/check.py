@@ -1,8 +1,9 @@
 """Independent physics check of a plan against pinocchio and the exact terrain.
 
-:func:`check_plan` re-evaluates an exported backward-Euler :class:`~cimp.core.plan.Plan`
-with pinocchio's own algorithms (``rnea`` with external forces,
-``framesForwardKinematics``, ``difference``) and a numpy evaluation of the exact terrain
+:func:`check_plan` re-evaluates an exported :class:`~cimp.core.plan.Plan` (backward Euler
+or midpoint, with that transcription's residuals) with pinocchio's own algorithms
+(``rnea`` with external forces, ``framesForwardKinematics``, ``difference``,
+``integrate``) and a numpy evaluation of the exact terrain
 (:func:`~cimp.core.geometry.terrain_distance`). It shares no code with the casadi
 models that produced the plan (it imports no casadi at all), so a plan that passes is
 physically consistent whatever the planner did.
@@ -212,6 +213,42 @@ class CheckReport:
         return self.table()
 
 
+class _BackwardEuler:
+    """Backward Euler's residuals: the model at the interval's end knot, ``dq = h v[k]``."""
+
+    @staticmethod
+    def dynamics_point(model, q_prev, v_prev, q, v, h):
+        """Configuration and velocity at which the interval's dynamics hold."""
+        return q, v
+
+    @staticmethod
+    def mean_v(v_prev, v):
+        """The velocity whose ``h`` multiple is the interval's ``difference(q[k-1], q[k])``."""
+        return v
+
+
+class _Midpoint:
+    """The midpoint scheme's residuals (:mod:`cimp.transcriptions.midpoint`): the model at
+    the constant-acceleration curve's midpoint, ``dq = h (v[k-1] + v[k]) / 2``."""
+
+    @staticmethod
+    def dynamics_point(model, q_prev, v_prev, q, v, h):
+        """``integrate(q[k-1], h (3 v[k-1] + v[k]) / 8)`` and ``(v[k-1] + v[k]) / 2``."""
+        import pinocchio as pin
+
+        q_mid = np.array(pin.integrate(model, q_prev, h * (0.375 * v_prev + 0.125 * v)))
+        return q_mid, 0.5 * (v_prev + v)
+
+    @staticmethod
+    def mean_v(v_prev, v):
+        """The trapezoid's mean velocity."""
+        return 0.5 * (v_prev + v)
+
+
+#: the transcriptions the check knows, by the name a plan states
+TRANSCRIPTIONS = {"backward_euler": _BackwardEuler, "midpoint": _Midpoint}
+
+
 def _load_model(model_path, root_joint=None):
     import pinocchio as pin
 
@@ -272,10 +309,15 @@ def load_checked(path) -> tuple[Plan, Path]:
 
 
 def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) -> CheckReport:
-    """Check a backward-Euler plan against pinocchio and the exact terrain.
+    """Check a plan against pinocchio and the exact terrain, with the residuals of the
+    transcription it states (``plan.transcription``: ``backward_euler`` or ``midpoint``).
 
-    For k = 1..N, ``a[k] = (v[k] - v[k-1]) / h`` and ``q[k]`` must equal
-    ``integrate(q[k-1], h v[k])``; knot 0 is the initial state in equilibrium (``a[0] = 0``).
+    For k = 1..N, ``a[k] = (v[k] - v[k-1]) / h``. Backward Euler: ``q[k]`` must equal
+    ``integrate(q[k-1], h v[k])`` and the dynamics hold at ``(q[k], v[k])``. Midpoint:
+    ``q[k] = integrate(q[k-1], h (v[k-1] + v[k]) / 2)`` and the dynamics hold at the
+    constant-acceleration curve's midpoint ``q_mid = integrate(q[k-1], h (3 v[k-1] + v[k])
+    / 8)``, ``v_mid = (v[k-1] + v[k]) / 2``, with the forces of knot k applied at the
+    contact frames of ``q_mid``. Knot 0 is the initial state in equilibrium (``a[0] = 0``).
     Contact forces (world frame) act at the world positions of the contact frames given by
     forward kinematics at ``q[k]``; normals, gaps and tangent planes are those of the
     nearest terrain face (:func:`terrain_distance`) at that position.
@@ -285,6 +327,7 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     * ``dynamics`` (N, N m): max-abs entry of ``rnea(q, v, a, f_ext) - S^T tau``, knots 0..N;
       when ``tau`` is all NaN (a centroidal-phase plan) only the unactuated rows.
     * ``kinematics`` (m, rad): max-abs entry of ``difference(q[k-1], q[k]) - h v[k]``
+      (midpoint: ``- h (v[k-1] + v[k]) / 2``)
       (``q[k] = integrate(q[k-1], h v[k])`` on the configuration manifold, so ``nq != nv``
       is fine); for a free-flying base (``plan.root_joint``) also ``| ||quat|| - 1 |``.
     * ``contact_position`` (m): distance between the FK and the plan's contact positions.
@@ -333,10 +376,12 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     """
     import pinocchio as pin
 
-    if plan.transcription != "backward_euler":
+    if plan.transcription not in TRANSCRIPTIONS:
         raise PlanFormatError(
-            f"transcription {plan.transcription!r} cannot be checked (only backward_euler)"
+            f"transcription {plan.transcription!r} cannot be checked; valid: "
+            f"{', '.join(TRANSCRIPTIONS)}"
         )
+    scheme = TRANSCRIPTIONS[plan.transcription]
     tol = tolerances or Tolerances()
     for key in ("h", "eps", "friction"):
         value = getattr(plan, key)
@@ -478,7 +523,16 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
                 dp = p - previous[name]
                 bump("slip", max(fn, 0.0) * np.linalg.norm(dp - (dp @ n) * n), k, name)
             previous[name] = p
-        residual = np.array(pin.rnea(model, data, q, v, a, fext))
+        if k > 0:  # the interval (t[k-1], t[k]]: where the scheme evaluates the model
+            qd, vd = scheme.dynamics_point(model, Q[k - 1], V[k - 1], q, v, h)
+            if qd is not q:
+                pin.framesForwardKinematics(model, data, qd)
+                fext = external_forces(
+                    model, data, {name: tr.force[k] for name, tr in plan.contacts.items()}
+                )
+        else:
+            qd, vd = q, v
+        residual = np.array(pin.rnea(model, data, qd, vd, a, fext))
         if not centroidal:
             residual = residual - S.T @ tau[k]
         r = np.abs(residual[rows]) if (k > 0 or plan.initial_equilibrium) else np.zeros(0)
@@ -486,7 +540,9 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             i = int(np.argmax(r))
             bump("dynamics", r[i], k, v_labels[rows[i]])
         if k > 0:
-            e = np.abs(np.array(pin.difference(model, Q[k - 1], q)) - h * v)
+            e = np.abs(
+                np.array(pin.difference(model, Q[k - 1], q)) - h * scheme.mean_v(V[k - 1], v)
+            )
             i = int(np.argmax(e))
             bump("kinematics", e[i], k, v_labels[i])
         if plan.root_joint is not None:  # the base quaternion must stay a unit quaternion

@@ -49,6 +49,8 @@ class ComplementarityContact(ContactModel):
     * ``clearance``: for every solid, weights ``alpha >= 0`` summing to 1 with
       ``sum_i alpha_i d_i(x_j) >= 0`` over its face distances ``d_i``: exactly "at
       least one face distance is non-negative", i.e. the point is outside the solid.
+      :meth:`add_clearance` poses the same rows for straight segments (both ends sharing
+      the weights: a separating plane), e.g. the contact path between knots.
 
     ``max_normal_force`` bounds the push-off: with backward Euler the unbounded optimum
     is a one-knot impulse of many body weights.
@@ -122,29 +124,43 @@ class ComplementarityContact(ContactModel):
                             knot=k,
                         )
             for solid in solids:
-                nfaces = len(solid.faces(ca.SX.zeros(3)))
-                alpha = nlp.variable(
-                    f"clearance[{frame}@{solid.name}]",
-                    nfaces,
-                    knots=knots,
-                    lb=0.0,
-                    ub=1.0,
-                    init=1.0 / nfaces,
-                )
-                for i, k in enumerate(knots):
-                    d = solid.faces(points[i][frame])
-                    nlp.constraint(
-                        f"clearance[{frame}@{solid.name}]",
-                        ca.vertcat(
-                            sum(alpha[j, i] * d[j] for j in range(nfaces)),
-                            ca.sum1(alpha[:, i]) - 1.0,
-                        ),
-                        lb=[0.0, 0.0],
-                        ub=[np.inf, 0.0],
-                        knot=k,
-                        labels=["outside", "weights"],
-                    )
+                groups = [(pts[frame],) for pts in points]
+                self._outside(nlp, f"clearance[{frame}@{solid.name}]", solid, knots, groups)
         return forces
+
+    def add_clearance(self, nlp, robot, terrain, knots, segments, *, name):
+        """Keep straight segments out of every solid: per segment and solid, weights
+        ``alpha >= 0`` summing to 1 shared by both ends, with ``sum_i alpha_i d_i >= 0`` at
+        each end. The face distances ``d_i`` are affine, so their ``alpha`` combination is
+        an affine function that is non-negative along the whole segment and negative
+        inside the solid (where every ``d_i < 0``): a separating plane. Blocks
+        ``clearance.<name>[<frame>@<solid>]``."""
+        for frame in robot.contact_frames:
+            for solid in terrain.solids(robot.meta.contact_axes):
+                tag = f"clearance.{name}[{frame}@{solid.name}]"
+                self._outside(nlp, tag, solid, knots, [(a[frame], b[frame]) for a, b in segments])
+
+    @staticmethod
+    def _outside(nlp, tag, solid, knots, groups):
+        """Weights ``alpha >= 0`` summing to 1 with ``sum_i alpha_i d_i(p) >= 0`` at every
+        position ``p`` of ``groups[i]`` (one point, or both ends of a segment, sharing the
+        weights): the point (segment) is outside ``solid``."""
+        nfaces = len(solid.faces(ca.SX.zeros(3)))
+        alpha = nlp.variable(tag, nfaces, knots=knots, lb=0.0, ub=1.0, init=1.0 / nfaces)
+        for i, k in enumerate(knots):
+            outside = [
+                sum(alpha[j, i] * d[j] for j in range(nfaces))
+                for d in (solid.faces(p) for p in groups[i])
+            ]
+            n = len(outside)
+            nlp.constraint(
+                tag,
+                ca.vertcat(*outside, ca.sum1(alpha[:, i]) - 1.0),
+                lb=[0.0] * (n + 1),
+                ub=[np.inf] * n + [0.0],
+                knot=k,
+                labels=(["outside"] if n == 1 else [f"outside{j}" for j in range(n)]) + ["weights"],
+            )
 
     def _friction(self, nlp, tag, ln, lt, mu, k):
         if self.config.friction_cone == "cone" and len(lt) > 1:

@@ -43,6 +43,19 @@ class ContactModel(Component):
         gap is a number, and its pair reduces to :meth:`Relaxation.bound`.
         """
 
+    def add_clearance(self, nlp, robot, terrain, knots: list[int], segments: list, *, name):
+        """Keep straight segments of the contact points' paths out of the terrain's solids.
+
+        ``segments[i] = (a, b)``, two dicts frame -> SX (3,), is a segment belonging to
+        knot ``knots[i]`` (e.g. a piece of the path between knots ``k - 1`` and ``k``);
+        ``name`` tells these rows apart from the knots' own. The default refuses: a contact
+        model offers this explicitly.
+        """
+        raise NotImplementedError(
+            f"the contact model {type(self).__name__} has no clearance rows between knots; "
+            "use clearance_samples: 0 or the complementarity contact model"
+        )
+
     def create_data(self, robot, terrain):
         """Numeric helpers for :meth:`guess` and :meth:`extract` on ``(robot, terrain)``
         (e.g. compiled surface evaluators); ``None`` by default."""

@@ -85,6 +85,13 @@ class DynamicsModel(Component):
             Contact frame -> world-frame force (3,) in N acting at the frame origin.
         """
 
+    def knot_defects(self, robot, x: dict) -> list[Defect]:
+        """The rows of :meth:`defects` that constrain the state of the knot alone (e.g. a
+        unit quaternion), by name; none by default. :meth:`defects` includes them; a
+        transcription that evaluates :meth:`defects` between knots drops the rows of these
+        names there and asks for them at the knots."""
+        return []
+
     def path(self, robot, x: dict, u: dict) -> list[Defect]:
         """Algebraic rows holding at every knot (none by default)."""
         return []

@@ -1,6 +1,13 @@
 """Continuous trajectories from a plan's knots.
 
-A plan holds knots on a uniform grid, related by backward Euler (``docs/plan-format.md``):
+A plan states how it is meant to be interpolated (``plan.interpolation``, see
+``docs/plan-format.md``); :func:`sample` and :func:`resample` use it when given no
+``method``. The conventions below are those of backward Euler; a ``midpoint`` plan
+(:mod:`cimp.transcriptions.midpoint`) holds ``q[k] = q[k-1] + h (v[k-1] + v[k]) / 2``,
+so its cubic Hermite is the constant-acceleration curve and ``hermite`` and
+``trapezoid`` give the same motion.
+
+A backward-Euler plan holds knots on a uniform grid (``docs/plan-format.md``):
 for k = 1..N, ``q[k] = q[k-1] + h v[k]`` (pinocchio's ``integrate``; plain addition for
 the 1-DoF joints this module supports) and the dynamics hold at knot k with
 ``a[k] = (v[k] - v[k-1]) / h``, ``tau[k]`` and the contact forces of knot k.
@@ -115,12 +122,20 @@ def _positions(plan, t, method):
     return q, vel
 
 
-def sample(plan, t: float, method: str = "hermite") -> dict:
+def plan_method(plan, method: str | None) -> str:
+    """``method``, or when it is None the interpolation the plan states
+    (``plan.interpolation``; ``hermite`` for a plan object without one)."""
+    return method if method is not None else getattr(plan, "interpolation", "hermite")
+
+
+def sample(plan, t: float, method: str | None = None) -> dict:
     """The plan at time ``t`` (s): ``{q, v, tau, forces: {frame: (3,)}}``.
 
-    See the module docstring for ``method`` and the conventions.
+    See the module docstring for ``method`` and the conventions; ``None`` (default) takes
+    the plan's ``interpolation``.
     """
     _check(plan)
+    method = plan_method(plan, method)
     q, v = _positions(plan, np.atleast_1d(float(t)), method)
     k = int(_piecewise_index(plan, float(t)))
     return {
@@ -131,12 +146,14 @@ def sample(plan, t: float, method: str = "hermite") -> dict:
     }
 
 
-def resample(plan, dt: float, method: str = "hermite", *, t_end: float | None = None) -> dict:
-    """The plan sampled every ``dt`` s from ``t[0]`` to ``t[N]`` (or ``t_end``), both included.
+def resample(plan, dt: float, method: str | None = None, *, t_end: float | None = None) -> dict:
+    """The plan sampled every ``dt`` s from ``t[0]`` to ``t[N]`` (or ``t_end``), both included;
+    ``method`` as in :func:`sample`.
 
     Returns ``{t: (M,), q: (M, nq), v: (M, nv), tau: (M, nu), forces: {frame: (M, 3)}}``.
     """
     _check(plan)
+    method = plan_method(plan, method)
     if dt <= 0:
         raise ValueError("dt must be positive")
     end = plan.t[-1] if t_end is None else float(t_end)

@@ -24,17 +24,25 @@ from pathlib import Path
 import numpy as np
 
 from cimp.core.errors import PlanFormatError
+from cimp.core.interpolate import METHODS
 
 SCHEMA_VERSION = 1
 
-#: keys every ``plan.json`` has (``N``, ``task``, ``solver``, ``contact_sequence``,
-#: ``metrics`` and ``root_joint`` are optional; other keys are ignored)
+#: the transcriptions whose plans cimp can read, and the interpolation each states by
+#: default (a plan without ``interpolation`` takes its transcription's; a plan without
+#: ``transcription`` is backward Euler's, the only one older plans knew)
+TRANSCRIPTIONS = {"backward_euler": "hermite", "midpoint": "hermite"}
+#: the interpolations of :mod:`cimp.core.interpolate` a plan may state
+INTERPOLATIONS = METHODS
+
+#: keys every ``plan.json`` has (``N``, ``transcription``, ``interpolation``, ``task``,
+#: ``solver``, ``contact_sequence``, ``metrics`` and ``root_joint`` are optional; other
+#: keys are ignored)
 REQUIRED_KEYS = (
     "schema_version",
     "robot",
     "joint_names",
     "actuated_joints",
-    "transcription",
     "dynamics",
     "h",
     "t",
@@ -192,8 +200,18 @@ def validate_plan_dict(d) -> dict:
         raise PlanFormatError(
             f"schema_version {version!r} is not supported (expected {SCHEMA_VERSION})"
         )
-    for key in ("robot", "transcription", "dynamics"):
+    for key in ("robot", "dynamics"):
         _string(d[key], key)
+    transcription = _string(d.get("transcription", "backward_euler"), "transcription")
+    if transcription not in TRANSCRIPTIONS:
+        raise PlanFormatError(
+            f"transcription {transcription!r} is unknown; valid: {', '.join(TRANSCRIPTIONS)}"
+        )
+    interpolation = _string(d.get("interpolation", TRANSCRIPTIONS[transcription]), "interpolation")
+    if interpolation not in INTERPOLATIONS:
+        raise PlanFormatError(
+            f"interpolation {interpolation!r} is unknown; valid: {', '.join(INTERPOLATIONS)}"
+        )
     joints = _strings(d["joint_names"], "joint_names")
     actuated = _strings(d["actuated_joints"], "actuated_joints")
     if not joints:
@@ -346,6 +364,9 @@ class Plan:
     terrain: dict
     transcription: str = "backward_euler"
     dynamics: str = "full"
+    #: how the knots are meant to be interpolated in time (:mod:`cimp.core.interpolate`);
+    #: what :meth:`sample` and :meth:`resample_continuous` use when given no method
+    interpolation: str = "hermite"
     task: dict = field(default_factory=dict)
     eps: float = 0.0
     friction: float = 0.0
@@ -378,6 +399,7 @@ class Plan:
             "joint_names": list(self.joint_names),
             "actuated_joints": list(self.actuated_joints),
             "transcription": self.transcription,
+            "interpolation": self.interpolation,
             "dynamics": self.dynamics,
             "h": self.h,
             "N": self.N,
@@ -420,7 +442,10 @@ class Plan:
             tau=a["tau"],
             contacts=a["contacts"],
             terrain=a["terrain"],
-            transcription=d["transcription"],
+            transcription=d.get("transcription", "backward_euler"),
+            interpolation=d.get(
+                "interpolation", TRANSCRIPTIONS[d.get("transcription", "backward_euler")]
+            ),
             dynamics=d["dynamics"],
             task=d.get("task", {}),
             eps=a["eps"],
@@ -451,16 +476,18 @@ class Plan:
         """
         return cls.from_dict(read_plan_json(path))
 
-    def sample(self, t: float, method: str = "hermite") -> dict:
+    def sample(self, t: float, method: str | None = None) -> dict:
         """The plan at time ``t`` as a continuous trajectory: ``{q, v, tau, forces}``
-        (see :mod:`cimp.core.interpolate`)."""
+        (see :mod:`cimp.core.interpolate`); ``method`` defaults to the plan's
+        :attr:`interpolation`."""
         from cimp.core.interpolate import sample
 
         return sample(self, t, method)
 
-    def resample_continuous(self, dt: float, method: str = "hermite") -> dict:
+    def resample_continuous(self, dt: float, method: str | None = None) -> dict:
         """The continuous trajectory sampled every ``dt`` s: a dict of arrays
-        (see :func:`cimp.core.interpolate.resample`)."""
+        (see :func:`cimp.core.interpolate.resample`); ``method`` defaults to the plan's
+        :attr:`interpolation`."""
         from cimp.core.interpolate import resample
 
         return resample(self, dt, method)

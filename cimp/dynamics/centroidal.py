@@ -111,6 +111,10 @@ class CentroidalDynamics(DynamicsModel):
             out.append(Defect("angular_map", x["ang_mom"] - (A[3:, :] @ u["v"])[ang]))
         return out
 
+    def knot_defects(self, robot, x):
+        """The unit quaternion of a free-flying base (:func:`quaternion_defects`)."""
+        return quaternion_defects(robot, x["q"])
+
     def initial_values(self, robot, q, v):
         sym = symbolic_robot(robot)
         lin, ang = _axes(robot)

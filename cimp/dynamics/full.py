@@ -78,6 +78,10 @@ class FullDynamics(DynamicsModel):
             ),
         ]
 
+    def knot_defects(self, robot, x):
+        """The unit quaternion of a free-flying base (:func:`quaternion_defects`)."""
+        return quaternion_defects(robot, x["q"])
+
     def initial_values(self, robot, q, v):
         sym = symbolic_robot(robot)
         # Torques holding the posture with the weight carried evenly by the contacts.

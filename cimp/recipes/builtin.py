@@ -17,6 +17,10 @@ def _eps(value):
     return {"eps": value}
 
 
+def _transcription():
+    return ComponentSpec(kind="backward_euler")
+
+
 class Single(Recipe):
     """One full-dynamics phase from the standing guess (the paper's baseline)."""
 
@@ -27,6 +31,8 @@ class Single(Recipe):
         """Relaxation kind."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of the phase."""
+        transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
+        """Transcription of the phase (e.g. ``{kind: midpoint}``)."""
 
     def phases(self, terrain, context):
         c = self.config
@@ -35,6 +41,7 @@ class Single(Recipe):
                 name="full",
                 relaxation=ComponentSpec(kind=c.relaxation, params=_eps(c.eps)),
                 solver=c.solver,
+                transcription=c.transcription,
             )
         ]
 
@@ -145,6 +152,9 @@ class Discovery(Recipe):
         distance in flight (about eps / gap), at ~80 more iterations."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of every phase."""
+        transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
+        """Transcription of the full phases (e.g. ``{kind: midpoint, params:
+        {clearance_samples: 1}}``); the centroidal exploration stays backward Euler."""
         refine_h: Positive | None = None
         """If set, a last full phase on a fine grid of this step (s) over the same horizon,
         warm-started by ``resample``: contact constraints then hold every ``refine_h``, so
@@ -186,6 +196,7 @@ class Discovery(Recipe):
                 relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                 solver=c.solver,
                 warmstart=ComponentSpec(kind="centroidal_to_full"),
+                transcription=c.transcription,
             )
         )
         if c.refine_h is not None:
@@ -204,6 +215,7 @@ class Discovery(Recipe):
                     relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                     solver=c.solver,
                     warmstart=ComponentSpec(kind="resample"),
+                    transcription=c.transcription,
                     N=n,
                     h=horizon / n,
                 )

@@ -20,6 +20,7 @@ from typing import Literal
 
 import casadi as ca
 import numpy as np
+from pydantic import Field
 
 from cimp.core import registry
 from cimp.core.nlp import NLPBuilder
@@ -49,10 +50,28 @@ class BackwardEuler(Transcription):
         layout: Literal["blocks", "stagewise"] = "blocks"
         """``blocks``: one block per variable kind (the paper's NLP); ``stagewise``: the
         same NLP with a stage structure (per knot: states, then controls) for fatrop."""
+        clearance_samples: int = Field(default=0, ge=0, le=8)
+        """With ``n >= 1``, the path of every contact point between two knots stays out of
+        the terrain's solids (boxes) too: the polyline through the two knots' points and
+        ``n`` interior samples at ``s = j / (n + 1)`` of the interval on the plan's
+        interpolation (the cubic Hermite through the knots' ``q`` and ``v``,
+        :meth:`BackwardEulerProblem.between`), each of its ``n + 1`` segments separated
+        from each solid by a plane (:meth:`~cimp.core.contact.ContactModel.add_clearance`).
+        0 (default): clearance at the knots only."""
+
+    #: the Problem class this transcription builds
+    problem_class: type = None  # set below (the class is defined after this one)
 
     def transcribe(self, robot, task, terrain, dynamics, contact, relaxation):
-        return BackwardEulerProblem(
-            robot, task, terrain, dynamics, contact, relaxation, layout=self.config.layout
+        return self.problem_class(
+            robot,
+            task,
+            terrain,
+            dynamics,
+            contact,
+            relaxation,
+            layout=self.config.layout,
+            clearance_samples=self.config.clearance_samples,
         )
 
 
@@ -62,9 +81,28 @@ class BackwardEulerProblem(Problem):
     Besides the :class:`~cimp.core.transcription.Problem` attributes it holds ``sym``
     (the dynamics model's data: the robot's casadi Functions) and ``contact_data`` (the
     contact model's numeric evaluators).
+
+    Subclasses change where the dynamics rows are evaluated (:meth:`interval_rows`) and
+    what the plan says about it (:attr:`transcription`, :attr:`interpolation`).
     """
 
-    def __init__(self, robot, task, terrain, dynamics, contact, relaxation, *, layout="blocks"):
+    #: the ``transcription`` a plan of this problem states (its registered name)
+    transcription = "backward_euler"
+    #: the ``interpolation`` a plan of this problem states (:mod:`cimp.core.interpolate`)
+    interpolation = "hermite"
+
+    def __init__(
+        self,
+        robot,
+        task,
+        terrain,
+        dynamics,
+        contact,
+        relaxation,
+        *,
+        layout="blocks",
+        clearance_samples=0,
+    ):
         t0 = time.perf_counter()
         self.layout = layout
         self.dynamics, self.contact, self.relaxation = dynamics, contact, relaxation
@@ -72,7 +110,7 @@ class BackwardEulerProblem(Problem):
         self.sym = sym = dynamics.create_data(robot)
         self.contact_data = contact.create_data(robot, terrain)
         knots = list(range(N + 1))
-        b = NLPBuilder(f"{registry.kind_name('dynamics', type(dynamics))}/backward_euler")
+        b = NLPBuilder(f"{registry.kind_name('dynamics', type(dynamics))}/{self.transcription}")
         q0, v0 = task.start_state(robot)
         self.q0, self.v0 = q0, v0
         init = dynamics.initial_values(robot, q0, v0)
@@ -117,17 +155,22 @@ class BackwardEulerProblem(Problem):
             P = sym.contact_points(dynamics.configuration(col(x, k)))
             points.append({f: P[:, i] for i, f in enumerate(robot.contact_frames)})
         forces = contact.add_to(b, robot, terrain, relaxation, knots, points, eps, fixed=(0,))
+        if clearance_samples:
+            self._add_clearance(b, robot, contact, terrain, x, u, N, h, clearance_samples)
 
         task_knots = []
         for k in knots:
             xk, uk = col(x, k), col(u, k)
-            xp = col(x, k - 1) if k > 0 else xk
-            dx = {n: dynamics.tangent(robot, n, xp[n], xk[n]) for n in self.state_names}
-            if k > 0 or task.initial_equilibrium:
-                for d in dynamics.defects(robot, xk, dx, h, uk, forces[k]):
-                    b.constraint(
-                        d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint
-                    )
+            if k == 0 and task.initial_equilibrium:
+                # at rest before t = 0: a zero state difference at knot 0
+                dx = {n: dynamics.tangent(robot, n, xk[n], xk[n]) for n in self.state_names}
+                rows = dynamics.defects(robot, xk, dx, h, uk, forces[k])
+            elif k > 0:
+                rows = self.interval_rows(robot, col(x, k - 1), col(u, k - 1), xk, uk, forces[k], h)
+            else:
+                rows = []
+            for d in rows:
+                b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
             for d in dynamics.path(robot, xk, uk):
                 b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
             task_knots.append(
@@ -154,6 +197,52 @@ class BackwardEulerProblem(Problem):
             h=h,
             transcribe_time=nlp.build_time,
         )
+
+    # -- the scheme ------------------------------------------------------------------
+    def interval_rows(self, robot, x_prev, u_prev, x, u, forces, h):
+        """The dynamics rows of the interval ``(t[k-1], t[k]]`` (knot ``k``): backward Euler
+        evaluates the model at its end, ``x = x[k]``, with ``dx = x[k] - x[k-1]``."""
+        dyn = self.dynamics
+        dx = {n: dyn.tangent(robot, n, x_prev[n], x[n]) for n in self.state_names}
+        return dyn.defects(robot, x, dx, h, u, forces)
+
+    def between(self, q_prev, v_prev, q, v, h, s):
+        """The configuration at fraction ``s`` (0..1) of an interval on the plan's
+        interpolation: the cubic Hermite through ``(q_prev, v_prev)`` and ``(q, v)``,
+        ``integrate(q_prev, (3 s^2 - 2 s^3) dq + (s^3 - 2 s^2 + s) h v_prev + (s^3 - s^2)
+        h v)`` with ``dq = difference(q_prev, q)`` (casadi expressions)."""
+        dq = self.sym.difference_fn(q_prev, q)
+        tangent = (3 * s**2 - 2 * s**3) * dq + h * (
+            (s**3 - 2 * s**2 + s) * v_prev + (s**3 - s**2) * v
+        )
+        return self.sym.integrate_fn(q_prev, tangent)
+
+    def _add_clearance(self, b, robot, contact, terrain, x, u, N, h, n):
+        """Clearance of the path of every interval (knots 1..N): the polyline through the
+        knots' contact points and ``n`` interior samples (:meth:`between`)."""
+        dyn = self.dynamics
+        col = lambda blocks, k: {name: val[:, k] for name, val in blocks.items()}
+        frames = robot.contact_frames
+        knots, segments = [], []
+        for k in range(1, N + 1):
+            xp, xk = col(x, k - 1), col(x, k)
+            qp, qk = dyn.configuration(xp), dyn.configuration(xk)
+            vp, vk = dyn.velocity(xp, col(u, k - 1)), dyn.velocity(xk, col(u, k))
+            path = []
+            for j in range(n + 2):
+                qs = (
+                    qp
+                    if j == 0
+                    else qk
+                    if j == n + 1
+                    else self.between(qp, vp, qk, vk, h, j / (n + 1))
+                )
+                P = self.sym.contact_points(qs)
+                path.append({f: P[:, i] for i, f in enumerate(frames)})
+            for a, c in zip(path[:-1], path[1:]):
+                knots.append(k)
+                segments.append((a, c))
+        contact.add_clearance(b, robot, terrain, knots, segments, name="between")
 
     def params(self, task, *, eps: float) -> np.ndarray:
         """The NLP parameters of ``task``: eps, the task's parameters and the knot-0 values
@@ -220,11 +309,16 @@ class BackwardEulerProblem(Problem):
             contacts=contacts,
             terrain=self.terrain.geometry(),
             dynamics=registry.kind_name("dynamics", type(self.dynamics)),
+            transcription=self.transcription,
+            interpolation=self.interpolation,
             task=self.task.describe(),
             friction=robot.friction,
             initial_equilibrium=self.task.initial_equilibrium,
             root_joint=robot.root_joint,
         )
+
+
+BackwardEuler.problem_class = BackwardEulerProblem
 
 
 def _stagewise(b: NLPBuilder, states, N: int):

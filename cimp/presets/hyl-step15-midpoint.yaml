@@ -1,0 +1,12 @@
+description: HyL step-jumps onto a 15 cm step (as hyl-step15) on the 25 ms grid alone, its full phase transcribed with the midpoint scheme and the feet kept out of the box between knots too (see docs/transcriptions.md)
+robot: {kind: hyl}
+terrain:
+  kind: step
+  params: {height: 0.15, edge_x: 0.125}
+task:
+  kind: jump
+  params: {goal_height: 0.85, N: 50, h: 0.025}
+recipe:
+  kind: discovery
+  params:
+    transcription: {kind: midpoint, params: {clearance_samples: 1}}
