@@ -1,4 +1,4 @@
-description: HyL step-jumps onto a 15 cm step (as hyl-step15) on the 25 ms grid alone, its full phase transcribed with the midpoint scheme and the feet kept out of the box between knots too (see docs/transcriptions.md)
+description: HyL step-jumps onto a 15 cm step (as hyl-step15) on the 25 ms grid alone, its full phase transcribed with the midpoint scheme, the foot's path between knots kept out of the box too (see docs/transcriptions.md)
 robot: {kind: hyl}
 terrain:
   kind: step
