@@ -1,0 +1,191 @@
+"""The midpoint transcription, the plan's transcription / interpolation fields, the check's
+dispatch on them, and the clearance rows between knots."""
+
+from __future__ import annotations
+
+import copy
+import types
+
+import casadi as ca
+import numpy as np
+import pytest
+from conftest import run_preset
+
+from cimp.analysis.check import check_plan
+from cimp.core.config import build
+from cimp.core.errors import PlanFormatError
+from cimp.core.interpolate import resample
+from cimp.core.plan import Plan
+
+
+@pytest.fixture(scope="module")
+def midpoint_jump(tmp_path_factory):
+    """A short HyL jump transcribed with the midpoint scheme, written to a directory."""
+    out = tmp_path_factory.mktemp("midpoint")
+    outcome = run_preset("hyl-jump-midpoint", ["task.params.N=24"], out=out)
+    assert outcome.ok, outcome.error
+    return Plan.load(out), out / "model.urdf"
+
+
+def _relabelled(plan, transcription):
+    other = copy.copy(plan)
+    other.transcription = transcription
+    return other
+
+
+def test_midpoint_plan_states_its_scheme_and_passes_its_check(midpoint_jump):
+    plan, model = midpoint_jump
+    assert (plan.transcription, plan.interpolation) == ("midpoint", "hermite")
+    report = check_plan(plan, model)
+    assert report.passed, report.table()
+    # the trapezoid kinematics hold at the knots (the slider is plain addition)
+    dq = np.diff(plan.q, axis=0)
+    assert np.max(np.abs(dq - plan.h * 0.5 * (plan.v[1:] + plan.v[:-1]))) < 1e-8
+
+
+def test_the_check_dispatches_on_the_transcription(midpoint_jump, jump):
+    plan, model = midpoint_jump
+    as_euler = check_plan(_relabelled(plan, "backward_euler"), model)
+    assert {"kinematics", "dynamics"} <= set(as_euler.failed())
+    (outcome, out) = jump
+    be = Plan.load(out)
+    assert check_plan(be, out / "model.urdf").passed
+    as_midpoint = check_plan(_relabelled(be, "midpoint"), out / "model.urdf")
+    assert {"kinematics", "dynamics"} <= set(as_midpoint.failed())
+    with pytest.raises(PlanFormatError, match="'rk4' cannot be checked; valid: backward_euler"):
+        check_plan(_relabelled(be, "rk4"), out / "model.urdf")
+
+
+def test_hermite_is_the_constant_acceleration_motion_of_a_midpoint_plan(midpoint_jump, jump):
+    plan, _ = midpoint_jump
+    a, b = resample(plan, 1e-3, "hermite"), resample(plan, 1e-3, "trapezoid")
+    assert np.max(np.abs(a["q"] - b["q"])) < 1e-7
+    assert np.max(np.abs(a["v"] - b["v"])) < 1e-5
+    # not so for backward Euler: the two interpolations differ there
+    be = Plan.load(jump[1])
+    a, b = resample(be, 1e-3, "hermite"), resample(be, 1e-3, "trapezoid")
+    assert np.max(np.abs(a["q"] - b["q"])) > 1e-3
+
+
+def test_plan_sample_follows_the_stated_interpolation(jump):
+    be = Plan.load(jump[1])
+    d = be.to_dict()
+    d["interpolation"] = "trapezoid"
+    trap = Plan.from_dict(d)
+    t = 0.5 * (be.t[3] + be.t[4])
+    assert np.allclose(trap.sample(t)["q"], be.sample(t, "trapezoid")["q"])
+    assert not np.allclose(trap.sample(t)["q"], be.sample(t)["q"])
+    assert np.allclose(trap.resample_continuous(1e-2)["q"], resample(be, 1e-2, "trapezoid")["q"])
+
+
+def test_old_plans_load_as_backward_euler_and_bad_fields_are_refused(jump):
+    d = Plan.load(jump[1]).to_dict()
+    old = {k: v for k, v in d.items() if k not in ("transcription", "interpolation")}
+    plan = Plan.from_dict(old)
+    assert (plan.transcription, plan.interpolation) == ("backward_euler", "hermite")
+    assert Plan.from_dict({**d, "transcription": "midpoint"}).interpolation == "hermite"
+    with pytest.raises(PlanFormatError, match="'rk4' is unknown; valid: backward_euler, midpoint"):
+        Plan.from_dict({**d, "transcription": "rk4"})
+    with pytest.raises(PlanFormatError, match="'linear' is unknown; valid: hermite, hermite_mea"):
+        Plan.from_dict({**d, "interpolation": "linear"})
+    with pytest.raises(PlanFormatError, match="interpolation must be a non-empty string"):
+        Plan.from_dict({**d, "interpolation": 3})
+
+
+def test_free_flyer_quaternion_rows_hold_at_the_knot_not_the_midpoint():
+    from cimp.dynamics.full import FullDynamics
+    from cimp.dynamics.symbolic import symbolic_robot
+    from cimp.robots.hyq import HyQ
+    from cimp.transcriptions.midpoint import MidpointProblem
+
+    robot, dyn = HyQ(), FullDynamics()
+    fake = object.__new__(MidpointProblem)  # the rows only, without building an NLP
+    fake.dynamics, fake.state_names, fake.sym = dyn, ["q", "v"], symbolic_robot(robot)
+    sym = lambda n, d: ca.SX.sym(n, d)
+    xp, x = (
+        {"q": sym("qp", robot.nq), "v": sym("vp", robot.nv)},
+        {
+            "q": sym("q", robot.nq),
+            "v": sym("v", robot.nv),
+        },
+    )
+    u = {"tau": sym("tau", robot.nu)}
+    forces = {f: sym(f"f{f}", 3) for f in robot.contact_frames}
+    rows = fake.interval_rows(robot, xp, u, x, u, forces, 0.025)
+    names = [d.name for d in rows]
+    assert names.count("quaternion") == 1
+    quat = rows[names.index("quaternion")].expr
+    assert ca.depends_on(quat, x["q"]) and not ca.depends_on(quat, xp["q"])
+    kin = rows[names.index("kinematics")].expr
+    # trapezoid kinematics: depends on both knots' velocities
+    assert ca.depends_on(kin, x["v"]) and ca.depends_on(kin, xp["v"])
+
+
+def _step_problem(samples):
+    robot = build("robots", {"kind": "hyl"}, "robot")
+    task = build("tasks", {"kind": "jump", "params": {"N": 6, "h": 0.025}}, "task")
+    terrain = build(
+        "terrains", {"kind": "step", "params": {"height": 0.1, "edge_x": 0.125}}, "terrain"
+    )
+    tr = build(
+        "transcriptions", {"kind": "midpoint", "params": {"clearance_samples": samples}}, "t"
+    )
+    return tr.transcribe(
+        robot,
+        task,
+        terrain,
+        build("dynamics", {"kind": "full"}, "d"),
+        build("contacts", {"kind": "complementarity"}, "c"),
+        build("relaxations", {"kind": "scholtes"}, "r"),
+    )
+
+
+def test_clearance_samples_add_one_segment_block_per_interval_piece():
+    plain, sampled = _step_problem(0), _step_problem(2)
+    between = [n for n in sampled.nlp.con_blocks if n.startswith("clearance.between")]
+    assert between and not [n for n in plain.nlp.con_blocks if n.startswith("clearance.betw")]
+    blk = sampled.nlp.con_blocks[between[0]]
+    assert list(blk.knots) == [k for k in range(1, 7) for _ in range(3)]  # 3 segments each
+    # the interior samples lie on the plan's interpolation (the cubic Hermite)
+    q0, v0 = np.array([0.60, 0.5, -1.0]), np.array([1.0, -2.0, 4.0])
+    q1, v1 = np.array([0.63, 0.45, -0.9]), np.array([1.4, -1.0, 3.0])
+    two = types.SimpleNamespace(
+        t=np.array([0.0, 0.025]), q=np.array([q0, q1]), v=np.array([v0, v1]), N=1
+    )
+    from cimp.core.interpolate import _positions
+
+    for s in (0.25, 0.5, 0.8):
+        on_curve = _positions(two, np.array([0.025 * s]), "hermite")[0][0]
+        got = np.array(sampled.between(q0, v0, q1, v1, 0.025, s)).reshape(-1)
+        assert np.allclose(got, on_curve, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "clear"),
+    [
+        ((0.10, 0.0, 0.07), (0.15, 0.0, 0.11), False),  # cuts the front-top corner
+        ((0.10, 0.0, 0.08), (0.15, 0.0, 0.16), True),  # passes above it
+        ((0.13, 0.0, 0.11), (0.30, 0.0, 0.10), True),  # lands on the top face
+    ],
+)
+def test_segment_clearance_rows_are_a_separating_plane(a, b, clear):
+    from cimp.core.nlp import NLPBuilder
+
+    robot = build("robots", {"kind": "hyl"}, "robot")
+    terrain = build(
+        "terrains", {"kind": "step", "params": {"height": 0.1, "edge_x": 0.125}}, "terrain"
+    )
+    contact = build("contacts", {"kind": "complementarity"}, "c")
+    nb = NLPBuilder("segment")
+    pa = nb.variable("a", 3, lb=a, ub=a)
+    pb = nb.variable("b", 3, lb=b, ub=b)
+    contact.add_clearance(nb, robot, terrain, [1], [({"foot": pa}, {"foot": pb})], name="t")
+    nlp = nb.build()
+    solver = ca.nlpsol(
+        "s",
+        "ipopt",
+        {"x": nlp.x, "f": 0, "g": nlp.g},
+        {"print_time": 0, "ipopt": {"print_level": 0, "sb": "yes"}},
+    )
+    solver(x0=nlp.x0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+    assert solver.stats()["success"] == clear
