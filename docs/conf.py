@@ -3,7 +3,8 @@
 Files are generated at build time into ``docs/_generated`` so that they never go
 stale: ``schema.json`` (the config JSON schema, as ``cimp schema`` prints it),
 ``api_modules.rst`` (one ``automodule`` per public module under ``cimp/``) and
-``sim_jump_table.md`` (the simulation table, from ``benchmarks/results/sim_jump.json``).
+``sim_jump_table.md`` (the simulation table, from ``benchmarks/results/sim_jump.json``)
+and ``fidelity_table.md`` (from ``benchmarks/results/fidelity.json``).
 
 Measured figures (solve times, benchmark durations, machines) are never typed in the
 pages: each is a MyST substitution, ``{{ jump_solve_range }}``, computed below from the
@@ -126,6 +127,16 @@ def figures() -> dict[str, str]:
         "jump_solves_085": _seconds(_solves(j85)),
         "jump_iterations_085": str(j85["iterations"]),
         "table1_wall_time": f"{wall:.0f} s ({wall / 60:.1f} min)",
+        **_fidelity_figures(),
+    }
+
+
+def _fidelity_figures() -> dict[str, str]:
+    """Machine and load of the fidelity benchmark (``fidelity.json``)."""
+    doc = _read("fidelity.json")
+    return {
+        "fidelity_machine": _jump_machine(doc["machine"]),
+        "fidelity_load": f"{doc['load']:.1f}",
     }
 
 
@@ -160,12 +171,37 @@ def _sim_table() -> str:
     return "\n".join(lines) + "\n"
 
 
+def _fidelity_table() -> str:
+    """The fidelity table of docs/transcriptions.md, from ``fidelity.json``."""
+    doc = _read("fidelity.json")
+    lines = [
+        "| case | scheme | h (ms) | apex plan | sim hermite | error | sim trapezoid | error "
+        "| peak v / limit | box clearance | final surface | check | plan time |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in doc["rows"]:
+        hm, tr = r["hermite"], r["trapezoid"]
+        box = r["box_clearance"]
+        surface = hm["surface"] + ("" if hm["on_intended_surface"] else " (not intended)")
+        lines.append(
+            f"| {r['case']} | {r['transcription']} | {r['h'] * 1e3:.0f} | {hm['apex_plan']:.3f} "
+            f"| {hm['apex_sim']:.3f} | {hm['apex_error']:+.3f} | {tr['apex_sim']:.3f} "
+            f"| {tr['apex_error']:+.3f} | {hm['v_ratio']:.2f} / {tr['v_ratio']:.2f} "
+            f"| {'-' if box is None else f'{box * 1e3:+.1f} mm'} | {surface} "
+            f"| {'pass' if r['check'] else 'FAIL'} | {r['plan_seconds']:.1f} s |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def _write_results() -> None:
     gen = HERE / "_generated"
-    target = gen / "sim_jump_table.md"
-    text = _sim_table()
-    if not target.is_file() or target.read_text() != text:
-        target.write_text(text)
+    for name, text in (
+        ("sim_jump_table.md", _sim_table()),
+        ("fidelity_table.md", _fidelity_table()),
+    ):
+        target = gen / name
+        if not target.is_file() or target.read_text() != text:
+            target.write_text(text)
 
 
 _write_results()
