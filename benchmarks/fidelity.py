@@ -135,7 +135,14 @@ def main(argv=None) -> int:
             flush=True,
         )
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"machine": machine_info(), "load": os.getloadavg()[0], "rows": rows}
+    import mujoco
+
+    doc = {
+        "machine": machine_info(),
+        "mujoco": mujoco.__version__,
+        "load": os.getloadavg()[0],
+        "rows": rows,
+    }
     a.out.write_text(json.dumps(doc, indent=1))
     print(f"wrote {a.out}")
     return 0

@@ -134,8 +134,12 @@ def figures() -> dict[str, str]:
 def _fidelity_figures() -> dict[str, str]:
     """Machine and load of the fidelity benchmark (``fidelity.json``)."""
     doc = _read("fidelity.json")
+    m = doc["machine"]
     return {
-        "fidelity_machine": _jump_machine(doc["machine"]),
+        "fidelity_machine": (
+            f"{m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
+            f"pinocchio {m['pinocchio']}, MuJoCo {doc.get('mujoco', '?')}"
+        ),
         "fidelity_load": f"{doc['load']:.1f}",
     }
 
