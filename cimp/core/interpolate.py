@@ -14,16 +14,16 @@ the 1-DoF joints this module supports) and the dynamics hold at knot k with
 
 Positions and velocities
 ------------------------
-``method="hermite"`` (the default) is the cubic Hermite curve through ``(t[k], q[k])``
-with slope ``v[k]`` at ``t[k]``: it reproduces every knot's ``q`` and ``v`` exactly and
-is C1 (the velocity is continuous at the knots, the acceleration is not). It is
-consistent with backward Euler in the sense that matters for positions: any C1 curve
-through the knot positions has mean velocity ``(q[k] - q[k-1]) / h = v[k]`` over the
-interval ``(t[k-1], t[k]]``, which is exactly the backward-Euler kinematics. The price of
-taking the end-of-interval velocity as the slope at both ends is an overshoot inside an
-interval where the velocity changes fast: from rest to ``v[k]`` in one interval the
-curve's velocity peaks at ``4/3 v[k]`` (at 2/3 of the interval) and its acceleration
-starts at ``4 a[k]``.
+``method="hermite"`` (what both shipped transcriptions state) is the cubic Hermite curve
+through ``(t[k], q[k])`` with slope ``v[k]`` at ``t[k]``: it reproduces every knot's
+``q`` and ``v`` exactly and is C1 (the velocity is continuous at the knots, the
+acceleration is not). It is consistent with backward Euler in the sense that matters for
+positions: any C1 curve through the knot positions has mean velocity ``(q[k] - q[k-1]) /
+h = v[k]`` over the interval ``(t[k-1], t[k]]``, which is exactly the backward-Euler
+kinematics. The price of taking the end-of-interval velocity as the slope at both ends
+is an overshoot inside an interval where the velocity changes fast: from rest to
+``v[k]`` in one interval the curve's velocity peaks at ``4/3 v[k]`` (at 2/3 of the
+interval) and its acceleration starts at ``4 a[k]``.
 
 Two alternatives share the same interface:
 
