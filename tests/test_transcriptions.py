@@ -189,3 +189,23 @@ def test_segment_clearance_rows_are_a_separating_plane(a, b, clear):
     )
     solver(x0=nlp.x0, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
     assert solver.stats()["success"] == clear
+
+
+@pytest.mark.parametrize(
+    ("preset", "expected"),
+    [
+        ("hyl-jump-midpoint", [("euler", "BackwardEuler", 0), ("midpoint", "Midpoint", 0)]),
+        ("hyl-step10-midpoint", [("centroidal", "BackwardEuler", 0), ("full", "Midpoint", 0)]),
+        ("hyl-step15-midpoint", [("centroidal", "BackwardEuler", 0), ("full", "Midpoint", 1)]),
+    ],
+)
+def test_midpoint_presets_transcribe_their_full_phases_with_midpoint(preset, expected):
+    from cimp.core.config import load
+
+    setup = load(preset)
+    assert setup.task.config.h == 0.025 and not any(p.grid for p in setup.pipeline.phases)
+    got = [
+        (p.name, type(p.transcription).__name__, p.transcription.config.clearance_samples)
+        for p in setup.pipeline.phases
+    ]
+    assert got == expected
