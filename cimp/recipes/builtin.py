@@ -69,6 +69,8 @@ class Hierarchical(Recipe):
         """Edge smoothing of the relaxed terrain (m)."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of both phases."""
+        transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
+        """Transcription of the full phase (the centroidal phase stays backward Euler)."""
 
     def phases(self, terrain, context):
         c = self.config
@@ -89,6 +91,7 @@ class Hierarchical(Recipe):
                 relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                 solver=c.solver,
                 warmstart=ComponentSpec(kind="centroidal_to_full"),
+                transcription=c.transcription,
             ),
         ]
 
