@@ -5,7 +5,8 @@ transcription or clearance), checks it with ``cimp check``'s physics check, meas
 smallest distance of the foot to the boxes along the continuous plan (1 ms samples of the
 plan's interpolation, exact box, ground left out: negative means the planned path cuts
 into a box) and executes it in MuJoCo with the paper's controller twice, tracking the
-knot-Hermite reference and the constant-acceleration (``trapezoid``) one.
+knot-Hermite reference and the constant-acceleration (``trapezoid``) one, recording how
+close the executed foot came to the box's front face (:func:`front_gap`).
 
     PYTHONPATH=. python benchmarks/fidelity.py [--cases NAME ...] [--work DIR]
         [--out benchmarks/results/fidelity.json]
@@ -38,16 +39,26 @@ CASES = {
     "hyl-jump-refined": ("hyl-jump-refined", [], "backward_euler"),
     "hyl-step10": ("hyl-step10", [], "backward_euler"),
     "hyl-step10/midpoint": ("hyl-step10-midpoint", [], "midpoint"),
-    "hyl-step10/midpoint+clearance1": (
+    "hyl-step10/midpoint-knots-only": (
         "hyl-step10-midpoint",
-        ["recipe.params.transcription.params.clearance_samples=1"],
+        ["recipe.params.transcription.params.clearance_samples=0"],
+        "midpoint",
+    ),
+    "hyl-step10/midpoint-no-margin": (
+        "hyl-step10-midpoint",
+        ["recipe.params.transcription.params.clearance_margin=0.0"],
         "midpoint",
     ),
     "hyl-step15": ("hyl-step15", [], "backward_euler"),
     "hyl-step15/midpoint": ("hyl-step15-midpoint", [], "midpoint"),
-    "hyl-step15/midpoint-no-clearance": (
+    "hyl-step15/midpoint-knots-only": (
         "hyl-step15-midpoint",
         ["recipe.params.transcription.params.clearance_samples=0"],
+        "midpoint",
+    ),
+    "hyl-step15/midpoint-no-margin": (
+        "hyl-step15-midpoint",
+        ["recipe.params.transcription.params.clearance_margin=0.0"],
         "midpoint",
     ),
 }
@@ -73,6 +84,28 @@ def plan_case(name: str, work: Path) -> tuple[Path, float]:
     return out, seconds
 
 
+def front_gap(plan, res) -> float | None:
+    """The smallest exact distance (m) of the executed contact point to a box where its
+    nearest face is the front one (the face the foot meets when it hits the box's front
+    corner on the way up), or None on a terrain without boxes. The simulated terrain is
+    eroded by the foot radius (:mod:`cimp.sim.mjcf`), so the foot touches that face
+    exactly where this distance reaches 0; below 0 it pressed into it."""
+    import numpy as np
+
+    from cimp.core.geometry import terrain_distance
+
+    if not plan.terrain["boxes"]:
+        return None
+    boxes = {"ground_height": -1e9, "boxes": plan.terrain["boxes"]}
+    gap = np.inf
+    for track in res.contacts.values():
+        for p in np.asarray(track["position"]):
+            d, face, _ = terrain_distance(boxes, p)
+            if face.endswith(".front"):
+                gap = min(gap, d)
+    return float(gap)
+
+
 def measure(name: str, work: Path) -> dict:
     """One row of the table (see the module docstring)."""
     from cimp.analysis.check import check_plan, load_checked
@@ -94,7 +127,8 @@ def measure(name: str, work: Path) -> dict:
         "box_clearance": box_clearance(plan, model)["min"] if plan.terrain["boxes"] else None,
     }
     for ref in REFERENCES:
-        m = simulate(plan, model, SimOptions(reference=ref)).metrics
+        res = simulate(plan, model, SimOptions(reference=ref))
+        m = res.metrics
         v = m["velocity"]
         row[ref] = {
             "apex_plan": m["apex"]["planned"],
@@ -105,6 +139,7 @@ def measure(name: str, work: Path) -> dict:
             "surface": m["final_foothold"]["foot"]["surface"],
             "on_intended_surface": m["final_foothold"]["foot"]["on_intended_surface"],
             "standing": m["standing"],
+            "front_gap": front_gap(plan, res),
         }
     return row
 
@@ -120,17 +155,18 @@ def main(argv=None) -> int:
     rows = []
     print(
         f"{'case':<34}{'h':>6}{'apex plan':>10}{'herm.':>8}{'err':>8}{'trap.':>8}{'err':>8}"
-        f"{'v/lim':>6}{'box':>8}  surface       check  plan s"
+        f"{'v/lim':>6}{'box':>8}{'front':>8}  surface       check  plan s"
     )
     for name in a.cases:
         r = measure(name, a.work)
         rows.append(r)
         hm, tr = r["hermite"], r["trapezoid"]
-        box = r["box_clearance"]
+        box, front = r["box_clearance"], hm["front_gap"]
         print(
             f"{name:<34}{r['h']:>6.3f}{hm['apex_plan']:>10.4f}{hm['apex_sim']:>8.4f}"
             f"{hm['apex_error']:>+8.4f}{tr['apex_sim']:>8.4f}{tr['apex_error']:>+8.4f}"
             f"{hm['v_ratio']:>6.2f}{(f'{box * 1e3:+.1f}mm' if box is not None else '-'):>8}"
+            f"{(f'{front * 1e3:+.1f}mm' if front is not None else '-'):>8}"
             f"  {hm['surface']:<13} {'PASS' if r['check'] else 'FAIL'}  {r['plan_seconds']:.1f}",
             flush=True,
         )

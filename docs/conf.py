@@ -180,18 +180,19 @@ def _fidelity_table() -> str:
     doc = _read("fidelity.json")
     lines = [
         "| case | scheme | h (ms) | apex plan | sim hermite | error | sim trapezoid | error "
-        "| peak v / limit | box clearance | final surface | check | plan time |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| peak v / limit | box clearance | front gap | final surface | check | plan time |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in doc["rows"]:
         hm, tr = r["hermite"], r["trapezoid"]
-        box = r["box_clearance"]
+        box, front = r["box_clearance"], hm.get("front_gap")
         surface = hm["surface"] + ("" if hm["on_intended_surface"] else " (not intended)")
         lines.append(
             f"| {r['case']} | {r['transcription']} | {r['h'] * 1e3:.0f} | {hm['apex_plan']:.3f} "
             f"| {hm['apex_sim']:.3f} | {hm['apex_error']:+.3f} | {tr['apex_sim']:.3f} "
             f"| {tr['apex_error']:+.3f} | {hm['v_ratio']:.2f} / {tr['v_ratio']:.2f} "
-            f"| {'-' if box is None else f'{box * 1e3:+.1f} mm'} | {surface} "
+            f"| {'-' if box is None else f'{box * 1e3:+.1f} mm'} "
+            f"| {'-' if front is None else f'{front * 1e3:+.1f} mm'} | {surface} "
             f"| {'pass' if r['check'] else 'FAIL'} | {r['plan_seconds']:.1f} s |"
         )
     return "\n".join(lines) + "\n"

@@ -161,14 +161,17 @@ def test_clearance_samples_add_one_segment_block_per_interval_piece():
 
 
 @pytest.mark.parametrize(
-    ("a", "b", "clear"),
+    ("a", "b", "margin", "clear"),
     [
-        ((0.10, 0.0, 0.07), (0.15, 0.0, 0.11), False),  # cuts the front-top corner
-        ((0.10, 0.0, 0.08), (0.15, 0.0, 0.16), True),  # passes above it
-        ((0.13, 0.0, 0.11), (0.30, 0.0, 0.10), True),  # lands on the top face
+        ((0.10, 0.0, 0.07), (0.15, 0.0, 0.11), 0.0, False),  # cuts the front-top corner
+        ((0.10, 0.0, 0.08), (0.15, 0.0, 0.16), 0.0, True),  # passes above it
+        ((0.13, 0.0, 0.11), (0.30, 0.0, 0.10), 0.0, True),  # lands on the top face
+        ((0.13, 0.0, 0.11), (0.30, 0.0, 0.10), 0.01, True),  # the margin spares the top
+        ((0.10, 0.0, 0.02), (0.12, 0.0, 0.09), 0.0, True),  # 5 mm before the front face
+        ((0.10, 0.0, 0.02), (0.12, 0.0, 0.09), 0.01, False),  # ... closer than the margin
     ],
 )
-def test_segment_clearance_rows_are_a_separating_plane(a, b, clear):
+def test_segment_clearance_rows_are_a_separating_plane(a, b, margin, clear):
     from cimp.core.nlp import NLPBuilder
 
     robot = build("robots", {"kind": "hyl"}, "robot")
@@ -179,7 +182,8 @@ def test_segment_clearance_rows_are_a_separating_plane(a, b, clear):
     nb = NLPBuilder("segment")
     pa = nb.variable("a", 3, lb=a, ub=a)
     pb = nb.variable("b", 3, lb=b, ub=b)
-    contact.add_clearance(nb, robot, terrain, [1], [({"foot": pa}, {"foot": pb})], name="t")
+    segment = [({"foot": pa}, {"foot": pb})]
+    contact.add_clearance(nb, robot, terrain, [1], segment, name="t", margin=margin)
     nlp = nb.build()
     solver = ca.nlpsol(
         "s",
@@ -195,7 +199,7 @@ def test_segment_clearance_rows_are_a_separating_plane(a, b, clear):
     ("preset", "expected"),
     [
         ("hyl-jump-midpoint", [("euler", "BackwardEuler", 0), ("midpoint", "Midpoint", 0)]),
-        ("hyl-step10-midpoint", [("centroidal", "BackwardEuler", 0), ("full", "Midpoint", 0)]),
+        ("hyl-step10-midpoint", [("centroidal", "BackwardEuler", 0), ("full", "Midpoint", 1)]),
         ("hyl-step15-midpoint", [("centroidal", "BackwardEuler", 0), ("full", "Midpoint", 1)]),
     ],
 )

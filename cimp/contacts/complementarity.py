@@ -128,28 +128,31 @@ class ComplementarityContact(ContactModel):
                 self._outside(nlp, f"clearance[{frame}@{solid.name}]", solid, knots, groups)
         return forces
 
-    def add_clearance(self, nlp, robot, terrain, knots, segments, *, name):
+    def add_clearance(self, nlp, robot, terrain, knots, segments, *, name, margin=0.0):
         """Keep straight segments out of every solid: per segment and solid, weights
         ``alpha >= 0`` summing to 1 shared by both ends, with ``sum_i alpha_i d_i >= 0`` at
         each end. The face distances ``d_i`` are affine, so their ``alpha`` combination is
         an affine function that is non-negative along the whole segment and negative
-        inside the solid (where every ``d_i < 0``): a separating plane. Blocks
-        ``clearance.<name>[<frame>@<solid>]``."""
+        inside the solid (where every ``d_i < 0``): a separating plane. With ``margin``,
+        ``d_i - margin`` replaces ``d_i`` on every face but the solid's ``supports``.
+        Blocks ``clearance.<name>[<frame>@<solid>]``."""
         for frame in robot.contact_frames:
             for solid in terrain.solids(robot.meta.contact_axes):
                 tag = f"clearance.{name}[{frame}@{solid.name}]"
-                self._outside(nlp, tag, solid, knots, [(a[frame], b[frame]) for a, b in segments])
+                groups = [(a[frame], b[frame]) for a, b in segments]
+                self._outside(nlp, tag, solid, knots, groups, margin=margin)
 
     @staticmethod
-    def _outside(nlp, tag, solid, knots, groups):
+    def _outside(nlp, tag, solid, knots, groups, *, margin=0.0):
         """Weights ``alpha >= 0`` summing to 1 with ``sum_i alpha_i d_i(p) >= 0`` at every
         position ``p`` of ``groups[i]`` (one point, or both ends of a segment, sharing the
         weights): the point (segment) is outside ``solid``."""
         nfaces = len(solid.faces(ca.SX.zeros(3)))
         alpha = nlp.variable(tag, nfaces, knots=knots, lb=0.0, ub=1.0, init=1.0 / nfaces)
+        off = [0.0 if j in solid.supports else margin for j in range(nfaces)]
         for i, k in enumerate(knots):
             outside = [
-                sum(alpha[j, i] * d[j] for j in range(nfaces))
+                sum(alpha[j, i] * (d[j] - off[j]) for j in range(nfaces))
                 for d in (solid.faces(p) for p in groups[i])
             ]
             n = len(outside)

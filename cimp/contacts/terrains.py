@@ -88,7 +88,7 @@ class BoxesTerrain(Terrain):
                     rows += [b.min[j] - p[j], p[j] - b.max[j]]
                 return rows
 
-            out.append(Solid(f"box{i}", faces))
+            out.append(Solid(f"box{i}", faces, supports=(0,)))
         return out
 
 

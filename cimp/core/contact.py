@@ -43,13 +43,17 @@ class ContactModel(Component):
         gap is a number, and its pair reduces to :meth:`Relaxation.bound`.
         """
 
-    def add_clearance(self, nlp, robot, terrain, knots: list[int], segments: list, *, name):
+    def add_clearance(
+        self, nlp, robot, terrain, knots: list[int], segments: list, *, name, margin=0.0
+    ):
         """Keep straight segments of the contact points' paths out of the terrain's solids.
 
         ``segments[i] = (a, b)``, two dicts frame -> SX (3,), is a segment belonging to
         knot ``knots[i]`` (e.g. a piece of the path between knots ``k - 1`` and ``k``);
-        ``name`` tells these rows apart from the knots' own. The default refuses: a contact
-        model offers this explicitly.
+        ``name`` tells these rows apart from the knots' own. ``margin`` (m) keeps the
+        segments that far from every face but the solid's
+        :attr:`~cimp.core.terrain.Solid.supports` (a foot may still land on a box top).
+        The default refuses: a contact model offers this explicitly.
         """
         raise NotImplementedError(
             f"the contact model {type(self).__name__} has no clearance rows between knots; "

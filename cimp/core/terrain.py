@@ -61,6 +61,9 @@ class Solid:
 
     name: str
     faces: Callable  # p -> list of SX (outward signed distances to face planes, m)
+    #: indices into ``faces`` of the faces a contact point may rest on (a box's top); a
+    #: clearance margin keeps the point that far from the other faces only
+    supports: tuple[int, ...] = ()
 
 
 class Terrain(Component):

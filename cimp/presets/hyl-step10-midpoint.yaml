@@ -1,4 +1,4 @@
-description: HyL step-jumps onto a 10 cm step (as hyl-step10) on the 25 ms grid alone, its full phase transcribed with the midpoint scheme (see docs/transcriptions.md)
+description: HyL step-jumps onto a 10 cm step (as hyl-step10) on the 25 ms grid alone, its full phase transcribed with the midpoint scheme, the foot's path between knots kept 1 cm clear of the box's front face (see docs/transcriptions.md)
 robot: {kind: hyl}
 terrain:
   kind: step
@@ -8,8 +8,7 @@ task:
   params: {goal_height: 0.80, N: 50, h: 0.025}
 recipe:
   kind: discovery
-  # Clearance at the knots only: with clearance_samples >= 1 this step's optimum becomes a
-  # low first hop that grazes the box corner, which the executed motion then hits
-  # (measured in benchmarks/fidelity.py, docs/transcriptions.md).
   params:
-    transcription: {kind: midpoint}
+    # the foot's path between knots (a polyline through one sample per interval) keeps
+    # 1 cm from the box's front face: a margin for the executed motion's tracking error
+    transcription: {kind: midpoint, params: {clearance_samples: 1, clearance_margin: 0.01}}

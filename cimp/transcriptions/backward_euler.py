@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import Field
 
 from cimp.core import registry
+from cimp.core.component import NonNegative
 from cimp.core.nlp import NLPBuilder
 from cimp.core.plan import Plan
 from cimp.core.task import Knot
@@ -58,6 +59,10 @@ class BackwardEuler(Transcription):
         :meth:`BackwardEulerProblem.between`), each of its ``n + 1`` segments separated
         from each solid by a plane (:meth:`~cimp.core.contact.ContactModel.add_clearance`).
         0 (default): clearance at the knots only."""
+        clearance_margin: NonNegative = 0.0
+        """With ``clearance_samples >= 1``: the distance (m) the path between knots keeps
+        from every box face but the top (on which a foot may land), a margin for the
+        tracking error of an executed plan at a box's front corner."""
 
     #: the Problem class this transcription builds
     problem_class: type = None  # set below (the class is defined after this one)
@@ -72,6 +77,7 @@ class BackwardEuler(Transcription):
             relaxation,
             layout=self.config.layout,
             clearance_samples=self.config.clearance_samples,
+            clearance_margin=self.config.clearance_margin,
         )
 
 
@@ -102,6 +108,7 @@ class BackwardEulerProblem(Problem):
         *,
         layout="blocks",
         clearance_samples=0,
+        clearance_margin=0.0,
     ):
         t0 = time.perf_counter()
         self.layout = layout
@@ -156,7 +163,9 @@ class BackwardEulerProblem(Problem):
             points.append({f: P[:, i] for i, f in enumerate(robot.contact_frames)})
         forces = contact.add_to(b, robot, terrain, relaxation, knots, points, eps, fixed=(0,))
         if clearance_samples:
-            self._add_clearance(b, robot, contact, terrain, x, u, N, h, clearance_samples)
+            self._add_clearance(
+                b, robot, contact, terrain, x, u, N, h, clearance_samples, clearance_margin
+            )
 
         task_knots = []
         for k in knots:
@@ -217,7 +226,7 @@ class BackwardEulerProblem(Problem):
         )
         return self.sym.integrate_fn(q_prev, tangent)
 
-    def _add_clearance(self, b, robot, contact, terrain, x, u, N, h, n):
+    def _add_clearance(self, b, robot, contact, terrain, x, u, N, h, n, margin):
         """Clearance of the path of every interval (knots 1..N): the polyline through the
         knots' contact points and ``n`` interior samples (:meth:`between`)."""
         dyn = self.dynamics
@@ -242,7 +251,7 @@ class BackwardEulerProblem(Problem):
             for a, c in zip(path[:-1], path[1:]):
                 knots.append(k)
                 segments.append((a, c))
-        contact.add_clearance(b, robot, terrain, knots, segments, name="between")
+        contact.add_clearance(b, robot, terrain, knots, segments, name="between", margin=margin)
 
     def params(self, task, *, eps: float) -> np.ndarray:
         """The NLP parameters of ``task``: eps, the task's parameters and the knot-0 values
