@@ -15,13 +15,22 @@ class JumpTask(Task):
     """Reach and keep a trunk height: the paper's jumping and step-jumping tasks (eq. 10).
 
     Cost ``h sum_{k=1..N} [ Q (w(q[k]) - goal)^2 + R ||tau[k]||^2 + V ||v[k]||^2 ]``
-    plus the terminal posture term ``Q_T ||q_a[N] - q_a*||^2`` over the actuated joints
-    (``q_a*`` the nominal posture), where ``w(q)`` is the trunk-frame height. The robot
-    starts at rest in its nominal standing posture and must be at rest over the last
+    (the goal term only from ``goal_after`` on)
+    plus the paper's terminal posture term ``Q_T ||q_a[N] - q_a*||^2`` over the actuated
+    joints (``q_a*`` the nominal posture), where ``w(q)`` is the trunk-frame height. The
+    robot starts at rest in its nominal standing posture and must be at rest over the last
     ``rest_knots`` knots (zero velocity: with backward Euler, two such knots mean zero
     acceleration, so the contact forces carry the robot's weight — it ends standing).
     A goal above the highest standing trunk height is only reached by jumping; on a
     step it is only kept by standing on the step top.
+
+    The terminal posture term is off by default (``terminal_weight: 0``). With a goal above
+    the nominal (crouched) posture it pulls only the last knot down while the goal term
+    holds every other knot up, and the optimum pays for both by dropping into the crouch in
+    the final free knots and stopping at the first rest knot: the normal force falls to a
+    few per cent of the weight, then spikes to 3-4 body weights. Without it the robot ends
+    standing at the height the goal term asks for, the weight carried steadily
+    (``docs/tuning.md``, ``benchmarks/endings.py``).
     """
 
     class Config(Task.Config):
@@ -33,10 +42,15 @@ class JumpTask(Task):
         """``R`` (1/(N m)^2)."""
         velocity_weight: NonNegative = 1.0e-3
         """``V``: a small regularisation of the joint velocities."""
-        terminal_weight: NonNegative = 0.1
-        """``Q_T`` of the terminal posture term (1/rad^2)."""
+        terminal_weight: NonNegative = 0.0
+        """``Q_T`` of the terminal posture term (1/rad^2). Off by default: see the class
+        docstring (a goal above the nominal posture makes the plan drop at its end)."""
         rest_knots: int = Field(default=2, ge=0)
         """Number of final knots at zero velocity."""
+        goal_after: NonNegative = 0.0
+        """Time (s) from which the goal term counts; earlier knots carry none (0, the
+        default: every knot, the paper's cost). Not a contact schedule: it says when the
+        goal matters, not how to reach it."""
         drop_height: NonNegative = 0.0
         """Start this far (m) above the standing posture, at rest: a drop (no initial
         equilibrium)."""
@@ -73,7 +87,8 @@ class JumpTask(Task):
         h = self.h
         track = effort = vel = 0
         for kn in knots[1:]:
-            track += h * c.goal_weight * (symbolic.trunk_height(kn.q) - goal) ** 2
+            if kn.k * h >= c.goal_after - 1e-9:
+                track += h * c.goal_weight * (symbolic.trunk_height(kn.q) - goal) ** 2
             vel += h * c.velocity_weight * ca.sumsqr(kn.v[act])
             if kn.tau is not None:
                 effort += h * c.torque_weight * ca.sumsqr(kn.tau)
@@ -93,10 +108,12 @@ class JumpTask(Task):
         ``goal_height``; ``apex_trunk_height`` and ``apex_time`` (highest trunk knot);
         ``final_trunk_height``; ``max_stance_trunk_height`` (the highest trunk height with
         the contacts on the ground, :func:`max_stance_trunk_height`); ``countermovement``
-        (how far the trunk first drops below its initial height before the apex).
+        (how far the trunk first drops below its initial height before the apex);
+        ``final_support_min`` / ``final_support_max`` (:func:`final_support`).
         """
         z = trunk_heights(robot, plan)
         apex = int(np.argmax(z))
+        lo, hi = final_support(robot, plan)
         return {
             "goal_height": float(self.config.goal_height),
             "apex_trunk_height": float(z[apex]),
@@ -104,6 +121,8 @@ class JumpTask(Task):
             "final_trunk_height": float(z[-1]),
             "max_stance_trunk_height": max_stance_trunk_height(robot),
             "countermovement": float(max(0.0, z[0] - z[: apex + 1].min())),
+            "final_support_min": lo,
+            "final_support_max": hi,
         }
 
     def plot(self, ax, robot, plan) -> bool:
@@ -132,6 +151,19 @@ def add_rest(nlp, robot, knots, count: int, remedy: str) -> None:
             hint="the robot cannot come to rest by the end of the horizon: lengthen it "
             f"(task.params.N) or {remedy}.",
         )
+
+
+#: how many final knots :func:`final_support` looks at
+SUPPORT_KNOTS = 5
+
+
+def final_support(robot, plan, knots: int = SUPPORT_KNOTS) -> tuple[float, float]:
+    """``(min, max)`` over the last ``knots`` knots of the total vertical contact force in
+    body weights. A plan that ends standing still carries its weight steadily there: both
+    near 1 (a drop into a crouch shows as a minimum near 0 and a spike above 2)."""
+    fz = sum(np.asarray(c.force, float)[:, 2] for c in plan.contacts.values())
+    tail = np.asarray(fz)[-knots:] / robot.weight
+    return float(tail.min()), float(tail.max())
 
 
 def trunk_heights(robot, plan) -> np.ndarray:

@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from cimp.core.task import Task
-from cimp.tasks.jump import add_rest
+from cimp.tasks.jump import add_rest, final_support
 
 
 class TrunkTask(Task):
@@ -60,8 +60,11 @@ class TrunkTask(Task):
         """``T_y`` (1/m^2)."""
         terminal_orientation_weight: float = Field(default=10.0, ge=0.0)
         """``T_R``."""
-        terminal_weight: float = Field(default=0.1, ge=0.0)
-        """``Q_T`` of the terminal posture term (1/rad^2)."""
+        terminal_weight: float = Field(default=0.0, ge=0.0)
+        """``Q_T`` of the terminal posture term (1/rad^2). Off by default, as in
+        :class:`~cimp.tasks.jump.JumpTask`: with a rise above the nominal posture it makes
+        the plan drop into the posture in its last free knots (a near lift-off, then a
+        force spike at the first rest knot)."""
         rest_knots: int = Field(default=2, ge=0)
         """Number of final knots at zero velocity."""
 
@@ -141,7 +144,9 @@ class TrunkTask(Task):
         the start) and ``apex_time``; ``final_forward`` (trunk x displacement at the end)
         and ``final_rise``; ``goal_distance`` (the final trunk's distance to the goal in
         the x-z plane); ``flight_knots`` (knots with every contact in flight); ``gait``
-        (:func:`gait_phases`: which contacts carry load when).
+        (:func:`gait_phases`: which contacts carry load when);
+        ``final_support_min`` / ``final_support_max``
+        (:func:`~cimp.tasks.jump.final_support`).
         """
         P = trunk_positions(robot, plan)
         p0 = P[0]
@@ -149,6 +154,7 @@ class TrunkTask(Task):
         rise = P[:, 2] - p0[2]
         apex = int(np.argmax(rise))
         phases = gait_phases(plan)
+        lo, hi = final_support(robot, plan)
         return {
             "goal_x": float(goal[0]),
             "goal_z": float(goal[2]),
@@ -163,6 +169,8 @@ class TrunkTask(Task):
                 f"{p['t_start']:.2f}-{p['t_end']:.2f} s: {' '.join(p['stance']) or 'flight'}"
                 for p in phases
             ),
+            "final_support_min": lo,
+            "final_support_max": hi,
         }
 
     def plot(self, ax, robot, plan) -> bool:

@@ -1,0 +1,42 @@
+"""Clean endings: a plan that ends at rest in stance carries the body weight steadily
+through its last knots (no drop into a crouch, no near lift-off, no force spike)."""
+
+from __future__ import annotations
+
+import pytest
+
+from cimp.core.config import load, presets
+from cimp.run import plan
+from cimp.tasks.jump import SUPPORT_KNOTS, final_support
+
+#: the band the total vertical contact force must stay in over the last knots (body weights)
+BAND = (0.9, 1.1)
+
+# The HyQ presets take minutes each: benchmarks/endings.py covers them (and these).
+HYL_PRESETS = [p for p in presets() if p.startswith("hyl-")]
+
+
+def _planned(preset, overrides=()):
+    """The final plan of ``preset`` and its ``(min, max)`` final support."""
+    s = load(preset, list(overrides))
+    result = plan(s, log=None, plot=False)
+    assert result.ok, result.error
+    return result.plan, final_support(s.robot, result.plan)
+
+
+@pytest.mark.parametrize("preset", HYL_PRESETS)
+def test_every_hyl_preset_ends_carrying_its_weight_steadily(preset):
+    p, (lo, hi) = _planned(preset)
+    assert BAND[0] <= lo and hi <= BAND[1], (
+        f"{preset}: vertical force over the last {SUPPORT_KNOTS} knots spans "
+        f"{lo:.2f}-{hi:.2f} body weights"
+    )
+    m = p.metrics
+    assert m["final_support_min"] == pytest.approx(lo) and m["final_support_max"] == hi
+
+
+def test_the_terminal_posture_term_makes_the_jump_drop_at_its_end():
+    """The criterion discriminates: the paper's terminal posture term (weight 0.1) brings
+    the drop back, a near lift-off followed by a spike of several body weights."""
+    _, (lo, hi) = _planned("hyl-jump", ["task.params.terminal_weight=0.1"])
+    assert lo < 0.5 and hi > 2.0
