@@ -8,7 +8,7 @@ apex and the cost of every plan:
 * the start posture: standing postures from the nominal crouch (trunk 0.583 m) to nearly
   straight (0.732 m): a straighter start leaves less push-off stroke;
 * the goal (0.85, 0.90 m), the goal weight (10, 100, 1000), no effort cost;
-* the force bound (``max_normal_force`` 4, 2, 1.6 body weights), weaker joints (100 N m)
+* weaker joints (100 N m)
   and slower joints (8 rad/s instead of 12);
 * a finer grid (h = 12.5 ms);
 * a goal that only counts from 0.3 s on (``goal_after``: a dip before it is free);

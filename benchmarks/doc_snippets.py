@@ -81,7 +81,12 @@ def record() -> None:
             text=True,
             check=True,
         )
-    lines = [ln for ln in proc.stdout.splitlines() if "] it " not in ln]
+    # Paths as the reader's own run prints them: relative to where they ran the command.
+    lines = [
+        ln.replace(str(Path(tmp).resolve()) + "/", "").replace(tmp + "/", "")
+        for ln in proc.stdout.splitlines()
+        if "] it " not in ln
+    ]
     RECORDED.write_text("\n".join(lines) + "\n")
     print(f"wrote {RECORDED.relative_to(ROOT)} ({platform.processor() or platform.machine()})")
 

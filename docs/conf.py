@@ -160,12 +160,32 @@ def _sim_table() -> str:
     return "\n".join(lines) + "\n"
 
 
+def _countermovement_table() -> str:
+    """The countermovement study of docs/tuning.md, from ``countermovement.json``."""
+    rows = _read("countermovement.json")["rows"]
+    lines = [
+        "| condition | start trunk | status | apex | countermovement | cost |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['variant']} | {r['start_trunk_height']:.3f} m | {r['status']} "
+            f"| {r['apex_trunk_height']:.3f} m | {r['countermovement'] * 100:.1f} cm "
+            f"| {r['cost']:.4f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def _write_results() -> None:
     gen = HERE / "_generated"
-    target = gen / "sim_jump_table.md"
-    text = _sim_table()
-    if not target.is_file() or target.read_text() != text:
-        target.write_text(text)
+    for name, make in (
+        ("sim_jump_table.md", _sim_table),
+        ("countermovement_table.md", _countermovement_table),
+    ):
+        target = gen / name
+        text = make()
+        if not target.is_file() or target.read_text() != text:
+            target.write_text(text)
 
 
 _write_results()
