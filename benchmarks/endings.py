@@ -9,7 +9,8 @@ status, the check and the wall time. ``--set`` applies an override to every pres
 Usage::
 
     PYTHONPATH=. python benchmarks/endings.py --out benchmarks/results/endings.json
-    PYTHONPATH=. python benchmarks/endings.py --presets hyl-jump --set task.params.terminal_weight=0.1
+    PYTHONPATH=. python benchmarks/endings.py --presets hyl-jump \
+        --set task.params.terminal_weight=0.1
 """
 
 from __future__ import annotations

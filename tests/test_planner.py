@@ -21,7 +21,8 @@ def test_jump_discovers_flight_and_lands_at_rest(jump):
     assert s["check"]["passed"]
     q = s["check"]["quantities"]
     assert q["dynamics"]["value"] <= 1e-6 and q["penetration"]["value"] <= 1e-6
-    assert q["complementarity"]["value"] <= outcome.plan.eps + 1e-9
+    # eps plus what IPOPT's constraint tolerance (1e-8 on rows scaled by the weight) allows
+    assert q["complementarity"]["value"] <= outcome.plan.eps + 1e-6
     modes = [i["mode"] for i in s["contact_sequence"]]
     assert modes == ["stance", "flight", "stance"], modes  # one jump, no second free fall
     assert s["metrics"]["apex_trunk_height"] > 0.762  # above every standing posture

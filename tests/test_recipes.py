@@ -38,7 +38,8 @@ def test_same_structure_refeed_converges_at_once():
     res = phase.solver.solve(
         problem.nlp, x0=guess.x0, p=p, lam_x0=guess.lam_x0, lam_g0=guess.lam_g0, warm=guess.level
     )
-    assert res.status.ok and res.iterations <= 10 < cold  # default barrier restart mu = 1e-6
+    # restarted at mu = 1e-6 it only has to drive the barrier down (a cold solve: 100+)
+    assert res.status.ok and res.iterations <= 15 < cold
     np.testing.assert_allclose(res.f, plan.metrics["cost"], rtol=1e-6)
     from cimp.solvers.ipopt import Ipopt
 

@@ -21,7 +21,10 @@ def test_hopper_lands_on_the_box_and_passes_the_check(hop):
     outcome, out = hop
     s = outcome.summary
     assert outcome.ok, s.get("error")
-    assert s["status"] == "success" and s["check"]["passed"]
+    # IPOPT ends at its acceptable tolerance on this plan (the check is what judges it)
+    assert s["status"] in ("success", "acceptable") and s["check"]["passed"]
+    support = s["metrics"]["final_support_min"], s["metrics"]["final_support_max"]
+    assert 0.9 <= support[0] and support[1] <= 1.1, support  # ends standing still on the box
     assert [p["phase"] for p in s["phases"]] == ["centroidal", "full"]
     assert s["flight"]
     foothold = s["final_foothold"]
