@@ -213,3 +213,61 @@ def test_midpoint_presets_transcribe_their_full_phases_with_midpoint(preset, exp
         for p in setup.pipeline.phases
     ]
     assert got == expected
+
+
+def _executed(preset, tmp_path_factory):
+    """``preset`` planned and checked, then executed in MuJoCo on both references."""
+    pytest.importorskip("mujoco")
+    from cimp.sim.simulate import SimOptions, simulate
+
+    out = tmp_path_factory.mktemp(preset)
+    outcome = run_preset(preset, out=out)
+    assert outcome.ok, outcome.error
+    plan = Plan.load(out)
+    report = check_plan(plan, out / "model.urdf")
+    runs = {
+        ref: simulate(plan, out / "model.urdf", SimOptions(reference=ref)).metrics
+        for ref in ("hermite", "trapezoid")
+    }
+    return report, runs
+
+
+@pytest.fixture(scope="module")
+def executed_jump(tmp_path_factory):
+    return _executed("hyl-jump-midpoint", tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def executed_step15(tmp_path_factory):
+    return _executed("hyl-step15-midpoint", tmp_path_factory)
+
+
+def test_a_25ms_midpoint_jump_executes_at_its_planned_apex_on_either_reference(executed_jump):
+    report, runs = executed_jump
+    assert report.passed, report.table()
+    for ref, m in runs.items():
+        assert abs(m["apex"]["error"]) < 0.03, (ref, m["apex"])
+        assert max(v["ratio"] for v in m["velocity"].values()) <= 1.10, (ref, m["velocity"])
+        assert m["standing"], ref
+    # one motion: the two references execute alike
+    assert abs(runs["hermite"]["apex"]["simulated"] - runs["trapezoid"]["apex"]["simulated"]) < 1e-3
+
+
+def test_a_25ms_midpoint_step_plan_lands_on_the_top_clear_of_the_front_face(executed_step15):
+    report, runs = executed_step15
+    assert report.passed, report.table()
+    m = runs["hermite"]
+    assert abs(m["apex"]["error"]) < 0.03 and m["standing"]
+    assert m["final_foothold"]["foot"]["surface"] == "box0.top"
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the knee peaks about 15 % over its limit in MuJoCo at lift-off: the plan holds "
+    "the last stance interval's contact force constant while the simulated contact unloads "
+    "within it (docs/transcriptions.md)",
+)
+def test_a_25ms_midpoint_step_plan_keeps_the_joint_speeds_within_10_percent(executed_step15):
+    _, runs = executed_step15
+    m = runs["hermite"]
+    assert max(v["ratio"] for v in m["velocity"].values()) <= 1.10
