@@ -73,6 +73,9 @@ class PhaseSpec(BaseModel):
     h: Positive | None = None
     """Knot spacing of this phase in s (default: the task's). A phase on another grid than
     the previous one needs the ``resample`` warm start."""
+    task_params: dict[str, Any] = Field(default_factory=dict)
+    """Task parameters of this phase only, over the task's (e.g. a posture term that only an
+    exploring phase carries); validated against the task's parameters like ``N`` and ``h``."""
 
 
 class PlanConfig(BaseModel):

@@ -64,7 +64,8 @@ class Phase:
     solver: object
     warmstart: object
     terrain: object | None = None
-    #: ``{N, h}`` overriding the task's grid for this phase
+    #: task parameters overriding the task's for this phase: its grid (``N``, ``h``) and the
+    #: phase's ``task_params``
     grid: dict = field(default_factory=dict)
 
     def create_data(self) -> PhaseData:
@@ -72,7 +73,8 @@ class Phase:
         return PhaseData()
 
     def task_for(self, task):
-        """``task`` on this phase's grid (itself when the phase keeps the task's grid)."""
+        """``task`` on this phase's grid and with its task parameters (itself when the phase
+        overrides none)."""
         if not self.grid:
             return task
         params = validate_params(

@@ -119,7 +119,10 @@ def build_pipeline(config: PlanConfig, terrain, context: RecipeContext) -> Pipel
                 terrain=build("terrains", s.terrain, f"{loc}.terrain")
                 if s.terrain is not None
                 else None,
-                grid={k: v for k, v in (("N", s.N), ("h", s.h)) if v is not None},
+                grid={
+                    **s.task_params,
+                    **{k: v for k, v in (("N", s.N), ("h", s.h)) if v is not None},
+                },
             )
         )
     return Pipeline(tuple(phases))

@@ -26,12 +26,16 @@ class RecipeContext:
         World position (m) of every contact frame at knot 0, by frame.
     horizon : float or None
         ``N h`` of the task (s).
+    task_parameters : frozenset of str
+        Names of the task's parameters (its config fields): a recipe sets a task parameter
+        on a phase (``PhaseSpec.task_params``) only when the task has it.
     """
 
     initial_contacts: Mapping[str, tuple[float, float, float]] = field(
         default_factory=lambda: MappingProxyType({})
     )
     horizon: float | None = None
+    task_parameters: frozenset = frozenset()
 
     def __post_init__(self):
         frozen = {k: tuple(float(x) for x in v) for k, v in dict(self.initial_contacts).items()}
@@ -41,7 +45,11 @@ class RecipeContext:
     def of(cls, robot, task) -> RecipeContext:
         """The context of planning ``task`` with ``robot``."""
         q0, _ = task.start_state(robot)
-        return cls({f: robot.frame_position(q0, f) for f in robot.contact_frames}, task.N * task.h)
+        return cls(
+            {f: robot.frame_position(q0, f) for f in robot.contact_frames},
+            task.N * task.h,
+            frozenset(type(task).Config.model_fields),
+        )
 
 
 class Recipe(Component):

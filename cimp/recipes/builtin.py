@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from cimp.core.component import Finite, Positive
+from cimp.core.component import Finite, NonNegative, Positive
 from cimp.core.config import ComponentSpec, PhaseSpec
 from cimp.core.recipe import Recipe
 from cimp.core.relaxation import EpsSchedule
@@ -102,6 +102,12 @@ class ExplorationStage(BaseModel):
     recipe's ``anchor_x``."""
     eps: EpsSchedule = 1.0e-4
     """eps (schedule) of this phase (body-weight metres)."""
+    posture_weight: NonNegative = 0.1
+    """Running posture term of this phase's task (its ``posture_weight``, 1/(rad^2 s); only
+    for a task that has one, e.g. ``jump``): a light pull towards the nominal posture at
+    every knot while exploring. It raises the cost of standing tall on the ground, the
+    local minimum next to the step top; the full phase then plans without it. 0 turns it
+    off."""
 
 
 class Discovery(Recipe):
@@ -178,6 +184,9 @@ class Discovery(Recipe):
                     solver=c.solver,
                     terrain=explore,
                     warmstart=warm,
+                    task_params={"posture_weight": st.posture_weight}
+                    if "posture_weight" in context.task_parameters
+                    else {},
                 )
             )
         out.append(

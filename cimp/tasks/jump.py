@@ -14,8 +14,9 @@ from cimp.core.task import Task
 class JumpTask(Task):
     """Reach and keep a trunk height: the paper's jumping and step-jumping tasks (eq. 10).
 
-    Cost ``h sum_{k=1..N} [ Q (w(q[k]) - goal)^2 + R ||tau[k]||^2 + V ||v[k]||^2 ]``
-    (the goal term only from ``goal_after`` on)
+    Cost ``h sum_{k=1..N} [ Q (w(q[k]) - goal)^2 + R ||tau[k]||^2 + V ||v[k]||^2
+    + P ||q_a[k] - q_a*||^2 ]`` (the goal term only from ``goal_after`` on; ``P``, a running
+    posture term, is 0 unless set, e.g. by the ``discovery`` recipe's exploring phases)
     plus the paper's terminal posture term ``Q_T ||q_a[N] - q_a*||^2`` over the actuated
     joints (``q_a*`` the nominal posture), where ``w(q)`` is the trunk-frame height. The
     robot starts at rest in its nominal standing posture and must be at rest over the last
@@ -47,6 +48,8 @@ class JumpTask(Task):
         docstring (a goal above the nominal posture makes the plan drop at its end)."""
         rest_knots: int = Field(default=2, ge=0)
         """Number of final knots at zero velocity."""
+        posture_weight: NonNegative = 0.0
+        """``P`` (1/(rad^2 s)) of a running posture term ``h sum_k P ||q_a[k] - q_a*||^2``."""
         goal_after: NonNegative = 0.0
         """Time (s) from which the goal term counts; earlier knots carry none (0, the
         default: every knot, the paper's cost). Not a contact schedule: it says when the
@@ -85,18 +88,22 @@ class JumpTask(Task):
             robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints
         ]
         h = self.h
-        track = effort = vel = 0
+        q_nom = robot.nominal_q
+        track = effort = vel = posture = 0
         for kn in knots[1:]:
             if kn.k * h >= c.goal_after - 1e-9:
                 track += h * c.goal_weight * (symbolic.trunk_height(kn.q) - goal) ** 2
             vel += h * c.velocity_weight * ca.sumsqr(kn.v[act])
+            if c.posture_weight:
+                posture += h * c.posture_weight * ca.sumsqr(kn.q[qi] - ca.DM(q_nom[qi]))
             if kn.tau is not None:
                 effort += h * c.torque_weight * ca.sumsqr(kn.tau)
         nlp.cost("goal", track)
         nlp.cost("velocity", vel)
         if not isinstance(effort, int):
             nlp.cost("effort", effort)
-        q_nom = robot.nominal_q
+        if not isinstance(posture, int):
+            nlp.cost("posture", posture)
         last = knots[-1]
         nlp.cost("terminal_posture", c.terminal_weight * ca.sumsqr(last.q[qi] - ca.DM(q_nom[qi])))
         add_rest(nlp, robot, knots, c.rest_knots, "lower the goal")
