@@ -40,3 +40,21 @@ def test_the_terminal_posture_term_makes_the_jump_drop_at_its_end():
     the drop back, a near lift-off followed by a spike of several body weights."""
     _, (lo, hi) = _planned("hyl-jump", ["task.params.terminal_weight=0.1"])
     assert lo < 0.5 and hi > 2.0
+
+
+def test_discovery_explores_with_a_posture_term_the_full_phase_does_not_carry():
+    s = load("hyl-step15")
+    weights = {p.name: p.task_for(s.task).config.posture_weight for p in s.pipeline.phases}
+    assert weights == {"centroidal": 0.1, "full": 0.0, "refined": 0.0}
+
+
+def test_a_phase_task_param_the_task_lacks_is_refused_naming_the_valid_ones():
+    from cimp.core.errors import ConfigError
+
+    bad = [
+        "pipeline=[{name: full, task_params: {posture_wieght: 0.1}}]",
+        "recipe=null",
+    ]
+    with pytest.raises(ConfigError, match="posture_wieght") as err:
+        load("hyl-jump", bad)
+    assert "posture_weight" in str(err.value)

@@ -80,7 +80,7 @@ class Phase:
         params = validate_params(
             type(task).Config,
             {**task.config.model_dump(), **self.grid},
-            f"phase {self.name!r} grid",
+            f"phase {self.name!r} task_params",
         )
         return type(task)(params)
 
