@@ -128,7 +128,28 @@ def figures() -> dict[str, str]:
         "jump_iterations_085": str(j85["iterations"]),
         "table1_wall_time": f"{wall:.0f} s ({wall / 60:.1f} min)",
         **_fidelity_figures(),
+        **_table1_figures(table1),
     }
+
+
+def _table1_figures(table1: dict) -> dict[str, str]:
+    """The Table I figures its reading quotes: median cost and time reductions, on-top
+    counts and the iteration ranges of discovery's two phases on the steps."""
+    out = {}
+    for task, recipes in table1["table"].items():
+        for recipe, row in recipes.items():
+            out[f"t1_{task}_{recipe}_cost"] = f"{row['cost_reduction'][0]:.1f} %"
+            out[f"t1_{task}_{recipe}_top"] = f"{row['on_step_top']}/{row['goals']}"
+    its = [
+        r["iterations"]
+        for task in ("step10", "step15")
+        for r in table1["runs"][task]["discovery"]
+        if r["iterations"]
+    ]
+    for i, name in enumerate(("centroidal", "full")):
+        vals = [x[i] for x in its if len(x) > i]
+        out[f"t1_discovery_{name}_iterations"] = f"{min(vals)}-{max(vals)}"
+    return out
 
 
 def _fidelity_figures() -> dict[str, str]:

@@ -163,16 +163,31 @@ def test_standing_on_a_box_top(mujoco, standing, tmp_path):
     assert abs(m["apex"]["error"]) < 5e-3
 
 
-def test_step_jump_plan_lands_on_the_step_top_in_simulation(mujoco, tmp_path):
-    """The shipped 10 cm step-jump (discovery, refined to 5 ms) executed with PD + feed-forward
-    in MuJoCo ends standing on the step top, its apex within 3 cm of the plan's."""
+@pytest.mark.parametrize(
+    "preset",
+    [
+        "hyl-step10-midpoint",
+        pytest.param(
+            "hyl-step10",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="the 5 ms backward-Euler plan's foot path cuts the box between knots "
+                "(-3 mm) and, executed, meets the front face and falls back to the ground "
+                "(docs/transcriptions.md; hyl-step10-midpoint keeps 1 cm clearance)",
+            ),
+        ),
+    ],
+)
+def test_step_jump_plan_lands_on_the_step_top_in_simulation(mujoco, tmp_path, preset):
+    """A 10 cm step-jump executed with PD + feed-forward in MuJoCo ends standing on the
+    step top, its apex within 3 cm of the plan's."""
     import json
 
     from conftest import run_preset
 
     from cimp.sim.commands import add_parsers
 
-    outcome = run_preset("hyl-step10", out=tmp_path / "plan")
+    outcome = run_preset(preset, out=tmp_path / "plan")
     assert outcome.ok and outcome.summary["final_foothold"]["surface"] == "box0.top"
     p = argparse.ArgumentParser()
     add_parsers(p.add_subparsers(dest="command", required=True))

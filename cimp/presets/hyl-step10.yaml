@@ -8,4 +8,7 @@ task:
   params: {goal_height: 0.80, N: 50, h: 0.025}
 recipe:
   kind: discovery
-  params: {refine_h: 0.005}   # a last full phase every 5 ms: executable in simulation
+  # a last full phase every 5 ms (contacts hold every 5 ms); executed in MuJoCo its
+  # foot still meets the box's front face between knots: the *-midpoint preset keeps
+  # the path 1 cm clear and executes on the top (docs/transcriptions.md)
+  params: {refine_h: 0.005}
