@@ -172,7 +172,7 @@ def test_standing_on_a_box_top(mujoco, standing, tmp_path):
             marks=pytest.mark.xfail(
                 strict=True,
                 reason="the 5 ms backward-Euler plan's foot path cuts the box between knots "
-                "(-3 mm) and, executed, meets the front face and falls back to the ground "
+                "and, executed, meets the front face and falls back to the ground "
                 "(docs/transcriptions.md; hyl-step10-midpoint keeps 1 cm clearance)",
             ),
         ),
