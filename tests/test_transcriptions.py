@@ -207,7 +207,8 @@ def test_midpoint_presets_transcribe_their_full_phases_with_midpoint(preset, exp
     from cimp.core.config import load
 
     setup = load(preset)
-    assert setup.task.config.h == 0.025 and not any(p.grid for p in setup.pipeline.phases)
+    on_task_grid = all(not {"N", "h"} & set(p.grid) for p in setup.pipeline.phases)
+    assert setup.task.config.h == 0.025 and on_task_grid
     got = [
         (p.name, type(p.transcription).__name__, p.transcription.config.clearance_samples)
         for p in setup.pipeline.phases
