@@ -65,6 +65,10 @@ class Task(Component):
         """Knot spacing (s)."""
         initial_state: InitialState | None = None
         """The state at knot 0, overriding the task's own (:meth:`Task.initial_state`)."""
+        moving_start: bool = False
+        """Knot 0 is a state measured in mid-motion (closed-loop replanning, ``cimp mpc``):
+        not in equilibrium, so any initial velocity is accepted and the transcription adds
+        no dynamics rows at knot 0."""
 
     @property
     def N(self) -> int:
@@ -78,8 +82,9 @@ class Task(Component):
 
     @property
     def initial_equilibrium(self) -> bool:
-        """Whether knot 0 is in static equilibrium (the robot was at rest before t = 0)."""
-        return True
+        """Whether knot 0 is in static equilibrium (the robot was at rest before t = 0);
+        never with ``moving_start``."""
+        return not self.config.moving_start
 
     @abstractmethod
     def initial_state(self, robot):

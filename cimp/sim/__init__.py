@@ -27,7 +27,7 @@ def require_mujoco():
 
 
 def __getattr__(name):
-    if name in ("simulate", "SimOptions", "SimResult"):
+    if name in ("simulate", "SimOptions", "SimResult", "Executor", "World"):
         from cimp.sim import simulate as _s
 
         return getattr(_s, name)

@@ -104,131 +104,249 @@ def resolve_gains(plan, options: SimOptions) -> dict:
     }
 
 
-def simulate(plan, model_path, options: SimOptions | None = None) -> SimResult:
-    """Run ``plan`` (a :class:`~cimp.core.plan.Plan`) on the model of ``model_path`` (URDF)."""
-    import pinocchio as pin
+@dataclass
+class World:
+    """How the simulated world differs from the model the plan was made for (nothing by
+    default): what a closed-loop controller must cope with and the planner does not know.
 
-    from cimp.core.interpolate import _piecewise_index, _positions
-    from cimp.sim.mjcf import build_mjcf
+    The planner's own model (URDF, terrain map) is untouched; only MuJoCo's copy changes.
+    """
 
-    mujoco = require_mujoco()
-    opt = options or SimOptions()
-    free = plan.root_joint == "free_flyer"
-    model = (
-        pin.buildModelFromUrdf(str(model_path), pin.JointModelFreeFlyer())
-        if free
-        else pin.buildModelFromUrdf(str(model_path))
-    )
-    # A free-flying base: MuJoCo's freejoint stores the quaternion w first and the base's
-    # linear velocity in the world frame; the PD references are those of the joints alone.
-    ref_plan = _joint_plan(plan) if free else plan
-    base_q, base_v = (7, 6) if free else (0, 0)
-    frames = list(plan.contacts)
-    friction = opt.friction if opt.friction is not None else (plan.friction or 0.8)
-    xml = build_mjcf(
-        model,
-        plan.terrain,
-        frames,
-        foot_radius=opt.foot_radius,
-        friction=friction,
-        timestep=opt.timestep,
-        integrator=opt.integrator,
-        solref=tuple(opt.solref),
-        name=plan.robot,
-    )
-    m = mujoco.MjModel.from_xml_string(xml)
-    d = mujoco.MjData(m)
-    if m.nq != plan.q.shape[1]:
-        raise ValueError(f"model has nq = {m.nq}, plan {plan.q.shape[1]}")
-    gains = resolve_gains(plan, opt)
-    act_v = [model.joints[model.getJointId(j)].idx_v for j in plan.actuated_joints]
-    act_q = [model.joints[model.getJointId(j)].idx_q for j in plan.actuated_joints]
-    ref_q = [i - base_q for i in act_q]
-    ref_v = [i - base_v for i in act_v]
-    act_id = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in plan.actuated_joints]
-    kp = np.array([gains[j][0] for j in plan.actuated_joints])
-    kd = np.array([gains[j][1] for j in plan.actuated_joints])
-    lim = np.array([m.actuator_ctrlrange[a] for a in act_id])
-    geom = {f: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f) for f in frames}
-    site = {f: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f) for f in frames}
+    terrain: dict | None = None
+    """The real terrain geometry ``{ground_height, boxes}``; default the plan's."""
+    trunk_mass_scale: float = 1.0
+    """Factor on the mass and inertia of the body carrying the trunk frame (a payload)."""
+    effort_scale: float = 1.0
+    """Factor on the actuators' torque limits (joints weaker than modelled)."""
+    pushes: list = field(default_factory=list)
+    """External forces on the trunk body: ``(t_start, duration, (fx, fy, fz))`` each, in
+    s and N (world frame, applied at the body's centre of mass)."""
 
-    n_ctrl = max(1, int(round(opt.control_period / opt.timestep)))
-    T = n_ctrl * opt.timestep
-    t_end = plan.t[-1] + opt.settle
-    steps = int(round((t_end - plan.t[0]) / opt.timestep))
-    d.qpos[:] = _to_mujoco_q(plan.q[0]) if free else plan.q[0]
-    v0 = plan.v[0] if not plan.initial_equilibrium else np.zeros(model.nv)
-    d.qvel[:] = _to_mujoco_v(plan.q[0], v0) if free else v0
-    d.time = plan.t[0]
-    mujoco.mj_forward(m, d)
 
-    M = steps + 1
-    nref = ref_plan.q.shape[1]
-    rec = {
-        "q": np.zeros((M, model.nq)),
-        "v": np.zeros((M, model.nv)),
-        "q_ref": np.zeros((M, nref)),
-        "v_ref": np.zeros((M, ref_plan.v.shape[1])),
-    }
-    rec_tau = np.zeros((M, len(act_v)))
-    rec_t = np.zeros(M)
-    rec_f = {f: np.zeros((M, 3)) for f in frames}
-    rec_p = {f: np.zeros((M, 3)) for f in frames}
-    wrench = np.zeros(6)
-    ctrl = np.zeros(len(act_v))
-    qr = vr = None
+class Executor:
+    """A MuJoCo simulation of the paper's controller that can be stepped and re-targeted.
 
-    def contact_forces():
-        out = {f: np.zeros(3) for f in frames}
+    Builds the MuJoCo model once from ``model_path`` (URDF) and the plan's terrain (or
+    ``world.terrain``), starts at the plan's knot 0 and tracks a *reference plan*; the
+    reference may be replaced at any time (:meth:`set_reference`), which is how a
+    closed-loop planner applies a new plan. :func:`simulate` is ``Executor(...)`` run to the
+    plan's end plus ``settle``.
+
+    The control law is the module's: at every control tick ``t_c``, ``tau = ff *
+    tau_ref(t_c - t_offset + T/2) + Kp (q_ref - q) + Kd (v_ref - v)`` with the reference
+    read at ``t_c - t_offset``, clipped to the (world's) effort limits.
+    """
+
+    def __init__(self, plan, model_path, options: SimOptions | None = None, world=None):
+        import pinocchio as pin
+
+        from cimp.sim.mjcf import build_mjcf
+
+        mujoco = self._mujoco = require_mujoco()
+        self.options = opt = options or SimOptions()
+        self.world = world or World()
+        self.plan = plan
+        self.free = free = plan.root_joint == "free_flyer"
+        self.model = model = (
+            pin.buildModelFromUrdf(str(model_path), pin.JointModelFreeFlyer())
+            if free
+            else pin.buildModelFromUrdf(str(model_path))
+        )
+        # A free-flying base: MuJoCo's freejoint stores the quaternion w first and the base's
+        # linear velocity in the world frame; the PD references are those of the joints alone.
+        self._base_q, self._base_v = (7, 6) if free else (0, 0)
+        self.frames = frames = list(plan.contacts)
+        friction = opt.friction if opt.friction is not None else (plan.friction or 0.8)
+        terrain = self.world.terrain if self.world.terrain is not None else plan.terrain
+        self.xml = build_mjcf(
+            model,
+            terrain,
+            frames,
+            foot_radius=opt.foot_radius,
+            friction=friction,
+            timestep=opt.timestep,
+            integrator=opt.integrator,
+            solref=tuple(opt.solref),
+            name=plan.robot,
+        )
+        self.m = m = mujoco.MjModel.from_xml_string(self.xml)
+        self.d = d = mujoco.MjData(m)
+        if m.nq != plan.q.shape[1]:
+            raise ValueError(f"model has nq = {m.nq}, plan {plan.q.shape[1]}")
+        self.gains = gains = resolve_gains(plan, opt)
+        self._act_v = [model.joints[model.getJointId(j)].idx_v for j in plan.actuated_joints]
+        self._act_q = [model.joints[model.getJointId(j)].idx_q for j in plan.actuated_joints]
+        self._ref_q = [i - self._base_q for i in self._act_q]
+        self._ref_v = [i - self._base_v for i in self._act_v]
+        self._act_id = [
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in plan.actuated_joints
+        ]
+        self._kp = np.array([gains[j][0] for j in plan.actuated_joints])
+        self._kd = np.array([gains[j][1] for j in plan.actuated_joints])
+        self._lim = self.world.effort_scale * np.array(
+            [m.actuator_ctrlrange[a] for a in self._act_id]
+        )
+        self._geom = {f: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f) for f in frames}
+        self._site = {f: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f) for f in frames}
+        self._trunk_body = self._find_trunk_body()
+        if self.world.trunk_mass_scale != 1.0:
+            b = self._trunk_body
+            m.body_mass[b] *= self.world.trunk_mass_scale
+            m.body_inertia[b] *= self.world.trunk_mass_scale
+
+        self._n_ctrl = max(1, int(round(opt.control_period / opt.timestep)))
+        self._T = self._n_ctrl * opt.timestep
+        d.qpos[:] = _to_mujoco_q(plan.q[0]) if free else plan.q[0]
+        v0 = plan.v[0] if not plan.initial_equilibrium else np.zeros(model.nv)
+        d.qvel[:] = _to_mujoco_v(plan.q[0], v0) if free else v0
+        d.time = plan.t[0]
+        mujoco.mj_forward(m, d)
+        self.t0 = float(plan.t[0])
+        self.steps = 0  # MuJoCo steps taken
+        self._rec: list[tuple] = []
+        self._recorded_step = -1
+        self._wrench = np.zeros(6)
+        self._ctrl = np.zeros(len(self._act_v))
+        self._qr = self._vr = None
+        self.set_reference(plan, 0.0)
+
+    def _find_trunk_body(self) -> int:
+        """MuJoCo body id of the body carrying the robot's trunk frame (else the first)."""
+        meta = _robot_meta(self.plan)
+        frame = meta.trunk_frame if meta is not None else None
+        if frame is not None and self.model.existFrame(frame):
+            joint = self.model.frames[self.model.getFrameId(frame)].parentJoint
+            name = self.model.names[joint]
+            b = self._mujoco.mj_name2id(self.m, self._mujoco.mjtObj.mjOBJ_BODY, name)
+            if b >= 0:
+                return b
+        return 1
+
+    # -- reference ------------------------------------------------------------------------
+    def set_reference(self, plan, t_offset: float = 0.0) -> None:
+        """Track ``plan`` from now on, its time 0 at simulation time ``t_offset``; takes
+        effect at the next control tick."""
+        self.reference = plan
+        self.t_offset = float(t_offset)
+        self._ref_plan = _joint_plan(plan) if self.free else plan
+
+    # -- stepping -------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Simulation time (s)."""
+        return float(self.d.time)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, v)`` now, in pinocchio coordinates."""
+        d = self.d
+        if self.free:
+            return _from_mujoco_q(d.qpos), _from_mujoco_v(d.qpos, d.qvel)
+        return d.qpos.copy(), d.qvel.copy()
+
+    def _control(self) -> None:
+        from cimp.core.interpolate import _piecewise_index, _positions
+
+        d, opt, plan = self.d, self.options, self.reference
+        tc = d.time - self.t_offset
+        qr, vr = _positions(self._ref_plan, np.array([tc]), opt.reference)
+        self._qr, self._vr = qr, vr = qr[0], vr[0]
+        k = int(_piecewise_index(plan, tc + 0.5 * self._T))
+        ff = plan.tau[k] if np.all(np.isfinite(plan.tau[k])) else np.zeros(len(self._act_v))
+        q, v = d.qpos.copy(), d.qvel.copy()
+        ctrl = (
+            opt.ff_scale * ff
+            + self._kp * (qr[self._ref_q] - q[self._act_q])
+            + self._kd * (vr[self._ref_v] - v[self._act_v])
+        )
+        self._ctrl = np.clip(ctrl, self._lim[:, 0], self._lim[:, 1])
+        d.ctrl[self._act_id] = self._ctrl
+
+    def _contact_forces(self) -> dict:
+        mujoco, m, d = self._mujoco, self.m, self.d
+        out = {f: np.zeros(3) for f in self.frames}
         for i in range(d.ncon):
             c = d.contact[i]
-            for f, g in geom.items():
+            for f, g in self._geom.items():
                 if g in (c.geom1, c.geom2):
-                    mujoco.mj_contactForce(m, d, i, wrench)
+                    mujoco.mj_contactForce(m, d, i, self._wrench)
                     frame = np.array(c.frame).reshape(3, 3)
-                    fw = frame.T @ wrench[:3]  # force on geom2 from geom1, world frame
+                    fw = frame.T @ self._wrench[:3]  # force on geom2 from geom1, world frame
                     out[f] += fw if c.geom2 == g else -fw
         return out
 
-    for i in range(M):
-        if i % n_ctrl == 0:
-            tc = d.time
-            qr, vr = _positions(ref_plan, np.array([tc]), opt.reference)
-            qr, vr = qr[0], vr[0]
-            k = int(_piecewise_index(plan, tc + 0.5 * T))
-            ff = plan.tau[k] if np.all(np.isfinite(plan.tau[k])) else np.zeros(len(act_v))
-            q, v = d.qpos.copy(), d.qvel.copy()
-            ctrl = opt.ff_scale * ff + kp * (qr[ref_q] - q[act_q]) + kd * (vr[ref_v] - v[act_v])
-            ctrl = np.clip(ctrl, lim[:, 0], lim[:, 1])
-            d.ctrl[act_id] = ctrl
-        rec_t[i] = d.time
-        if free:
-            rec["q"][i] = _from_mujoco_q(d.qpos)
-            rec["v"][i] = _from_mujoco_v(d.qpos, d.qvel)
-        else:
-            rec["q"][i], rec["v"][i] = d.qpos, d.qvel
-        rec["q_ref"][i], rec["v_ref"][i] = qr, vr
-        rec_tau[i] = ctrl
-        for f, fw in contact_forces().items():
-            rec_f[f][i] = fw
-            rec_p[f][i] = d.site_xpos[site[f]]
-        if i < M - 1:
-            mujoco.mj_step(m, d)
-            if not np.all(np.isfinite(d.qpos)):
-                raise RuntimeError(f"the simulation diverged at t = {d.time:.4f} s")
+    def _sample(self) -> None:
+        """Control (on a control tick) and record the current step, once per step."""
+        if self._recorded_step == self.steps:
+            return
+        if self.steps % self._n_ctrl == 0:
+            self._control()
+        q, v = self.state()
+        forces = self._contact_forces()
+        self._rec.append(
+            (
+                float(self.d.time),
+                q,
+                v,
+                self._ctrl.copy(),
+                np.array(self._qr),
+                np.array(self._vr),
+                {f: (forces[f], self.d.site_xpos[self._site[f]].copy()) for f in self.frames},
+            )
+        )
+        self._recorded_step = self.steps
 
-    res = SimResult(
-        rec_t,
-        rec["q"],
-        rec["v"],
-        rec_tau,
-        rec["q_ref"],
-        rec["v_ref"],
-        {f: {"force": rec_f[f], "position": rec_p[f]} for f in frames},
-        opt,
-        xml,
-    )
-    res.metrics = evaluate(plan, model, res, gains)
+    def _push(self) -> None:
+        d, b = self.d, self._trunk_body
+        d.xfrc_applied[b, :] = 0.0
+        t = d.time
+        for t_start, duration, force in self.world.pushes:
+            if t_start - 1e-9 <= t < t_start + duration - 1e-9:
+                d.xfrc_applied[b, :3] += np.asarray(force, float)
+
+    def step_until(self, t: float) -> None:
+        """Simulate until time ``t`` (s; to the nearest MuJoCo step), recording every step."""
+        target = int(round((t - self.t0) / self.options.timestep))
+        while self.steps < target:
+            self._sample()
+            if self.world.pushes:
+                self._push()
+            self._mujoco.mj_step(self.m, self.d)
+            self.steps += 1
+            if not np.all(np.isfinite(self.d.qpos)):
+                raise RuntimeError(f"the simulation diverged at t = {self.d.time:.4f} s")
+
+    def result(self) -> SimResult:
+        """The recording so far (the current step included) as a :class:`SimResult`
+        (``metrics`` empty: see :func:`evaluate`)."""
+        self._sample()
+        rec = self._rec
+        t = np.array([r[0] for r in rec])
+        stack = lambda i: np.array([r[i] for r in rec])
+        contacts = {
+            f: {
+                "force": np.array([r[6][f][0] for r in rec]),
+                "position": np.array([r[6][f][1] for r in rec]),
+            }
+            for f in self.frames
+        }
+        return SimResult(
+            t, stack(1), stack(2), stack(3), stack(4), stack(5), contacts, self.options, self.xml
+        )
+
+
+def simulate(plan, model_path, options: SimOptions | None = None, world=None) -> SimResult:
+    """Run ``plan`` (a :class:`~cimp.core.plan.Plan`) on the model of ``model_path`` (URDF)
+    until its last knot plus ``options.settle``; ``world`` (:class:`World`) may change the
+    simulated world (the metrics then judge the footholds on ``world.terrain``)."""
+    ex = Executor(plan, model_path, options, world)
+    ex.step_until(plan.t[-1] + ex.options.settle)
+    res = ex.result()
+    judged = plan
+    if ex.world.terrain is not None:
+        from dataclasses import replace
+
+        judged = replace(plan, terrain=ex.world.terrain)
+    res.metrics = evaluate(judged, ex.model, res, ex.gains)
     return res
 
 

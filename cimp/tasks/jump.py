@@ -53,7 +53,7 @@ class JumpTask(Task):
 
     @property
     def initial_equilibrium(self) -> bool:
-        return self.config.drop_height == 0.0
+        return self.config.drop_height == 0.0 and not self.config.moving_start
 
     def initial_state(self, robot):
         q = robot.nominal_q.copy()
