@@ -42,6 +42,7 @@ EXTRA_COMMANDS: list[str] = [
     "cimp.sweep.commands",
     "cimp.cache",
     "cimp.library",
+    "cimp.mpc.commands",
 ]
 
 

@@ -1,12 +1,12 @@
-"""``cimp bench table1`` and ``cimp bench speed``. Exit status 0 once the results are
-written (failed solves are rows of the results, not errors), 2 when the arguments are
-refused."""
+"""``cimp bench table1``, ``cimp bench speed`` and ``cimp bench closed-loop``. Exit status 0
+once the results are written (failed solves are rows of the results, not errors), 2 when
+the arguments are refused."""
 
 from __future__ import annotations
 
 
 def add_parsers(sub) -> None:
-    """Register the ``bench`` subcommand (``table1``, ``speed``)."""
+    """Register the ``bench`` subcommand (``table1``, ``speed``, ``closed-loop``)."""
     b = sub.add_parser("bench", help="run a benchmark")
     bsub = b.add_subparsers(dest="bench", required=True)
     t = bsub.add_parser("table1", help="the paper's Table I: hierarchical vs single over 8 goals")
@@ -42,6 +42,17 @@ def add_parsers(sub) -> None:
     sp.add_argument("--no-library", action="store_true", help="skip the library replans")
     sp.add_argument("--no-wall", action="store_true", help="skip the `cimp plan` wall time")
     sp.set_defaults(fn=_cmd_speed)
+    cl = bsub.add_parser(
+        "closed-loop", help="open loop vs closed-loop replanning in MuJoCo over seeded samples"
+    )
+    cl.add_argument("--out", required=True, help="directory for closed-loop.json and .md")
+    cl.add_argument("--samples", type=int, default=10, help="samples per scenario")
+    cl.add_argument("--seed", type=int, default=0, help="seed of the disturbance draws")
+    cl.add_argument("--scenarios", nargs="+", default=None, help="subset of the scenarios")
+    cl.add_argument(
+        "--ideal", action="store_true", help="also run every sample with zero replan latency"
+    )
+    cl.set_defaults(fn=_cmd_closed_loop)
 
 
 def _cmd_speed(args) -> int:
@@ -58,6 +69,30 @@ def _cmd_speed(args) -> int:
         reference_repeats=args.reference_repeats,
         library=not args.no_library,
         wall=not args.no_wall,
+        log=lambda s: print(s, flush=True),
+    )
+    return 0
+
+
+def _cmd_closed_loop(args) -> int:
+    from cimp.core.errors import ConfigError
+    from cimp.mpc.bench import main
+    from cimp.mpc.scenarios import get
+    from cimp.run import check_out
+    from cimp.sim import require_mujoco
+
+    if args.samples < 1:
+        raise ConfigError("--samples", "must be >= 1", value=args.samples)
+    for name in args.scenarios or []:
+        get(name)
+    require_mujoco()
+    check_out(args.out, replace=False)
+    main(
+        args.out,
+        samples=args.samples,
+        seed=args.seed,
+        scenarios=args.scenarios,
+        ideal=args.ideal,
         log=lambda s: print(s, flush=True),
     )
     return 0

@@ -1,0 +1,201 @@
+"""``cimp bench closed-loop``: open loop vs closed-loop replanning over seeded samples.
+
+For every scenario of :data:`cimp.mpc.scenarios.SCENARIOS` (or a chosen subset) it draws
+``samples`` disturbances (magnitude uniform in the scenario's documented range, a push's
+start uniform in its range; ``numpy.random.default_rng([seed, i])`` for the ``i``-th
+scenario), runs each open loop and closed loop (:func:`cimp.mpc.run.run_scenario`) and
+reports the success rates with 95 % Wilson intervals and the distribution of the replan
+latencies measured in the loop (median, p90, over every replan of every sample).
+
+With ``ideal`` every sample is also run closed loop with ``latency_scale = 0``: each
+replan applied the moment its state was measured, as if the solver took no time. This
+separates what replanning can do from what its latency on this machine allows; it is a
+reference, not a result of a real controller.
+
+The samples run in this process, one after another (the replan problems are built once
+per scenario preset and reused across samples; their build time is reported apart).
+Writes ``closed-loop.json`` (every sample, the aggregates and the machine) and
+``closed-loop.md`` (the table).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _row(name, scenario, samples: list[dict], key: str) -> dict:
+    from cimp.sweep.robustness import wilson
+
+    n = len(samples)
+    ok = sum(1 for s in samples if s[key])
+    lo, hi = wilson(ok, n)
+    return {"successes": ok, "n": n, "rate": ok / n if n else None, "wilson95": [lo, hi]}
+
+
+def _latency(samples: list[dict], key: str = "latencies") -> dict:
+    lat = np.array([x for s in samples for x in s.get(key, [])])
+    if not len(lat):
+        return {"count": 0, "median": None, "p90": None, "max": None}
+    return {
+        "count": int(len(lat)),
+        "median": float(np.median(lat)),
+        "p90": float(np.percentile(lat, 90)),
+        "max": float(lat.max()),
+    }
+
+
+def main(
+    out,
+    *,
+    samples: int = 10,
+    seed: int = 0,
+    scenarios: list[str] | None = None,
+    ideal: bool = False,
+    log=None,
+) -> dict:
+    """Run the benchmark and write ``closed-loop.json`` and ``closed-loop.md`` to ``out``;
+    return the JSON content."""
+    import pinocchio as pin
+
+    from cimp.mpc.loop import MPCOptions, planners_for, run_mpc
+    from cimp.mpc.run import run_scenario, scenario_config
+    from cimp.mpc.scenarios import SCENARIOS, get
+    from cimp.sim.simulate import evaluate
+
+    say = log or (lambda s: None)
+    names = list(scenarios or SCENARIOS)
+    chosen = [get(n) for n in names]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t_all = time.perf_counter()
+    rows, all_samples = [], []
+    for i, sc in enumerate(chosen):
+        rng = np.random.default_rng([seed, i])
+        draws = [sc.draw(rng) for _ in range(samples)]
+        done = []
+        for j, d in enumerate(draws):
+            run = run_scenario(sc, magnitude=d["magnitude"], start=d["start"])
+            rec = {
+                "scenario": sc.name,
+                "sample": j,
+                **d,
+                "open_loop": run.open_success,
+                "closed_loop": run.closed_success,
+                "latencies": run.closed.latencies().tolist(),
+                "iterations": [r.iterations for r in run.closed.replans],
+                "replans": len(run.closed.replans),
+                "failed_replans": sum(1 for r in run.closed.replans if not r.applied),
+                "closed_final_surface": run.closed.sim.metrics["final_foothold"],
+                "open_final_surface": run.open_loop.metrics["final_foothold"],
+            }
+            if ideal:
+                data = scenario_config(sc)
+                hp = planners_for(data)
+                spec = sc.terrain_spec(data["terrain"], run.magnitude)
+                world = sc.world(
+                    run.closed.nominal.terrain, magnitude=run.magnitude, start=run.start
+                )
+                res = run_mpc(
+                    data,
+                    hp.nominal_planner().model_path(),
+                    world=world,
+                    options=MPCOptions(latency_scale=0.0),
+                    nominal=run.closed.nominal,
+                    revealed=None if spec is None else (sc.reveal, spec),
+                )
+                from dataclasses import replace
+
+                judged = replace(run.closed.nominal, terrain=run.terrain)
+                model = pin.buildModelFromUrdf(str(hp.nominal_planner().model_path()))
+                m = evaluate(judged, model, res.sim, run.open_loop.metrics["options"]["gains"])
+                rec["ideal_closed_loop"] = bool(m["standing"])
+                rec["ideal_latencies"] = res.latencies().tolist()
+                rec["ideal_failed_replans"] = sum(1 for r in res.replans if not r.applied)
+            done.append(rec)
+            say(
+                f"{sc.name} sample {j}: magnitude {d['magnitude']:g} {sc.unit}: open loop "
+                f"{'ok' if rec['open_loop'] else 'FAIL'}, closed loop "
+                f"{'ok' if rec['closed_loop'] else 'FAIL'}"
+                + (
+                    f", zero-latency {'ok' if rec['ideal_closed_loop'] else 'FAIL'}"
+                    if ideal
+                    else ""
+                )
+                + f"; {rec['replans']} replans, median latency "
+                + (f"{1e3 * np.median(rec['latencies']):.0f} ms" if rec["latencies"] else "-")
+            )
+        hp = planners_for(scenario_config(sc))
+        row = {
+            "scenario": sc.name,
+            "description": sc.description,
+            "preset": sc.preset,
+            "overrides": list(sc.overrides),
+            "magnitude_range": list(sc.magnitude_range),
+            "unit": sc.unit,
+            "open_loop": _row("open", sc, done, "open_loop"),
+            "closed_loop": _row("closed", sc, done, "closed_loop"),
+            "latency": _latency(done),
+            "iterations_median": float(np.median([x for s in done for x in s["iterations"]]))
+            if any(s["iterations"] for s in done)
+            else None,
+            "failed_replans": int(sum(s["failed_replans"] for s in done)),
+            "replans": int(sum(s["replans"] for s in done)),
+            "build_time": float(sum(hp.build_time.values())),
+        }
+        if ideal:
+            row["ideal_closed_loop"] = _row("ideal", sc, done, "ideal_closed_loop")
+            row["ideal_latency"] = _latency(done, "ideal_latencies")
+        rows.append(row)
+        all_samples += done
+    from cimp.mpc.commands import machine
+
+    result = {
+        "samples": samples,
+        "seed": seed,
+        "ideal": ideal,
+        "rows": rows,
+        "latency": _latency(all_samples),
+        "wall_time": time.perf_counter() - t_all,
+        "machine": machine(),
+        "load_average_end": os.getloadavg(),
+        "records": all_samples,
+    }
+    (out / "closed-loop.json").write_text(json.dumps(result, indent=1))
+    (out / "closed-loop.md").write_text(table(result))
+    return result
+
+
+def _pct(r: dict) -> str:
+    lo, hi = r["wilson95"]
+    return f"{r['successes']}/{r['n']} ({100 * lo:.0f}-{100 * hi:.0f} %)"
+
+
+def _ms(x) -> str:
+    return "-" if x is None else f"{1e3 * x:.0f}"
+
+
+def table(result: dict) -> str:
+    """The Markdown table of a ``closed-loop.json``."""
+    ideal = result.get("ideal")
+    head = (
+        "| scenario | magnitude | open loop | closed loop "
+        + ("| closed loop, zero latency " if ideal else "")
+        + "| replans (failed) | latency md / p90 ms | iterations md |"
+    )
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in result["rows"]:
+        lo, hi = r["magnitude_range"]
+        lines.append(
+            f"| {r['scenario']} | {lo:g} to {hi:g} {r['unit']} | {_pct(r['open_loop'])} "
+            f"| {_pct(r['closed_loop'])} "
+            + (f"| {_pct(r['ideal_closed_loop'])} " if ideal else "")
+            + f"| {r['replans']} ({r['failed_replans']}) "
+            f"| {_ms(r['latency']['median'])} / {_ms(r['latency']['p90'])} "
+            f"| {r['iterations_median'] if r['iterations_median'] is not None else '-'} |"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,340 @@
+"""Closed-loop, contact-implicit replanning in MuJoCo: the shrinking-horizon loop.
+
+A nominal plan is made once (the preset's own pipeline, cold) and executed by the
+:class:`~cimp.sim.simulate.Executor`. Every ``period`` (a multiple of the plan's knot
+spacing ``h``; default one knot) at time ``t_i = k h`` the loop
+
+1. reads the measured state ``(q, v)`` from the simulation (the foot lifted out of the
+   soft MuJoCo contact by its penetration, see :func:`measured_state`, since the planner's
+   gap rows forbid penetration);
+2. replans the rest of the motion with :meth:`cimp.Planner.replan`: the same task over the
+   remaining ``N_i = N - k`` intervals from the measured state (``moving_start``: no
+   equilibrium at knot 0), warm-started primal-dual from the current plan shifted by the
+   elapsed knots (:func:`cimp.mpc.shift.shift_iterate`);
+3. keeps simulating the *old* plan for the replan's measured wall time ``L`` and applies
+   the new plan at ``t_i + L`` (rounded up to the next MuJoCo step), its time 0 at
+   ``t_i``: the new reference starts where the new plan says the robot is at the
+   application time. A failed solve leaves the old plan in place (recorded).
+
+Replans are sequential (one solver): the next starts at the first period boundary at or
+after the previous result was applied. Replanning stops once fewer than ``stop_knots``
+intervals remain (default ``rest_knots + 2``, the shortest horizon the jump task accepts:
+the final rest knots are not replanned); the last plan then runs to its end and the
+executor holds its final posture for ``settle`` seconds.
+
+One :class:`~cimp.Planner` per horizon ``N_i`` (and terrain) is built before the loop and
+kept in a per-process cache (:class:`HorizonPlanners`); each is warmed up with one solve
+from the shifted nominal plan, so solver instances exist before the loop. Build and
+warm-up times are reported, not counted as latency.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from cimp.core.errors import CimpError, SolveFailed
+from cimp.mpc.shift import shift_iterate
+
+#: replan statuses that count as a solved replan
+SOLVED = ("success", "acceptable")
+
+
+@dataclass
+class MPCOptions:
+    """Settings of the closed loop (SI units)."""
+
+    period: float = 0.025
+    """Replan period (s); a multiple of the plan's knot spacing ``h``."""
+    stop_knots: int | None = None
+    """No replan once fewer than this many intervals remain; default the task's
+    ``rest_knots + 2``."""
+    replan_until: float | None = None
+    """No replan starts after this time (s); default: until ``stop_knots``."""
+    latency_scale: float = 1.0
+    """Factor on the measured compute time before a replan is applied (1: honest; a
+    slower or faster computer)."""
+
+
+@dataclass
+class Replan:
+    """One replan: when it started (state measured) and was applied (s, simulation time),
+    the remaining horizon, IPOPT iterations, measured wall latency (s) and status."""
+
+    t_start: float
+    t_apply: float
+    knot: int
+    N: int
+    iterations: int
+    latency: float
+    status: str
+    applied: bool
+    cost: float | None = None
+    terrain: str = "map"
+
+
+#: IPOPT settings of the replans: an iteration cap bounds a replan's latency (a replan
+#: that reaches it fails and the previous plan stays)
+REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100}}
+
+
+def _with(data: dict, N: int, *, terrain: dict | None = None) -> dict:
+    """The config ``data`` for a replan over ``N`` intervals from a moving start: one
+    full-dynamics phase (``single`` recipe, solver :data:`REPLAN_SOLVER`) at the task's
+    ``h``."""
+    out = {k: v for k, v in data.items() if k not in ("description", "recipe")}
+    task = dict(out["task"])
+    task["params"] = {**task.get("params", {}), "N": int(N), "moving_start": True}
+    out["task"] = task
+    out["recipe"] = {"kind": "single", "params": {"solver": REPLAN_SOLVER}}
+    if terrain is not None:
+        out["terrain"] = terrain
+    return out
+
+
+class HorizonPlanners:
+    """One :class:`~cimp.Planner` per remaining horizon ``N`` of one config (and terrain),
+    built on first use and kept for the life of the process (:func:`planners_for`)."""
+
+    def __init__(self, data: dict):
+        self.data = data
+        self.planners: dict[int, object] = {}
+        self.build_time: dict[int, float] = {}
+        self._nominal_planner = None
+        self._nominal = None
+
+    def nominal_planner(self):
+        """The planner of the config itself (its own recipe and horizon)."""
+        from cimp.core.config import parse
+        from cimp.planner import Planner
+
+        if self._nominal_planner is None:
+            self._nominal_planner = Planner(parse(self.data, source="mpc nominal"))
+        return self._nominal_planner
+
+    def nominal(self):
+        """The nominal plan: the config's own pipeline, cold (made once; raises
+        :class:`~cimp.core.errors.SolveFailed` when it fails)."""
+        if self._nominal is None:
+            self._nominal = self.nominal_planner().plan()
+        return self._nominal
+
+    def get(self, N: int):
+        """The planner of horizon ``N`` (built now if new; its time in :attr:`build_time`)."""
+        from cimp.core.config import parse
+        from cimp.planner import Planner
+
+        if N not in self.planners:
+            t0 = time.perf_counter()
+            self.planners[N] = Planner(parse(_with(self.data, N), source=f"mpc N={N}"))
+            self.build_time[N] = time.perf_counter() - t0
+        return self.planners[N]
+
+
+_CACHE: dict[str, HorizonPlanners] = {}
+
+
+def planners_for(data: dict) -> HorizonPlanners:
+    """The process-wide :class:`HorizonPlanners` of config ``data`` (a plain mapping)."""
+    import json
+
+    key = json.dumps(data, sort_keys=True)
+    if key not in _CACHE:
+        _CACHE[key] = HorizonPlanners(data)
+    return _CACHE[key]
+
+
+def measured_state(robot, q, v, terrain) -> tuple[np.ndarray, np.ndarray]:
+    """The measured ``(q, v)`` made admissible for the planner: a contact point below the
+    exact terrain (MuJoCo's contacts are soft, the planner's gap rows hard) is lifted out
+    by raising the base along its vertical axis by the deepest penetration."""
+    from cimp.core.geometry import terrain_distance
+
+    q = np.array(q, float)
+    depth = 0.0
+    for f in robot.contact_frames:
+        d, _, _ = terrain_distance(terrain, robot.frame_position(q, f))
+        depth = max(depth, -float(d))
+    if depth > 0.0:
+        q[robot.meta.base_height_index] += depth + 1e-7
+    return q, np.array(v, float)
+
+
+@dataclass
+class MPCResult:
+    """A closed-loop run: the nominal plan, the simulation, every replan, the plans that
+    were applied (with their start time) and the build times."""
+
+    nominal: object
+    sim: object
+    replans: list[Replan]
+    applied: list[tuple[float, object]]
+    build_time: dict = field(default_factory=dict)
+    options: MPCOptions = field(default_factory=MPCOptions)
+
+    def latencies(self) -> np.ndarray:
+        """Measured wall latency (s) of every replan."""
+        return np.array([r.latency for r in self.replans])
+
+    def summary(self) -> dict:
+        """Replan counts and latency / iteration statistics (JSON-friendly)."""
+        lat = self.latencies()
+        its = np.array([r.iterations for r in self.replans])
+        ok = [r for r in self.replans if r.status in SOLVED]
+        return {
+            "replans": len(self.replans),
+            "solved": len(ok),
+            "failed": len(self.replans) - len(ok),
+            "latency_median": float(np.median(lat)) if len(lat) else None,
+            "latency_p90": float(np.percentile(lat, 90)) if len(lat) else None,
+            "latency_max": float(lat.max()) if len(lat) else None,
+            "iterations_median": float(np.median(its)) if len(its) else None,
+            "iterations_max": int(its.max()) if len(its) else None,
+            "build_time_total": float(sum(self.build_time.values())),
+            "options": asdict(self.options),
+        }
+
+
+def run_mpc(
+    config,
+    model_path,
+    *,
+    world=None,
+    options: MPCOptions | None = None,
+    sim_options=None,
+    nominal=None,
+    revealed=None,
+    log=None,
+) -> MPCResult:
+    """Run the closed loop (see the module docstring).
+
+    ``config`` is a config mapping (as read from a preset); ``world`` the simulated world
+    (:class:`~cimp.sim.simulate.World`); ``nominal`` the nominal plan if already made;
+    ``revealed`` an optional ``(t_reveal, terrain_spec)``: from ``t_reveal`` on the replans
+    plan on that terrain (the map update) with planners built before the loop.
+    """
+    from cimp.planner import Solution
+    from cimp.sim.simulate import Executor, SimOptions
+
+    opt = options or MPCOptions()
+    sim_opt = sim_options or SimOptions()
+    say = log or (lambda s: None)
+    data = dict(config)
+    planners = {"map": planners_for(data)}
+    if revealed is not None:
+        planners["revealed"] = planners_for({**data, "terrain": revealed[1]})
+    if nominal is None:
+        nominal = planners["map"].nominal()
+    N, h = nominal.N, nominal.h
+    k_period = int(round(opt.period / h))
+    if k_period < 1 or abs(k_period * h - opt.period) > 1e-9:
+        raise CimpError(
+            f"--period {opt.period} s is not a positive multiple of the plan's knot spacing "
+            f"h = {h} s"
+        )
+    first = planners["map"].get(N - k_period)
+    rest = int(getattr(first.task.config, "rest_knots", 0))
+    stop = opt.stop_knots if opt.stop_knots is not None else rest + 2
+    until = opt.replan_until if opt.replan_until is not None else math.inf
+    starts = [k for k in range(k_period, N + 1, k_period) if N - k >= stop and k * h <= until]
+
+    # -- build (and warm up) every planner before the loop --------------------------------
+    build = {}
+    it0 = nominal.iterate
+    src_nlp = planners["map"].nominal_planner().last_problem.nlp
+    for name, hp in planners.items():
+        for k in starts:
+            if name == "revealed" and k * h < revealed[0] - 1e-9:
+                continue
+            p = hp.get(N - k)
+            if not getattr(p, "_mpc_warm", False):
+                t0 = time.perf_counter()
+                dst = p.last_problem.nlp
+                x, lx, lg = shift_iterate(src_nlp, it0["x"], it0["lam_x"], it0["lam_g"], dst, k)
+                q0, v0 = nominal.q[k], nominal.v[k]
+                p.forget()
+                p.remember(Solution(dict(p.task.parameters()), q0, v0, x, lx, lg, dst.signature()))
+                try:
+                    p.replan(initial_state=(q0, v0))
+                except SolveFailed:
+                    pass
+                p.forget()
+                p._mpc_warm = True
+                hp.build_time[N - k] = hp.build_time.get(N - k, 0.0) + time.perf_counter() - t0
+            build[f"{name}:N={N - k}"] = hp.build_time[N - k]
+    say(f"built {len(build)} replan problems in {sum(build.values()):.1f} s")
+
+    # -- the loop ----------------------------------------------------------------------
+    ex = Executor(nominal, model_path, sim_opt, world)
+    robot = planners["map"].get(N - k_period).robot
+    cur = {"plan": nominal, "knot": 0, "nlp": src_nlp, "iterate": it0}
+    applied = [(0.0, nominal)]
+    replans: list[Replan] = []
+    dt = sim_opt.timestep
+    k = k_period
+    while k in starts or (starts and k < starts[-1]):
+        if k not in starts:
+            k += k_period
+            continue
+        t_i = k * h
+        ex.step_until(t_i)
+        which = "revealed" if revealed is not None and t_i >= revealed[0] - 1e-9 else "map"
+        p = planners[which].get(N - k)
+        terrain = p.terrain.geometry()
+        q, v = measured_state(robot, *ex.state(), terrain)
+        dst = p.last_problem.nlp
+        it = cur["iterate"]
+        shift = k - cur["knot"]
+        x, lx, lg = shift_iterate(cur["nlp"], it["x"], it["lam_x"], it["lam_g"], dst, shift)
+        p.forget()
+        p.remember(Solution(dict(p.task.parameters()), q, v, x, lx, lg, dst.signature()))
+        t0 = time.perf_counter()
+        try:
+            new = p.replan(initial_state=(q, v))
+            stats = new.solver[-1]
+            status, iters, cost = stats["status"], int(stats["iterations"]), stats.get("cost")
+        except SolveFailed as exc:
+            new, status, iters, cost = None, "failed", _iterations(exc), None
+        latency = time.perf_counter() - t0
+        t_apply = t_i + math.ceil(opt.latency_scale * latency / dt - 1e-9) * dt
+        ok = new is not None and status in SOLVED
+        ex.step_until(t_apply)
+        if ok:
+            ex.set_reference(new, t_i)
+            cur = {"plan": new, "knot": k, "nlp": dst, "iterate": new.iterate}
+            applied.append((t_i, new))
+        replans.append(
+            Replan(
+                t_start=float(t_i),
+                t_apply=float(t_apply),
+                knot=int(k),
+                N=int(N - k),
+                iterations=iters,
+                latency=float(latency),
+                status=status,
+                applied=bool(ok),
+                cost=None if cost is None else float(cost),
+                terrain=which,
+            )
+        )
+        say(
+            f"t = {t_i:.3f} s: N = {N - k}, {status}, {iters} it, {1e3 * latency:.1f} ms"
+            + ("" if ok else " (kept the previous plan)")
+        )
+        k += k_period
+        while k * h < t_apply - 1e-9:
+            k += k_period
+    ex.step_until(nominal.t[-1] + sim_opt.settle)
+    res = ex.result()
+    return MPCResult(nominal, res, replans, applied, build, opt)
+
+
+def _iterations(exc) -> int:
+    stats = getattr(exc, "stats", None) or []
+    try:
+        return int(stats[-1]["iterations"])
+    except (IndexError, KeyError, TypeError):
+        return -1
