@@ -183,7 +183,8 @@ class Executor:
         ]
         self._kp = np.array([gains[j][0] for j in plan.actuated_joints])
         self._kd = np.array([gains[j][1] for j in plan.actuated_joints])
-        self._lim = self.world.effort_scale * np.array(
+        #: (n_actuated, 2) torque bounds of the simulated actuators (scaled by the world)
+        self.effort_limits = self.world.effort_scale * np.array(
             [m.actuator_ctrlrange[a] for a in self._act_id]
         )
         self._geom = {f: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f) for f in frames}
@@ -258,7 +259,7 @@ class Executor:
             + self._kp * (qr[self._ref_q] - q[self._act_q])
             + self._kd * (vr[self._ref_v] - v[self._act_v])
         )
-        self._ctrl = np.clip(ctrl, self._lim[:, 0], self._lim[:, 1])
+        self._ctrl = np.clip(ctrl, self.effort_limits[:, 0], self.effort_limits[:, 1])
         d.ctrl[self._act_id] = self._ctrl
 
     def _contact_forces(self) -> dict:

@@ -1,0 +1,293 @@
+"""Closed-loop replanning (cimp.mpc): the stepping executor reproduces simulate(), the
+iterate shift between horizons is exact, a short closed-loop run applies every replan
+after its measured latency, bad scenario input is refused, and the CLI's exit codes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+SHORT = ["task.params.N=20"]
+
+
+@pytest.fixture(scope="module")
+def mujoco():
+    return pytest.importorskip("mujoco")
+
+
+@pytest.fixture(scope="module")
+def short_jump():
+    """A cold N = 20 jump plan with its planner config mapping (the replans' source)."""
+    from cimp.core.config import apply_overrides, load_raw
+    from cimp.mpc.loop import planners_for
+
+    data = apply_overrides(load_raw("hyl-jump"), SHORT)
+    hp = planners_for(data)
+    return data, hp, hp.nominal()
+
+
+def test_executor_stepped_in_pieces_equals_simulate(mujoco, short_jump):
+    """simulate() is the Executor run to the end; stepping it in uneven pieces and
+    re-setting the same reference at the same offset changes nothing, bit for bit."""
+    from cimp.sim.simulate import Executor, SimOptions, simulate
+
+    _, hp, plan = short_jump
+    path = hp.nominal_planner().model_path()
+    opt = SimOptions(settle=0.1)
+    whole = simulate(plan, path, opt)
+    ex = Executor(plan, path, opt)
+    for t in (0.0137, 0.05, 0.2, 0.2, 0.3311):
+        ex.step_until(t)
+        ex.set_reference(plan, 0.0)
+    ex.step_until(plan.t[-1] + opt.settle)
+    pieces = ex.result()
+    for name in ("t", "q", "v", "tau", "q_ref", "v_ref"):
+        assert np.array_equal(getattr(whole, name), getattr(pieces, name)), name
+    f = whole.contacts["foot"]
+    assert np.array_equal(f["force"], pieces.contacts["foot"]["force"])
+    assert whole.metrics["standing"]
+
+
+def test_world_changes_only_the_simulation(mujoco, short_jump):
+    """A payload and weaker joints change the executed motion, not the plan; a push acts
+    only in its window."""
+    from cimp.sim.simulate import Executor, SimOptions, World, simulate
+
+    _, hp, plan = short_jump
+    path = hp.nominal_planner().model_path()
+    opt = SimOptions(settle=0.05)
+    base = simulate(plan, path, opt)
+    heavy = simulate(plan, path, opt, World(trunk_mass_scale=1.5))
+    weak = simulate(plan, path, opt, World(effort_scale=0.5))
+    assert heavy.metrics["apex"]["simulated"] < base.metrics["apex"]["simulated"] - 0.005
+    full = Executor(plan, path, opt).effort_limits[:, 1]
+    half = Executor(plan, path, opt, World(effort_scale=0.5)).effort_limits[:, 1]
+    np.testing.assert_allclose(half, 0.5 * full)
+    assert np.all(np.abs(weak.tau) <= half + 1e-12)
+    assert np.any(np.abs(base.tau) > half)  # the nominal run needs more than half
+    pushed = simulate(plan, path, opt, World(pushes=[(0.2, 0.05, (0.0, 0.0, -300.0))]))
+    before = pushed.t < 0.2 - 1e-9
+    assert np.array_equal(pushed.q[before], base.q[before])
+    assert not np.allclose(pushed.q[~before], base.q[~before])
+
+
+def test_shifted_solution_is_the_optimum_of_the_shorter_problem(short_jump):
+    """Bellman: the tail of the N = 20 optimum, moved onto the N = 20 - s NLP from the plan's
+    state at knot s, is feasible there and is its optimum (a warm replan moves it by less
+    than the solver's tolerance, in few iterations)."""
+    import casadi as ca
+
+    from cimp.mpc.shift import shift_iterate
+    from cimp.planner import Solution
+
+    data, hp, plan = short_jump
+    src = hp.nominal_planner().last_problem.nlp
+    it = plan.iterate
+    s = 6
+    p = hp.get(plan.N - s)
+    prob = p.last_problem
+    dst = prob.nlp
+    x, lx, lg = shift_iterate(src, it["x"], it["lam_x"], it["lam_g"], dst, s)
+    q0, v0 = plan.q[s], plan.v[s]
+    assert np.any(np.abs(v0) > 0.1)  # a start in motion
+    task = p.task_for(None, (q0, v0))
+    par = prob.params(task, eps=1e-4)
+    g = ca.Function("g", [dst.x, dst.p], [dst.g])(x, par)
+    viol = dst.constraint_violation(np.array(g).reshape(-1))
+    assert viol.max() < 1e-6
+    lbx, ubx = dst.bounds(par)
+    assert np.all(x >= lbx - 1e-9) and np.all(x <= ubx + 1e-9)
+    p.forget()
+    p.remember(Solution(dict(task.parameters()), q0, v0, x, lx, lg, dst.signature()))
+    tail = p.replan(initial_state=(q0, v0))
+    assert tail.solver[-1]["status"] == "success"
+    assert tail.solver[-1]["iterations"] <= 12
+    np.testing.assert_allclose(tail.q, plan.q[s:], atol=1e-4)
+    np.testing.assert_allclose(tail.v, plan.v[s:], atol=1e-3)
+
+
+def test_shift_maps_rows_by_knot_and_refuses_bad_sizes(short_jump):
+    from cimp.mpc.shift import shift_iterate
+
+    _, hp, plan = short_jump
+    src = hp.nominal_planner().last_problem.nlp
+    dst = hp.get(plan.N - 2).last_problem.nlp
+    x = np.arange(src.nx, dtype=float)
+    out, _, _ = shift_iterate(src, x, np.zeros(src.nx), np.zeros(src.ng), dst, 2)
+    q_src, q_dst = src.var_blocks["q"], dst.var_blocks["q"]
+    dim = q_src.shape[1]
+    np.testing.assert_array_equal(
+        out[q_dst.rows][: 3 * dim], x[q_src.rows][2 * dim : 5 * dim]
+    )  # knots 0..2 of the new NLP are knots 2..4 of the old
+    with pytest.raises(ValueError, match="do not match"):
+        shift_iterate(src, x[:-1], np.zeros(src.nx), np.zeros(src.ng), dst, 2)
+    with pytest.raises(ValueError, match=">= 0"):
+        shift_iterate(src, x, np.zeros(src.nx), np.zeros(src.ng), dst, -1)
+
+
+def test_moving_start_accepts_a_velocity_and_drops_knot0_dynamics(short_jump):
+    _, hp, plan = short_jump
+    p = hp.get(plan.N - 3)
+    assert not p.task.initial_equilibrium
+    dyn = p.last_problem.nlp.con_blocks["dynamics"]
+    assert 0 not in dyn.knots
+    nominal = hp.nominal_planner().last_problem.nlp.con_blocks["dynamics"]
+    assert 0 in nominal.knots
+
+
+def test_short_closed_loop_run_applies_each_replan_after_its_latency(mujoco, short_jump):
+    """A push during the push-off, three replans: each applied at t_start + its measured
+    latency (rounded up to the MuJoCo step), the next starting no earlier than that."""
+    from cimp.mpc.loop import MPCOptions, run_mpc
+    from cimp.mpc.scenarios import get
+    from cimp.sim.simulate import SimOptions
+
+    data, hp, plan = short_jump
+    sc = get("push-down")
+    world = sc.world(plan.terrain, magnitude=-150.0, start=0.05)
+    res = run_mpc(
+        data,
+        hp.nominal_planner().model_path(),
+        world=world,
+        options=MPCOptions(replan_until=0.2),
+        sim_options=SimOptions(settle=0.1),
+        nominal=plan,
+    )
+    assert res.replans
+    dt = 1e-3
+    for a, b in zip(res.replans, res.replans[1:] + [None]):
+        lag = a.t_apply - a.t_start
+        assert a.latency <= lag + 1e-9 < a.latency + dt + 1e-9
+        if b is not None:
+            assert b.t_start >= a.t_apply - 1e-9
+        assert (a.status in ("success", "acceptable")) == a.applied
+    applied = [r for r in res.replans if r.applied]
+    assert len(res.applied) == 1 + len(applied)
+    assert [t for t, _ in res.applied[1:]] == [r.t_start for r in applied]
+    # the reference is the nominal plan's until the replan's application, then the replan's
+    from cimp.core.interpolate import _positions
+
+    r = applied[0]
+    new = res.applied[1][1]
+    tick = 4e-3
+    i_apply = int(np.searchsorted(res.sim.t, r.t_apply - 1e-9))
+    t_last = tick * np.floor(res.sim.t[i_apply - 1] / tick + 1e-6)  # last tick before
+    q_old, _ = _positions(plan, np.array([t_last]), "trapezoid")
+    np.testing.assert_allclose(res.sim.q_ref[i_apply - 1], q_old[0], atol=1e-9)
+    t_next = tick * np.ceil(r.t_apply / tick - 1e-6)  # first tick at or after
+    j = int(np.searchsorted(res.sim.t, t_next - 1e-9))
+    q_new, _ = _positions(new, np.array([res.sim.t[j] - r.t_start]), "trapezoid")
+    np.testing.assert_allclose(res.sim.q_ref[j], q_new[0], atol=1e-9)
+    s = res.summary()
+    assert s["replans"] == len(res.replans) and s["latency_median"] > 0
+
+
+def test_bad_scenario_and_magnitude_are_refused():
+    from cimp.core.errors import ConfigError
+    from cimp.mpc.scenarios import SCENARIOS, get
+
+    with pytest.raises(ConfigError, match="push-down") as e:
+        get("shove")
+    assert "shove" in str(e.value)
+    sc = SCENARIOS["payload"]
+    with pytest.raises(ConfigError, match=r"\[0.1, 0.2\]"):
+        sc.check_magnitude(0.5)
+    with pytest.raises(ConfigError, match="must lie"):
+        sc.check_magnitude(float("nan"))
+    assert sc.check_magnitude(0.15) == 0.15
+
+
+def test_scenarios_are_data():
+    """Every scenario is a frozen dataclass of plain values whose draws stay in range."""
+    import dataclasses
+
+    from cimp.mpc.scenarios import KINDS, SCENARIOS
+
+    rng = np.random.default_rng(0)
+    for sc in SCENARIOS.values():
+        assert sc.kind in KINDS
+        assert dataclasses.is_dataclass(sc)
+        pickle.loads(pickle.dumps(sc))
+        json.dumps(dataclasses.asdict(sc))
+        for _ in range(20):
+            d = sc.draw(rng)
+            lo, hi = sc.magnitude_range
+            assert lo <= d["magnitude"] <= hi
+            if sc.start_range is not None:
+                assert sc.start_range[0] <= d["start"] <= sc.start_range[1]
+    step = SCENARIOS["step-higher"]
+    terrain = {"ground_height": 0.0, "boxes": [{"min": [0.125, -1, 0], "max": [2, 1, 0.1]}]}
+    assert step.true_terrain(terrain, 0.03)["boxes"][0]["max"][2] == pytest.approx(0.13)
+    assert terrain["boxes"][0]["max"][2] == 0.1  # the map is not changed
+
+
+def _args(**kw):
+    base = dict(
+        preset="hyl-jump",
+        scenario="payload",
+        out="/nonexistent-cimp-test/out",
+        magnitude=None,
+        start=None,
+        period=0.025,
+        replan_until=None,
+        no_gif=True,
+    )
+    base.update(kw)
+    return argparse.Namespace(**base)
+
+
+@pytest.mark.parametrize(
+    "kw, needle",
+    [
+        ({"scenario": "shove"}, "valid choices"),
+        ({"preset": "hyl-step10"}, "defined on preset 'hyl-jump'"),
+        ({"preset": "no-such-preset"}, "not a shipped preset"),
+        ({"magnitude": 0.9}, "must lie in"),
+        ({"period": 0.0}, "must be > 0"),
+    ],
+)
+def test_mpc_cli_refuses_bad_input_with_exit_2(kw, needle, capsys):
+    from cimp.cli import main
+
+    a = _args(**kw)
+    argv = ["mpc", a.preset, "--scenario", a.scenario, "--out", a.out, "--no-gif"]
+    if a.magnitude is not None:
+        argv += ["--magnitude", str(a.magnitude)]
+    argv += ["--period", str(a.period)]
+    assert main(argv) == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_bench_closed_loop_refuses_bad_input(capsys):
+    from cimp.cli import main
+
+    assert main(["bench", "closed-loop", "--out", "/tmp/x", "--samples", "0"]) == 2
+    assert "--samples" in capsys.readouterr().err
+    assert main(["bench", "closed-loop", "--out", "/tmp/x", "--scenarios", "shove"]) == 2
+    assert "push-down" in capsys.readouterr().err
+
+
+def test_mpc_command_writes_its_files_and_exits_by_success(mujoco, tmp_path, capsys):
+    """A short `cimp mpc` run (replans only in the first 50 ms): exit 0 when the closed
+    loop stands, every promised file, a replans record consistent with the summary."""
+    from cimp.cli import main
+
+    out = tmp_path / "mpc"
+    argv = ["mpc", "hyl-jump", "--scenario", "payload", "--out", str(out), "--no-gif"]
+    code = main(argv + ["--replan-until", "0.05"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == (0 if summary["success"] else 1)
+    for name in ("trajectory.npz", "open_loop.npz", "replans.json", "mpc.png"):
+        assert (out / name).is_file(), name
+    assert not (out / "mpc.gif").exists()
+    rec = json.loads((out / "replans.json").read_text())
+    assert [r["t_start"] for r in rec["replans"]] == [0.025, 0.05][: len(rec["replans"])]
+    assert rec["summary"]["replans"] == len(rec["replans"]) >= 1
+    traj = np.load(out / "trajectory.npz")
+    assert traj["q"].shape[0] == traj["t"].shape[0] and traj["t"][-1] > 1.25
+    assert summary["scenario"]["name"] == "payload" and summary["scenario"]["magnitude"] == 0.15
+    assert "closed loop" in capsys.readouterr().out
