@@ -169,7 +169,37 @@ def _write_results() -> None:
 
 
 _write_results()
-myst_substitutions = figures()
+
+
+def closed_loop_figures() -> dict[str, str]:
+    """The figures of docs/mpc.md, from ``closed-loop/closed-loop.json``."""
+    r = _read("closed-loop/closed-loop.json")
+    m, lat = r["machine"], r["latency"]
+    ms = lambda x: "-" if x is None else f"{1e3 * x:.0f} ms"  # noqa: E731
+    by = {row["scenario"]: row for row in r["rows"]}
+    out = {
+        "cl_samples": str(r["samples"]),
+        "cl_seed": str(r["seed"]),
+        "cl_latency_median": ms(lat["median"]),
+        "cl_latency_p90": ms(lat["p90"]),
+        "cl_latency_max": ms(lat["max"]),
+        "cl_replans": str(lat["count"]),
+        "cl_wall_time": f"{r['wall_time'] / 60:.0f} min",
+        "cl_machine": (
+            f"{m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
+            f"pinocchio {m['pinocchio']}, MuJoCo {m['mujoco']}; load average "
+            f"{m['load_average'][0]:.1f} at the start, {r['load_average_end'][0]:.1f} at the end"
+        ),
+    }
+    for name, row in by.items():
+        key = name.replace("-", "_")
+        out[f"cl_{key}_iterations"] = str(row["iterations_median"])
+        if row.get("ideal_latency"):
+            out[f"cl_{key}_ideal_latency"] = ms(row["ideal_latency"]["median"])
+    return out
+
+
+myst_substitutions = {**figures(), **closed_loop_figures()}
 
 
 def setup(app):

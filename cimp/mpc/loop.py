@@ -76,9 +76,10 @@ class Replan:
     terrain: str = "map"
 
 
-#: IPOPT settings of the replans: an iteration cap bounds a replan's latency (a replan
-#: that reaches it fails and the previous plan stays)
-REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100}}
+#: IPOPT settings of the replans: an iteration cap and a wall-time cap of 0.1 s (four
+#: default periods) bound a replan's latency; a replan that reaches either fails, the
+#: previous plan stays and the loop replans from a fresh state at the next period
+REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100, "options": {"max_wall_time": 0.1}}}
 
 
 def _with(data: dict, N: int, *, terrain: dict | None = None) -> dict:

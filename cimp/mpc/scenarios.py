@@ -21,8 +21,10 @@ Kinds
     the map the nominal plan was made on. The robot learns it at ``reveal`` seconds (a
     terrain update): replans from then on plan on the true terrain.
 
-A sample of the benchmark draws the magnitude uniformly from ``magnitude_range`` and, for
-pushes, the start uniformly from ``start_range`` (``numpy.random.default_rng(seed)``).
+A sample of the benchmark draws the magnitude uniformly from ``magnitude_range`` (rounded
+to ``resolution`` if set: the step scenarios draw whole centimetres, so that each distinct
+terrain's replan problems are built once) and, for pushes, the start uniformly from
+``start_range`` (``numpy.random.default_rng(seed)``).
 """
 
 from __future__ import annotations
@@ -53,6 +55,9 @@ class Scenario:
     reveal: float = 0.0
     overrides: tuple[str, ...] = ()
     """``--set`` overrides of the preset (e.g. a single 25 ms phase for a step preset)."""
+    resolution: float | None = None
+    """Benchmark draws are rounded to this step (a terrain scenario: each distinct
+    terrain needs its own replan problems, built before the loop)."""
 
     def check_magnitude(self, value: float) -> float:
         """``value`` if it lies in the documented range, else a :class:`ConfigError`."""
@@ -68,7 +73,10 @@ class Scenario:
     def draw(self, rng) -> dict:
         """One benchmark sample: ``{"magnitude": ..., "start": ...}``."""
         lo, hi = self.magnitude_range
-        out = {"magnitude": round(float(rng.uniform(lo, hi)), 4), "start": self.start}
+        m = float(rng.uniform(lo, hi))
+        if self.resolution:
+            m = float(np.clip(round(m / self.resolution) * self.resolution, lo, hi))
+        out = {"magnitude": round(m, 4), "start": self.start}
         if self.start_range is not None:
             out["start"] = round(float(rng.uniform(*self.start_range)), 4)
         return out
@@ -154,6 +162,7 @@ SCENARIOS: dict[str, Scenario] = {
             unit="m",
             reveal=0.025,
             overrides=("recipe.params.refine_h=null",),
+            resolution=0.01,
         ),
         Scenario(
             name="step-further",
@@ -165,6 +174,7 @@ SCENARIOS: dict[str, Scenario] = {
             unit="m",
             reveal=0.025,
             overrides=("recipe.params.refine_h=null",),
+            resolution=0.01,
         ),
     )
 }
