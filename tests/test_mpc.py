@@ -81,14 +81,18 @@ def test_shifted_solution_is_the_optimum_of_the_shorter_problem(short_jump):
     than the solver's tolerance, in few iterations)."""
     import casadi as ca
 
+    from cimp.core.config import parse
+    from cimp.mpc.loop import _with
     from cimp.mpc.shift import shift_iterate
-    from cimp.planner import Solution
+    from cimp.planner import Planner, Solution
 
     data, hp, plan = short_jump
     src = hp.nominal_planner().last_problem.nlp
     it = plan.iterate
     s = 6
-    p = hp.get(plan.N - s)
+    config = _with(data, plan.N - s)
+    config["recipe"] = {"kind": "single"}  # no wall-time cap: the load must not matter
+    p = Planner(parse(config))
     prob = p.last_problem
     dst = prob.nlp
     x, lx, lg = shift_iterate(src, it["x"], it["lam_x"], it["lam_g"], dst, s)
@@ -153,7 +157,8 @@ def test_short_closed_loop_run_applies_each_replan_after_its_latency(mujoco, sho
         data,
         hp.nominal_planner().model_path(),
         world=world,
-        options=MPCOptions(replan_until=0.2),
+        # no wall-time cap here, so that the machine's load cannot fail every replan
+        options=MPCOptions(replan_until=0.2, solver={"kind": "ipopt", "params": {"max_iter": 100}}),
         sim_options=SimOptions(settle=0.1),
         nominal=plan,
     )

@@ -57,6 +57,8 @@ class MPCOptions:
     latency_scale: float = 1.0
     """Factor on the measured compute time before a replan is applied (1: honest; a
     slower or faster computer)."""
+    solver: dict | None = None
+    """Solver spec of the replans (``{kind, params}``); default :data:`REPLAN_SOLVER`."""
 
 
 @dataclass
@@ -82,15 +84,15 @@ class Replan:
 REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100, "options": {"max_wall_time": 0.1}}}
 
 
-def _with(data: dict, N: int, *, terrain: dict | None = None) -> dict:
+def _with(data: dict, N: int, *, terrain: dict | None = None, solver=None) -> dict:
     """The config ``data`` for a replan over ``N`` intervals from a moving start: one
-    full-dynamics phase (``single`` recipe, solver :data:`REPLAN_SOLVER`) at the task's
-    ``h``."""
+    full-dynamics phase (``single`` recipe, ``solver``, default :data:`REPLAN_SOLVER`) at
+    the task's ``h``."""
     out = {k: v for k, v in data.items() if k not in ("description", "recipe")}
     task = dict(out["task"])
     task["params"] = {**task.get("params", {}), "N": int(N), "moving_start": True}
     out["task"] = task
-    out["recipe"] = {"kind": "single", "params": {"solver": REPLAN_SOLVER}}
+    out["recipe"] = {"kind": "single", "params": {"solver": solver or REPLAN_SOLVER}}
     if terrain is not None:
         out["terrain"] = terrain
     return out
@@ -100,8 +102,9 @@ class HorizonPlanners:
     """One :class:`~cimp.Planner` per remaining horizon ``N`` of one config (and terrain),
     built on first use and kept for the life of the process (:func:`planners_for`)."""
 
-    def __init__(self, data: dict):
+    def __init__(self, data: dict, solver: dict | None = None):
         self.data = data
+        self.solver = solver or REPLAN_SOLVER
         self.planners: dict[int, object] = {}
         self.build_time: dict[int, float] = {}
         self._nominal_planner = None
@@ -130,7 +133,9 @@ class HorizonPlanners:
 
         if N not in self.planners:
             t0 = time.perf_counter()
-            self.planners[N] = Planner(parse(_with(self.data, N), source=f"mpc N={N}"))
+            self.planners[N] = Planner(
+                parse(_with(self.data, N, solver=self.solver), source=f"mpc N={N}")
+            )
             self.build_time[N] = time.perf_counter() - t0
         return self.planners[N]
 
@@ -138,13 +143,14 @@ class HorizonPlanners:
 _CACHE: dict[str, HorizonPlanners] = {}
 
 
-def planners_for(data: dict) -> HorizonPlanners:
-    """The process-wide :class:`HorizonPlanners` of config ``data`` (a plain mapping)."""
+def planners_for(data: dict, solver: dict | None = None) -> HorizonPlanners:
+    """The process-wide :class:`HorizonPlanners` of config ``data`` (a plain mapping) and
+    replan ``solver`` spec (default :data:`REPLAN_SOLVER`)."""
     import json
 
-    key = json.dumps(data, sort_keys=True)
+    key = json.dumps([data, solver or REPLAN_SOLVER], sort_keys=True)
     if key not in _CACHE:
-        _CACHE[key] = HorizonPlanners(data)
+        _CACHE[key] = HorizonPlanners(data, solver)
     return _CACHE[key]
 
 
@@ -224,9 +230,9 @@ def run_mpc(
     sim_opt = sim_options or SimOptions()
     say = log or (lambda s: None)
     data = dict(config)
-    planners = {"map": planners_for(data)}
+    planners = {"map": planners_for(data, opt.solver)}
     if revealed is not None:
-        planners["revealed"] = planners_for({**data, "terrain": revealed[1]})
+        planners["revealed"] = planners_for({**data, "terrain": revealed[1]}, opt.solver)
     if nominal is None:
         nominal = planners["map"].nominal()
     N, h = nominal.N, nominal.h
