@@ -73,6 +73,7 @@ def main(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t_all = time.perf_counter()
+    load_start = os.getloadavg()
     rows, all_samples = [], []
     for i, sc in enumerate(chosen):
         rng = np.random.default_rng([seed, i])
@@ -161,7 +162,7 @@ def main(
         "rows": rows,
         "latency": _latency(all_samples),
         "wall_time": time.perf_counter() - t_all,
-        "machine": machine(),
+        "machine": {**machine(), "load_average": load_start},
         "load_average_end": os.getloadavg(),
         "records": all_samples,
     }
