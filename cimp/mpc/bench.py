@@ -131,6 +131,9 @@ def main(
                 + (f"{1e3 * np.median(rec['latencies']):.0f} ms" if rec["latencies"] else "-")
             )
         hp = planners_for(scenario_config(sc))
+        from cimp.sim.simulate import simulate
+
+        undisturbed = simulate(hp.nominal(), hp.nominal_planner().model_path())
         row = {
             "scenario": sc.name,
             "description": sc.description,
@@ -138,6 +141,7 @@ def main(
             "overrides": list(sc.overrides),
             "magnitude_range": list(sc.magnitude_range),
             "unit": sc.unit,
+            "undisturbed_open_loop": bool(undisturbed.metrics["standing"]),
             "open_loop": _row("open", sc, done, "open_loop"),
             "closed_loop": _row("closed", sc, done, "closed_loop"),
             "latency": _latency(done),
@@ -176,15 +180,20 @@ def _pct(r: dict) -> str:
     return f"{r['successes']}/{r['n']} ({100 * lo:.0f}-{100 * hi:.0f} %)"
 
 
+def _range(lo, hi) -> str:
+    return f"{lo:g}" if lo == hi else f"{lo:g} to {hi:g}"
+
+
 def _ms(x) -> str:
     return "-" if x is None else f"{1e3 * x:.0f}"
 
 
 def table(result: dict) -> str:
-    """The Markdown table of a ``closed-loop.json``."""
+    """The Markdown table of a ``closed-loop.json`` ("undisturbed": the nominal plan
+    executed open loop without the disturbance)."""
     ideal = result.get("ideal")
     head = (
-        "| scenario | magnitude | open loop | closed loop "
+        "| scenario | magnitude | undisturbed | open loop | closed loop "
         + ("| closed loop, zero latency " if ideal else "")
         + "| replans (failed) | latency md / p90 ms | iterations md |"
     )
@@ -192,7 +201,8 @@ def table(result: dict) -> str:
     for r in result["rows"]:
         lo, hi = r["magnitude_range"]
         lines.append(
-            f"| {r['scenario']} | {lo:g} to {hi:g} {r['unit']} | {_pct(r['open_loop'])} "
+            f"| {r['scenario']} | {_range(lo, hi)} {r['unit']} "
+            f"| {'ok' if r['undisturbed_open_loop'] else 'FAILS'} | {_pct(r['open_loop'])} "
             f"| {_pct(r['closed_loop'])} "
             + (f"| {_pct(r['ideal_closed_loop'])} " if ideal else "")
             + f"| {r['replans']} ({r['failed_replans']}) "

@@ -78,10 +78,11 @@ class Replan:
     terrain: str = "map"
 
 
-#: IPOPT settings of the replans: an iteration cap and a wall-time cap of 0.1 s (four
-#: default periods) bound a replan's latency; a replan that reaches either fails, the
-#: previous plan stays and the loop replans from a fresh state at the next period
-REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100, "options": {"max_wall_time": 0.1}}}
+#: IPOPT settings of the replans: an iteration cap bounds a replan's latency; a replan
+#: that reaches it fails and the previous plan stays. (A wall-time cap would make the
+#: outcome depend on the machine's load: at a few periods it abandons nearly every
+#: replan on a loaded 2-core machine.)
+REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100}}
 
 
 def _with(data: dict, N: int, *, terrain: dict | None = None, solver=None) -> dict:
@@ -290,21 +291,20 @@ def run_mpc(
         ex.step_until(t_i)
         which = "revealed" if revealed is not None and t_i >= revealed[0] - 1e-9 else "map"
         p = planners[which].get(N - k)
-        terrain = p.terrain.geometry()
-        q, v = measured_state(robot, *ex.state(), terrain)
+        t0 = time.perf_counter()  # the latency counts the state read and the shift too
+        q, v = measured_state(robot, *ex.state(), p.terrain.geometry())
         dst = p.last_problem.nlp
         it = cur["iterate"]
         shift = k - cur["knot"]
         x, lx, lg = shift_iterate(cur["nlp"], it["x"], it["lam_x"], it["lam_g"], dst, shift)
         p.forget()
         p.remember(Solution(dict(p.task.parameters()), q, v, x, lx, lg, dst.signature()))
-        t0 = time.perf_counter()
         try:
             new = p.replan(initial_state=(q, v))
             stats = new.solver[-1]
             status, iters, cost = stats["status"], int(stats["iterations"]), stats.get("cost")
         except SolveFailed as exc:
-            new, status, iters, cost = None, "failed", _iterations(exc), None
+            (status, iters), new, cost = _failure(exc), None, None
         latency = time.perf_counter() - t0
         t_apply = t_i + math.ceil(opt.latency_scale * latency / dt - 1e-9) * dt
         ok = new is not None and status in SOLVED
@@ -339,9 +339,12 @@ def run_mpc(
     return MPCResult(nominal, res, replans, applied, build, opt)
 
 
-def _iterations(exc) -> int:
-    stats = getattr(exc, "stats", None) or []
+def _failure(exc) -> tuple[str, int]:
+    """``(status, iterations)`` of a failed replan from its exception's partial plan
+    (``("failed", -1)`` when it carries none)."""
+    plan = getattr(exc, "plan", None)
     try:
-        return int(stats[-1]["iterations"])
-    except (IndexError, KeyError, TypeError):
-        return -1
+        s = plan.solver[-1]
+        return str(s["status"]), int(s["iterations"])
+    except (AttributeError, IndexError, KeyError, TypeError):
+        return "failed", -1

@@ -161,7 +161,7 @@ SCENARIOS: dict[str, Scenario] = {
             magnitude_range=(0.02, 0.04),
             unit="m",
             reveal=0.025,
-            overrides=("recipe.params.refine_h=null",),
+            overrides=("recipe.params.refine_h=null", "task.params.goal_height=0.85"),
             resolution=0.01,
         ),
         Scenario(
@@ -170,10 +170,10 @@ SCENARIOS: dict[str, Scenario] = {
             preset="hyl-step10",
             kind="step_further",
             magnitude=0.03,
-            magnitude_range=(0.02, 0.04),
+            magnitude_range=(0.03, 0.03),
             unit="m",
             reveal=0.025,
-            overrides=("recipe.params.refine_h=null",),
+            overrides=("recipe.params.refine_h=null", "task.params.goal_height=0.85"),
             resolution=0.01,
         ),
     )
