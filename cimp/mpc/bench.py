@@ -145,9 +145,7 @@ def main(
             "open_loop": _row("open", sc, done, "open_loop"),
             "closed_loop": _row("closed", sc, done, "closed_loop"),
             "latency": _latency(done),
-            "iterations_median": float(np.median([x for s in done for x in s["iterations"]]))
-            if any(s["iterations"] for s in done)
-            else None,
+            "iterations_median": _median([x for s in done for x in s["iterations"] if x >= 0]),
             "failed_replans": int(sum(s["failed_replans"] for s in done)),
             "replans": int(sum(s["replans"] for s in done)),
             "build_time": float(sum(hp.build_time.values())),
@@ -173,6 +171,10 @@ def main(
     (out / "closed-loop.json").write_text(json.dumps(result, indent=1))
     (out / "closed-loop.md").write_text(table(result))
     return result
+
+
+def _median(values) -> float | None:
+    return float(np.median(values)) if len(values) else None
 
 
 def _pct(r: dict) -> str:
