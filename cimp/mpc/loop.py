@@ -25,7 +25,11 @@ executor holds its final posture for ``settle`` seconds.
 One :class:`~cimp.Planner` per horizon ``N_i`` (and terrain) is built before the loop and
 kept in a per-process cache (:class:`HorizonPlanners`); each is warmed up with one solve
 from the shifted nominal plan, so solver instances exist before the loop. Build and
-warm-up times are reported, not counted as latency.
+warm-up times are reported, not counted as latency. A terrain update (``revealed``) is a
+candidate map prepared the same way: its problems and its own nominal plan (the preset's
+pipeline on that map, cold) are made before the loop, and the first replan after the
+reveal is warm-started from that plan shifted to the current knot instead of from the
+current plan, whose footholds are on the old map.
 """
 
 from __future__ import annotations
@@ -251,9 +255,19 @@ def run_mpc(
 
     # -- build (and warm up) every planner before the loop --------------------------------
     build = {}
-    it0 = nominal.iterate
     src_nlp = planners["map"].nominal_planner().last_problem.nlp
+    # the nominal plan of each map: the revealed map's is prepared ahead with its problems
+    # (a motion library of the candidate maps) and is the warm start of the first replan
+    # after the reveal
+    sources = {"map": (nominal, src_nlp)}
+    if revealed is not None:
+        t0 = time.perf_counter()
+        hp = planners["revealed"]
+        sources["revealed"] = (hp.nominal(), hp.nominal_planner().last_problem.nlp)
+        build["revealed:nominal"] = time.perf_counter() - t0
     for name, hp in planners.items():
+        src_plan, src = sources[name]
+        it0 = src_plan.iterate
         for k in starts:
             if name == "revealed" and k * h < revealed[0] - 1e-9:
                 continue
@@ -261,8 +275,8 @@ def run_mpc(
             if not getattr(p, "_mpc_warm", False):
                 t0 = time.perf_counter()
                 dst = p.last_problem.nlp
-                x, lx, lg = shift_iterate(src_nlp, it0["x"], it0["lam_x"], it0["lam_g"], dst, k)
-                q0, v0 = nominal.q[k], nominal.v[k]
+                x, lx, lg = shift_iterate(src, it0["x"], it0["lam_x"], it0["lam_g"], dst, k)
+                q0, v0 = src_plan.q[k], src_plan.v[k]
                 p.forget()
                 p.remember(Solution(dict(p.task.parameters()), q0, v0, x, lx, lg, dst.signature()))
                 try:
@@ -278,7 +292,8 @@ def run_mpc(
     # -- the loop ----------------------------------------------------------------------
     ex = Executor(nominal, model_path, sim_opt, world)
     robot = planners["map"].get(N - k_period).robot
-    cur = {"plan": nominal, "knot": 0, "nlp": src_nlp, "iterate": it0}
+    cur = {"plan": nominal, "knot": 0, "nlp": src_nlp, "iterate": nominal.iterate}
+    switched = False
     applied = [(0.0, nominal)]
     replans: list[Replan] = []
     dt = sim_opt.timestep
@@ -290,6 +305,10 @@ def run_mpc(
         t_i = k * h
         ex.step_until(t_i)
         which = "revealed" if revealed is not None and t_i >= revealed[0] - 1e-9 else "map"
+        if which == "revealed" and not switched:  # the map changed: start from its plan
+            plan_r, nlp_r = sources["revealed"]
+            cur = {"plan": plan_r, "knot": 0, "nlp": nlp_r, "iterate": plan_r.iterate}
+            switched = True
         p = planners[which].get(N - k)
         t0 = time.perf_counter()  # the latency counts the state read and the shift too
         q, v = measured_state(robot, *ex.state(), p.terrain.geometry())
