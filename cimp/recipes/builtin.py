@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from cimp.core.component import Finite, Positive
+from cimp.core.component import Finite, NonNegative, Positive
 from cimp.core.config import ComponentSpec, PhaseSpec
 from cimp.core.recipe import Recipe
 from cimp.core.relaxation import EpsSchedule
@@ -15,6 +15,10 @@ from cimp.core.relaxation import EpsSchedule
 
 def _eps(value):
     return {"eps": value}
+
+
+def _transcription():
+    return ComponentSpec(kind="backward_euler")
 
 
 class Single(Recipe):
@@ -27,6 +31,8 @@ class Single(Recipe):
         """Relaxation kind."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of the phase."""
+        transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
+        """Transcription of the phase (e.g. ``{kind: midpoint}``)."""
 
     def phases(self, terrain, context):
         c = self.config
@@ -35,6 +41,7 @@ class Single(Recipe):
                 name="full",
                 relaxation=ComponentSpec(kind=c.relaxation, params=_eps(c.eps)),
                 solver=c.solver,
+                transcription=c.transcription,
             )
         ]
 
@@ -62,6 +69,8 @@ class Hierarchical(Recipe):
         """Edge smoothing of the relaxed terrain (m)."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of both phases."""
+        transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
+        """Transcription of the full phase (the centroidal phase stays backward Euler)."""
 
     def phases(self, terrain, context):
         c = self.config
@@ -82,6 +91,7 @@ class Hierarchical(Recipe):
                 relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                 solver=c.solver,
                 warmstart=ComponentSpec(kind="centroidal_to_full"),
+                transcription=c.transcription,
             ),
         ]
 
@@ -102,6 +112,12 @@ class ExplorationStage(BaseModel):
     recipe's ``anchor_x``."""
     eps: EpsSchedule = 1.0e-4
     """eps (schedule) of this phase (body-weight metres)."""
+    posture_weight: NonNegative = 0.1
+    """Running posture term of this phase's task (its ``posture_weight``, 1/(rad^2 s); only
+    for a task that has one, e.g. ``jump``): a light pull towards the nominal posture at
+    every knot while exploring. It raises the cost of standing tall on the ground, the
+    local minimum next to the step top; the full phase then plans without it. 0 turns it
+    off."""
 
 
 class Discovery(Recipe):
@@ -145,6 +161,9 @@ class Discovery(Recipe):
         distance in flight (about eps / gap), at ~80 more iterations."""
         solver: ComponentSpec = Field(default_factory=lambda: ComponentSpec(kind="ipopt"))
         """Solver of every phase."""
+        transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
+        """Transcription of the full phases (e.g. ``{kind: midpoint, params:
+        {clearance_samples: 1}}``); the centroidal exploration stays backward Euler."""
         refine_h: Positive | None = None
         """If set, a last full phase on a fine grid of this step (s) over the same horizon,
         warm-started by ``resample``: contact constraints then hold every ``refine_h``, so
@@ -178,6 +197,9 @@ class Discovery(Recipe):
                     solver=c.solver,
                     terrain=explore,
                     warmstart=warm,
+                    task_params={"posture_weight": st.posture_weight}
+                    if "posture_weight" in context.task_parameters
+                    else {},
                 )
             )
         out.append(
@@ -186,6 +208,7 @@ class Discovery(Recipe):
                 relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                 solver=c.solver,
                 warmstart=ComponentSpec(kind="centroidal_to_full"),
+                transcription=c.transcription,
             )
         )
         if c.refine_h is not None:
@@ -204,6 +227,7 @@ class Discovery(Recipe):
                     relaxation=ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
                     solver=c.solver,
                     warmstart=ComponentSpec(kind="resample"),
+                    transcription=c.transcription,
                     N=n,
                     h=horizon / n,
                 )
