@@ -91,13 +91,17 @@ REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100}}
 
 def _with(data: dict, N: int, *, terrain: dict | None = None, solver=None) -> dict:
     """The config ``data`` for a replan over ``N`` intervals from a moving start: one
-    full-dynamics phase (``single`` recipe, ``solver``, default :data:`REPLAN_SOLVER`) at
-    the task's ``h``."""
+    full-dynamics phase (``single`` recipe, ``solver``, default :data:`REPLAN_SOLVER`, the
+    recipe's ``transcription`` if it names one) at the task's ``h``."""
     out = {k: v for k, v in data.items() if k not in ("description", "recipe")}
     task = dict(out["task"])
     task["params"] = {**task.get("params", {}), "N": int(N), "moving_start": True}
     out["task"] = task
-    out["recipe"] = {"kind": "single", "params": {"solver": solver or REPLAN_SOLVER}}
+    params = {"solver": solver or REPLAN_SOLVER}
+    transcription = (data.get("recipe") or {}).get("params", {}).get("transcription")
+    if transcription is not None:  # the replans keep the config's transcription
+        params["transcription"] = transcription
+    out["recipe"] = {"kind": "single", "params": params}
     if terrain is not None:
         out["terrain"] = terrain
     return out

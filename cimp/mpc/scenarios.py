@@ -176,6 +176,28 @@ SCENARIOS: dict[str, Scenario] = {
             overrides=("recipe.params.refine_h=null", "task.params.goal_height=0.85"),
             resolution=0.01,
         ),
+        Scenario(
+            name="step-higher-midpoint",
+            description="as step-higher, on the midpoint-transcribed 25 ms step plan",
+            preset="hyl-step10-midpoint",
+            kind="step_higher",
+            magnitude=0.03,
+            magnitude_range=(0.02, 0.04),
+            unit="m",
+            reveal=0.025,
+            resolution=0.01,
+        ),
+        Scenario(
+            name="step-further-midpoint",
+            description="as step-further, on the midpoint-transcribed 25 ms step plan",
+            preset="hyl-step10-midpoint",
+            kind="step_further",
+            magnitude=0.03,
+            magnitude_range=(0.03, 0.03),
+            unit="m",
+            reveal=0.025,
+            resolution=0.01,
+        ),
     )
 }
 
