@@ -191,6 +191,18 @@ def test_short_closed_loop_run_applies_each_replan_after_its_latency(mujoco, sho
     assert s["replans"] == len(res.replans) and s["latency_median"] > 0
 
 
+def test_replans_keep_the_config_transcription():
+    from cimp.core.config import load_raw
+    from cimp.mpc.loop import REPLAN_SOLVER, _with
+
+    d = _with(load_raw("hyl-step10-midpoint"), 12)
+    assert d["recipe"]["kind"] == "single"
+    assert d["recipe"]["params"]["transcription"]["kind"] == "midpoint"
+    assert d["recipe"]["params"]["solver"] == REPLAN_SOLVER
+    assert d["task"]["params"]["N"] == 12 and d["task"]["params"]["moving_start"] is True
+    assert "transcription" not in _with(load_raw("hyl-jump"), 12)["recipe"]["params"]
+
+
 def test_bad_scenario_and_magnitude_are_refused():
     from cimp.core.errors import ConfigError
     from cimp.mpc.scenarios import SCENARIOS, get
