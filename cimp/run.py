@@ -191,7 +191,7 @@ def _plan(s: PlanSetup, folder, *, log, plot, check, data) -> RunResult:
         summary["files"] = dict(folder.files)
         folder.add(
             "summary.json",
-            lambda p: p.write_text(json.dumps(summary, indent=1, default=_json_default)),
+            lambda p: p.write_text(json.dumps(summary, indent=1, default=json_default)),
         )
         folder.commit()
         keys = {"model.urdf": "model", "plan.json": "plan", "summary.json": "summary"}
@@ -201,10 +201,11 @@ def _plan(s: PlanSetup, folder, *, log, plot, check, data) -> RunResult:
     return result
 
 
-def _json_default(o):
+def json_default(o):
+    """``json.dumps`` ``default`` for cimp's result files: numpy arrays and scalars, paths."""
     if isinstance(o, np.ndarray):
         return o.tolist()
-    if isinstance(o, (np.floating, np.integer)):
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
         return o.item()
     if isinstance(o, Path):
         return str(o)

@@ -9,20 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
-
-def _default(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer, np.bool_)):
-        return o.item()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(type(o))
+from cimp.run import json_default
 
 
 def write_json(data, path: Path) -> Path:
     """``data`` as indented JSON at ``path``."""
-    path.write_text(json.dumps(data, indent=1, default=_default))
+    path.write_text(json.dumps(data, indent=1, default=json_default))
     return path
 
 

@@ -8,20 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-
-def _json_default(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer, np.bool_)):
-        return o.item()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(type(o))
+from cimp.run import json_default
 
 
 def write_json(res, path: Path) -> Path:
     """Write the simulation metrics ``sim.json`` to ``path``; return the path."""
-    path.write_text(json.dumps(res.metrics, indent=1, default=_json_default))
+    path.write_text(json.dumps(res.metrics, indent=1, default=json_default))
     return path
 
 
