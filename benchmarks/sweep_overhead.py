@@ -28,30 +28,18 @@ def _noop(i):
 
 
 def engine_round_trip(workers: int, jobs: int) -> dict:
-    import logging
+    from distributed import as_completed
 
-    from distributed import Client, LocalCluster, as_completed
+    from cimp.sweep.cluster import local_cluster
 
     t0 = time.perf_counter()
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
-    client = Client(cluster)
-    start = time.perf_counter() - t0
-    try:
+    with local_cluster(workers, dashboard=False) as client:
+        start = time.perf_counter() - t0
         t1 = time.perf_counter()
         futures = [client.submit(_noop, i, pure=False) for i in range(jobs)]
         for f in as_completed(futures):
             f.result()
         wall = time.perf_counter() - t1
-    finally:
-        client.close()
-        cluster.close()
     return {"cluster_start_s": start, "jobs": jobs, "wall_s": wall, "per_job_ms": 1e3 * wall / jobs}
 
 

@@ -48,3 +48,35 @@ def ipopt_version() -> str:
     except (OSError, AttributeError):
         pass
     return f"bundled with casadi {casadi.__version__}"
+
+
+def cpu_counters() -> dict | None:
+    """The machine's summed CPU time counters from ``/proc/stat`` (seconds), or ``None``
+    where there is no such file."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+    except OSError:
+        return None
+    names = ["user", "nice", "system", "idle", "iowait", "irq", "softirq", "steal"]
+    tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    return {n: int(v) / tick for n, v in zip(names, fields[1:])}
+
+
+def cpu_share(before: dict | None, after: dict | None = None) -> dict | None:
+    """How the machine's CPU time went between two :func:`cpu_counters` readings (the
+    second one now by default): ``busy``, ``idle`` and ``steal`` as fractions of the
+    total. ``steal`` is the time the hypervisor of a virtual machine gave its cores to
+    someone else: a benchmark run while it is high was measured on a slower machine."""
+    after = after if after is not None else cpu_counters()
+    if before is None or after is None:
+        return None
+    d = {k: after[k] - before[k] for k in before}
+    total = sum(d.values()) or 1.0
+    idle = d["idle"] + d["iowait"]
+    return {
+        "seconds": total,
+        "busy": (total - idle - d["steal"]) / total,
+        "idle": idle / total,
+        "steal": d["steal"] / total,
+    }

@@ -140,7 +140,7 @@ def run(
     With ``workers > 1`` (or a ``scheduler`` address) the cells run on Dask distributed, as
     :mod:`cimp.sweep.engine` runs sweeps; ``workers = 1`` runs them here, in order.
     """
-    from cimp.bench.machine import machine_info
+    from cimp.bench.machine import cpu_counters, cpu_share, machine_info
 
     tasks = tasks or list(TASKS)
     recipes = recipes or list(RECIPES)
@@ -162,6 +162,7 @@ def run(
         for g in (TASKS[t][1][::3] if quick else TASKS[t][1])
     ]
     t_start = time.perf_counter()
+    cpu0 = cpu_counters()
 
     def report(c, row):
         log(
@@ -181,27 +182,24 @@ def run(
     for c in cells:
         results["runs"].setdefault(c[0], {}).setdefault(c[1], []).append(rows[c])
     results["wall_time"] = time.perf_counter() - t_start
+    results["cpu_share"] = cpu_share(cpu0)
     results["table"] = table(results)
     return results
 
 
 def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
-    import logging
+    from contextlib import ExitStack
 
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address="127.0.0.1:0",
-            silence_logs=logging.ERROR,
-        )
-    client = Client(cluster if cluster is not None else scheduler)
-    try:
+    from cimp.sweep.cluster import local_cluster, warn_slow_workers
+
+    with ExitStack() as stack:
+        if scheduler is None:
+            client = stack.enter_context(local_cluster(workers))
+        else:
+            client = stack.enter_context(Client(scheduler))
+            warn_slow_workers(client, log)
         if getattr(client, "dashboard_link", None):
             log(f"Dask dashboard: {client.dashboard_link}")
         # One job per (task, recipe): a worker builds that pair's NLPs once and re-solves
@@ -219,10 +217,6 @@ def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
                 rows[(*g, goal)] = row
                 report((*g, goal), row)
         return rows
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _stats(values):
@@ -253,6 +247,15 @@ def table(results: dict) -> dict:
     return out
 
 
+def _cpu_note(share) -> str:
+    if not share:
+        return ""
+    return (
+        f" (machine CPU over the run: {100 * share['busy']:.0f} % busy, "
+        f"{100 * share['steal']:.0f} % taken by the hypervisor)"
+    )
+
+
 def markdown(results: dict) -> str:
     """``table1.md``: the table beside the paper's, then the per-goal runs."""
     m = results["machine"]
@@ -262,7 +265,7 @@ def markdown(results: dict) -> str:
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
         f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "
-        f"total wall time {results['wall_time']:.0f} s.",
+        f"total wall time {results['wall_time']:.0f} s{_cpu_note(results.get('cpu_share'))}.",
         "",
         "| task | recipe | time red. Md. [%] | time red. Av. [%] "
         "| cost red. Md. [%] | cost red. Av. [%] "

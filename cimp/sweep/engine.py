@@ -178,56 +178,47 @@ def _sweep(jobs, root, workers, scheduler, client, progress, stream, log) -> lis
 
 
 def _run_dask(todo, root, workers, scheduler, given, bar, log) -> dict:
-    import dask
-    from distributed import Client, LocalCluster, as_completed
+    from contextlib import ExitStack
 
-    with dask.config.set(
-        {
-            "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-            "distributed.worker.daemon": False,
-        }
+    import dask
+    from distributed import Client, as_completed
+
+    from cimp.sweep.cluster import local_cluster, warn_slow_workers
+
+    with (
+        dask.config.set(
+            {
+                "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+                "distributed.worker.daemon": False,
+            }
+        ),
+        ExitStack() as stack,
     ):
-        cluster = None
         if given is not None:
             client = given
         elif scheduler is None:
-            import logging
-
-            cluster = LocalCluster(
-                n_workers=max(1, workers),
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address="127.0.0.1:0",
-                silence_logs=logging.ERROR,
-            )
-            client = Client(cluster)
+            client = stack.enter_context(local_cluster(workers))
         else:
-            client = Client(scheduler)
-        try:
-            link = getattr(client, "dashboard_link", None)
-            if link:
-                log(f"Dask dashboard: {link}")
-            futures = {
-                client.submit(run_job, job, str(root), key=f"cimp-job-{job.key}", pure=False): job
-                for job in todo
-            }
-            rows = {}
-            for fut in as_completed(futures):
-                job = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # the worker died more than ALLOWED_FAILURES times
-                    row = _died(job, exc)
-                rows[job.key] = row
-                if bar:
-                    bar.update(row)
-            return rows
-        finally:
-            if given is None:
-                client.close()
-            if cluster is not None:
-                cluster.close()
+            client = stack.enter_context(Client(scheduler))
+            warn_slow_workers(client, log)
+        link = getattr(client, "dashboard_link", None)
+        if link:
+            log(f"Dask dashboard: {link}")
+        futures = {
+            client.submit(run_job, job, str(root), key=f"cimp-job-{job.key}", pure=False): job
+            for job in todo
+        }
+        rows = {}
+        for fut in as_completed(futures):
+            job = futures[fut]
+            try:
+                row = fut.result()
+            except Exception as exc:  # the worker died more than ALLOWED_FAILURES times
+                row = _died(job, exc)
+            rows[job.key] = row
+            if bar:
+                bar.update(row)
+        return rows
 
 
 #: columns of results.csv, in order (task metrics follow as ``metrics.<name>``)

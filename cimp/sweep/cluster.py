@@ -1,0 +1,90 @@
+"""The Dask set-up every cimp sweep shares: the local cluster and the worker environment.
+
+Dask's nanny starts each worker process with ``MALLOC_TRIM_THRESHOLD_=65536`` (its
+``distributed.nanny.pre-spawn-environ`` default, meant to return memory of pandas-style
+workloads to the system). glibc then trims its heap at almost every ``free``, and the many
+small allocations of an IPOPT solve become system calls and page faults: the same HyL
+solve runs 25-40 % slower in such a worker than in a plain process (measured:
+``python benchmarks/worker_env.py``). cimp's local clusters start their workers without
+that variable (:data:`DASK_SETTINGS`); :func:`warn_slow_workers` names the fix when a
+given cluster's workers have it (docs/sweeps.md shows the worker configuration).
+
+A nanny also writes its worker environment into the ``os.environ`` of the process that
+starts it (a local cluster's driver), where every later cluster of that process would
+inherit it: :func:`local_cluster` restores the driver's environment after start-up.
+"""
+
+from __future__ import annotations
+
+import os
+from contextlib import contextmanager
+
+#: the glibc variable Dask's nanny sets in every worker by default
+TRIM_VARIABLE = "MALLOC_TRIM_THRESHOLD_"
+
+#: Dask configuration of cimp's clusters: workers are started without
+#: ``MALLOC_TRIM_THRESHOLD_`` (see the module docstring)
+DASK_SETTINGS = {f"distributed.nanny.pre-spawn-environ.{TRIM_VARIABLE}": None}
+
+
+@contextmanager
+def kept_environment():
+    """Restore this process's ``os.environ`` on exit (what a nanny started inside wrote
+    into it included)."""
+    saved = dict(os.environ)
+    try:
+        yield
+    finally:
+        for key in set(os.environ) - set(saved):
+            del os.environ[key]
+        os.environ.update(saved)
+
+
+@contextmanager
+def local_cluster(workers: int, *, dashboard: bool = True, settings: dict | None = None):
+    """A :class:`distributed.LocalCluster` of ``workers`` single-threaded worker processes
+    on the loopback interface, and a client of it: ``with local_cluster(2) as client``.
+
+    ``settings`` adds Dask configuration (e.g. ``allowed-failures``) to
+    :data:`DASK_SETTINGS` while the cluster starts and runs."""
+    import logging
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    with dask.config.set({**DASK_SETTINGS, **(settings or {})}), kept_environment():
+        cluster = LocalCluster(
+            n_workers=max(1, workers),
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0" if dashboard else None,
+            silence_logs=logging.ERROR,
+        )
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+            cluster.close()
+
+
+def _trim_setting():
+    return os.environ.get(TRIM_VARIABLE)
+
+
+def warn_slow_workers(client, log=print) -> list[str]:
+    """Log one warning if workers of ``client``'s cluster run with
+    ``MALLOC_TRIM_THRESHOLD_`` set; return the addresses of those workers."""
+    try:
+        found = client.run(_trim_setting)
+    except Exception:  # a cluster that cannot run functions on its workers: nothing to say
+        return []
+    slow = sorted(addr for addr, value in found.items() if value is not None)
+    if slow:
+        log(
+            f"warning: {len(slow)} of {len(found)} workers run with {TRIM_VARIABLE} set "
+            "(Dask's nanny default), which slows IPOPT solves by 25-40 %; start them with "
+            "the worker configuration of docs/sweeps.md ('Several machines')"
+        )
+    return slow
