@@ -77,6 +77,25 @@ def test_mjcf_matches_pinocchio(mujoco, standing):
     )
 
 
+def test_mjcf_escapes_names_from_the_urdf(mujoco, standing):
+    """Joint and frame names are data from a shared URDF: quotes, angle brackets and
+    ampersands stay names, not XML."""
+    import pinocchio as pin
+
+    from cimp.sim.mjcf import build_mjcf
+
+    plan, out = standing
+    model = pin.buildModelFromUrdf(str(out / "model.urdf"))
+    odd = 'knee" range="0 0"/><include file="x.xml"/><joint name="&'
+    model.names[model.njoints - 1] = odd
+    foot = model.getFrameId("foot")
+    model.frames[foot].name = "foot<&>"
+    m = mujoco.MjModel.from_xml_string(build_mjcf(model, plan.terrain, ["foot<&>"], name='a"b'))
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, odd) >= 0
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "foot<&>") >= 0
+    assert m.njnt == model.njoints - 1
+
+
 def test_standing_plan_stays_standing(mujoco, standing):
     from cimp.sim.simulate import SimOptions, simulate
 

@@ -22,9 +22,16 @@ not model, whereas the planner's foot is a point that does not slip.
 
 from __future__ import annotations
 
+from xml.sax.saxutils import escape
+
 import numpy as np
 
 UNBOUNDED = 1e10
+
+
+def _attr(text) -> str:
+    """``text`` escaped for a double-quoted XML attribute (names come from shared URDFs)."""
+    return escape(str(text), {'"': "&quot;"})
 
 
 def _fmt(a) -> str:
@@ -103,7 +110,7 @@ def build_mjcf(
         Ic = np.array(inertia.inertia)
         mass = max(float(inertia.mass), 1e-6)
         lines.append(
-            f'{pad}<body name="{model.names[j]}" pos="{_fmt(M.translation)}" '
+            f'{pad}<body name="{_attr(model.names[j])}" pos="{_fmt(M.translation)}" '
             f'quat="{_fmt(_quat(M.rotation))}">'
         )
         lines.append(
@@ -111,7 +118,7 @@ def build_mjcf(
             f'{_fmt([Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]])}"/>'
         )
         if kind == "free":  # a free-flying base: pinocchio's root_joint
-            lines.append(f'{pad}  <freejoint name="{model.names[j]}"/>')
+            lines.append(f'{pad}  <freejoint name="{_attr(model.names[j])}"/>')
         else:
             rng = ""
             if abs(lo[iq]) < UNBOUNDED and abs(hi[iq]) < UNBOUNDED and hi[iq] > lo[iq]:
@@ -120,13 +127,16 @@ def build_mjcf(
                     f'solreflimit="{sr}"'
                 )
             lines.append(
-                f'{pad}  <joint name="{model.names[j]}" type="{kind}" axis="{_fmt(axis)}"{rng}/>'
+                f'{pad}  <joint name="{_attr(model.names[j])}" type="{kind}" '
+                f'axis="{_fmt(axis)}"{rng}/>'
             )
         for fr in frames_of.get(j, []):
             p = _fmt(fr.placement.translation)
-            lines.append(f'{pad}  <site name="{fr.name}" pos="{p}" size="{max(r, 1e-3)!r}"/>')
             lines.append(
-                f'{pad}  <geom name="{fr.name}" type="sphere" pos="{p}" size="{r!r}" '
+                f'{pad}  <site name="{_attr(fr.name)}" pos="{p}" size="{max(r, 1e-3)!r}"/>'
+            )
+            lines.append(
+                f'{pad}  <geom name="{_attr(fr.name)}" type="sphere" pos="{p}" size="{r!r}" '
                 f'friction="{friction!r} 0.005 0.0001" condim="3" solref="{sr}" '
                 f'contype="1" conaffinity="1" mass="0"/>'
             )
@@ -158,13 +168,14 @@ def build_mjcf(
         iv = model.joints[j].idx_v
         if model.joints[j].nv == 1 and eff[iv] > 0:
             actuators.append(
-                f'    <motor name="{model.names[j]}" joint="{model.names[j]}" gear="1" '
+                f'    <motor name="{_attr(model.names[j])}" '
+                f'joint="{_attr(model.names[j])}" gear="1" '
                 f'ctrllimited="true" ctrlrange="{-float(eff[iv])!r} {float(eff[iv])!r}"/>'
             )
     gvec = _fmt(model.gravity.linear)
     return "\n".join(
         [
-            f'<mujoco model="{name}">',
+            f'<mujoco model="{_attr(name)}">',
             '  <compiler angle="radian" autolimits="true"/>',
             f'  <option timestep="{timestep!r}" gravity="{gvec}" integrator="{integrator}" '
             'cone="elliptic"/>',
