@@ -139,11 +139,15 @@ def _signature(nlp) -> str:
 
 
 def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None) -> Library:
-    """Plan every point of ``grid`` cold, check it and write the library to ``out``."""
-    from cimp.core.errors import SolveFailed
-    from cimp.planner import Planner
-    from cimp.run import write_model
+    """Plan every point of ``grid`` cold, check it and write the library to ``out``.
 
+    The library is written into a temporary folder beside ``out`` and takes its place only
+    when complete (:class:`cimp.run.ResultFolder`: locked against a second build into the
+    same folder; an interrupted build leaves ``out`` as it was)."""
+    from cimp.planner import Planner
+    from cimp.run import ResultFolder, check_out
+
+    check_out(out)  # a bad --out is refused before anything is solved
     planner = Planner(config, overrides=overrides)
     bad = [n for n in grid if n not in planner.parameter_names]
     if bad:
@@ -152,7 +156,20 @@ def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None
             "is not an NLP parameter of the task",
             choices=planner.parameter_names,
         )
-    out = Path(out)
+    result = ResultFolder(out)  # written aside, in place of ``out`` only when complete
+    try:
+        library = _build_into(planner, grid, result.tmp, log)
+        result.commit()
+    finally:
+        result.release()
+    library.path = result.path
+    return library
+
+
+def _build_into(planner, grid, out: Path, log) -> Library:
+    from cimp.core.errors import SolveFailed
+    from cimp.run import _fault, write_model
+
     (out / "plans").mkdir(parents=True, exist_ok=True)
     names = list(grid)
     entries, skipped, arrays = [], [], {}
@@ -193,6 +210,7 @@ def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None
                 "plan": f"plans/{eid}",
             }
         )
+        _fault("library-entry")
         if log:
             log(f"entry {eid} {params}: {last['status']}, {entries[-1]['iterations']} it")
     nlp = planner.last_problem.nlp

@@ -44,8 +44,9 @@ from cimp.core.pipeline import PlanSetup, RunResult
 #: out of ``plan.json`` so that identical runs give identical plans
 TIMING_KEYS = ("solve_time", "build_time", "nlp_build_time")
 
-#: files a result folder may be recognised by (a folder holding neither is not replaced)
-RESULT_MARKERS = ("summary.json", "plan.json")
+#: files a result folder may be recognised by (a folder holding none is not replaced);
+#: ``library.json`` marks a motion library (:mod:`cimp.library`)
+RESULT_MARKERS = ("summary.json", "plan.json", "library.json")
 
 
 class OutputBusyError(ConfigError):

@@ -78,3 +78,28 @@ def test_cimp_plan_with_a_library(lib, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "library entry" in text and "PASS" in text
     assert (tmp_path / "plan.json").is_file() and (tmp_path / "model.urdf").is_file()
+
+
+def test_an_interrupted_build_leaves_the_previous_library_whole(lib, tmp_path):
+    """Killed after its first entry, a rebuild into an existing library leaves that
+    library as it was (the new one is written aside); a finished rebuild replaces it."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    out = tmp_path / "lib"
+    shutil.copytree(lib[1], out)
+    before = (out / "library.json").read_text()
+    cmd = [sys.executable, "-m", "cimp.cli", "library", "build", "hyl-jump", "--quiet"]
+    cmd += ["--grid", "task.params.goal_height=0.84,0.85", "--set", SHORT[0], "--out", str(out)]
+    env = {**os.environ, "CIMP_FAULT_AFTER": "library-entry"}
+    killed = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert killed.returncode == 9, killed.stderr
+    assert (out / "library.json").read_text() == before
+    assert len(Library.load(out).entries) == len(lib[0].entries)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    rebuilt = Library.load(out)
+    assert [e["task_params"]["goal_height"] for e in rebuilt.entries] == [0.84, 0.85]
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".lib.")]
