@@ -124,23 +124,14 @@ def test_local_cluster_gives_the_serial_table(serial, jobs, tmp_path):
 
 
 def test_a_killed_worker_is_replaced_and_the_sweep_completes(jobs, tmp_path):
-    from distributed import Client, LocalCluster
+    from cimp.sweep.cluster import local_cluster
 
     more = resolve_jobs(
         "hyl-jump",
         ["task.params.N=30"],
         expand([parse_axis("task.params.goal_height=0.80,0.82,0.84,0.86")]),
     )
-    with (
-        LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    with local_cluster(2, dashboard=False) as client:
         pids = client.run(os.getpid)  # worker address -> process id
         out = {}
         thread = threading.Thread(
@@ -156,6 +147,44 @@ def test_a_killed_worker_is_replaced_and_the_sweep_completes(jobs, tmp_path):
         thread.join(timeout=300)
     rows = out["rows"]
     assert len(rows) == len(more) and all(r["ok"] for r in rows), [r.get("error") for r in rows]
+
+
+def test_cimp_workers_run_without_the_nanny_malloc_trim_and_dask_defaults_are_named():
+    """Dask's nanny default (MALLOC_TRIM_THRESHOLD_=65536, a third slower IPOPT solves) is
+    flagged on a plain LocalCluster; cimp's clusters start without it, leave the driver's
+    environment as it was and give a worker one job at a time."""
+    from distributed import Client, LocalCluster
+
+    from cimp.sweep.cluster import TRIM_VARIABLE, kept_environment, local_cluster, warn_slow_workers
+
+    before = os.environ.get(TRIM_VARIABLE)
+    said = []
+    with (
+        kept_environment(),
+        LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        assert len(warn_slow_workers(client, said.append)) == 1
+    assert said and TRIM_VARIABLE in said[0] and "docs/sweeps.md" in said[0]
+    assert os.environ.get(TRIM_VARIABLE) == before
+    with local_cluster(1, dashboard=False) as client:
+        assert warn_slow_workers(client, said.append) == []
+        assert set(client.run(lambda: os.environ.get(TRIM_VARIABLE)).values()) == {None}
+        # one job at a time per worker (worker-saturation 1.0): the others wait at the
+        # scheduler, free for whichever worker finishes first
+        futures = client.map(time.sleep, [0.5] * 3, pure=False)  # one batch, as cimp submits
+        seen = 0
+        while not all(f.done() for f in futures):
+            seen = max(seen, *(len(k) for k in client.processing().values()))
+            time.sleep(0.05)
+        assert seen == 1
+    assert os.environ.get(TRIM_VARIABLE) == before and len(said) == 1
 
 
 def test_a_solver_failure_is_a_row_not_a_crash(tmp_path):
@@ -234,6 +263,56 @@ def test_samples_are_seeded_and_inside_the_documented_ranges():
     floor = np.isclose(goal, 0.772, atol=1e-4)
     off = goal - h
     assert np.all(floor | ((off >= 0.67 - 1e-4) & (off <= 0.72 + 1e-4)))
+
+
+def test_perturbed_initial_postures_stand_on_the_ground_within_the_offsets():
+    """Each sample's initial posture: joints within 0.1 rad of nominal (and their limits),
+    the foot exactly on the ground, accepted by the task as its knot 0; refused for a
+    contact set that cannot all touch the ground."""
+    from cimp.core.config import load
+    from cimp.sweep.robustness import POSTURE_RANGE, draw_samples, perturbed_posture
+
+    setup = load("hyl-step10")
+    robot = setup.robot
+    _, points = draw_samples(setup, 10, 3)
+    act = [robot.model.joints[robot.model.getJointId(j)].idx_q for j in robot.meta.actuated_joints]
+    moved = []
+    for p in points:
+        q = np.array(p["task.params.initial_state"]["q"])
+        moved.append(np.abs(q[act] - robot.nominal_q[act]).max())
+        assert moved[-1] <= POSTURE_RANGE + 1e-12
+        assert abs(robot.frame_position(q, "foot")[2]) < 1e-12
+    assert max(moved) > 0.05  # the postures really differ from the nominal one
+    start = load(
+        "hyl-step10",
+        [f"task.params.initial_state={{q: {points[0]['task.params.initial_state']['q']}}}"],
+    )
+    q0, _ = start.task.start_state(start.robot)
+    assert np.allclose(q0, points[0]["task.params.initial_state"]["q"], atol=0, rtol=0)
+
+    class TwoFeet:  # two contact points that a joint offset moves apart in height
+        def __init__(self, r):
+            self.r, self.meta, self.model = r, r.meta, r.model
+            self.nominal_q, self.contact_frames = r.nominal_q, ["foot", r.meta.trunk_frame]
+
+        def frame_position(self, q, f):
+            return self.r.frame_position(q, f)
+
+    assert perturbed_posture(TwoFeet(robot), [0.05, -0.05]) is None
+
+
+def test_outcome_by_range_counts_each_quarter_of_a_perturbation():
+    from cimp.sweep.robustness import outcome_by_range
+
+    points = [
+        {"terrain.params.edge_x": x, "terrain.params.height": 0.1, "task.params.goal_height": 0.8}
+        for x in (0.10, 0.12, 0.16, 0.20, 0.19)
+    ]
+    rows = [{"ok": True, "final_surface": s} for s in ("box0.top", "box0.top", "ground", "ground")]
+    rows.append({"ok": False, "final_surface": "box0.top"})  # unsolved: not a discovery
+    edge = outcome_by_range("step", points, rows)["keys"]["terrain.params.edge_x"]
+    assert [(b["count"], b["n"]) for b in edge] == [(2, 2), (0, 0), (0, 1), (0, 2)]
+    assert edge[0]["low"] == pytest.approx(0.10) and edge[-1]["high"] == pytest.approx(0.20)
 
 
 def test_a_small_jump_study_reports_rates_and_reproducible_failures(tmp_path):

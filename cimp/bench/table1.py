@@ -209,7 +209,15 @@ def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
         for c in cells:
             groups.setdefault(c[:2], []).append(c[2])
         order = sorted(groups, key=lambda g: (g[0] == "jump", g[1] == "single"))
-        futures = {client.submit(group, *g, groups[g], repeats, pure=False): g for g in order}
+        batch = client.map(  # one batch: handed out in this order, one job per free worker
+            group,
+            [g[0] for g in order],
+            [g[1] for g in order],
+            [groups[g] for g in order],
+            [repeats] * len(order),
+            pure=False,
+        )
+        futures = dict(zip(batch, order))
         rows = {}
         for fut in as_completed(futures):
             g = futures[fut]

@@ -23,8 +23,15 @@ from contextlib import contextmanager
 TRIM_VARIABLE = "MALLOC_TRIM_THRESHOLD_"
 
 #: Dask configuration of cimp's clusters: workers are started without
-#: ``MALLOC_TRIM_THRESHOLD_`` (see the module docstring)
-DASK_SETTINGS = {f"distributed.nanny.pre-spawn-environ.{TRIM_VARIABLE}": None}
+#: ``MALLOC_TRIM_THRESHOLD_`` (see the module docstring), and the scheduler sends a
+#: worker its next job of a batch (``client.map``) only when it is free
+#: (``worker-saturation`` 1.0; Dask's 1.1 gives a single-threaded worker two jobs at once,
+#: so a long job can wait behind another while a second worker idles at the end of a sweep
+#: of few, uneven jobs such as Table I's)
+DASK_SETTINGS = {
+    f"distributed.nanny.pre-spawn-environ.{TRIM_VARIABLE}": None,
+    "distributed.scheduler.worker-saturation": 1.0,
+}
 
 
 @contextmanager

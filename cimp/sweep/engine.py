@@ -204,10 +204,17 @@ def _run_dask(todo, root, workers, scheduler, given, bar, log) -> dict:
         link = getattr(client, "dashboard_link", None)
         if link:
             log(f"Dask dashboard: {link}")
-        futures = {
-            client.submit(run_job, job, str(root), key=f"cimp-job-{job.key}", pure=False): job
-            for job in todo
-        }
+        # one batch (client.map): Dask queues a batch at the scheduler and hands a worker
+        # its next job when it is free, in this order; jobs submitted one by one would go
+        # to the workers at once, two each
+        batch = client.map(
+            run_job,
+            todo,
+            [str(root)] * len(todo),
+            key=[f"cimp-job-{job.key}" for job in todo],
+            pure=False,
+        )
+        futures = dict(zip(batch, todo))
         rows = {}
         for fut in as_completed(futures):
             job = futures[fut]
