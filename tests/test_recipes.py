@@ -121,3 +121,17 @@ def test_discovery_anchors_the_relaxed_terrain_at_the_initial_foot():
     explore = pipe.phases[0].terrain
     assert explore.relaxed and explore.config.anchor_x == pytest.approx(foot_x, abs=1e-12)
     assert abs(explore.distance(robot.frame_position(robot.nominal_q, "foot"))) < 1e-12
+
+
+def test_discovery_widens_the_ramp_with_the_distance_to_a_far_edge():
+    """The paper's steps keep the 0.1 m ramp; a step further away gets a ramp `widen`
+    times the anchor-to-centre distance, and `widen: 0` turns that off."""
+    near = load("hyl-step10")
+    foot_x = near.context.initial_contacts["foot"][0]
+    assert near.pipeline.phases[0].terrain.config.smoothing == pytest.approx(0.1)
+    far = load("hyl-step10", ["terrain.params.edge_x=0.2"])
+    ramp = far.pipeline.phases[0].terrain.config
+    assert ramp.smoothing == pytest.approx(2.5 * (0.2 - 0.02 - foot_x)) and ramp.smoothing > 0.2
+    assert ramp.anchor_x == pytest.approx(foot_x)
+    off = load("hyl-step10", ["terrain.params.edge_x=0.2", "recipe.params.stages=[{widen: 0}]"])
+    assert off.pipeline.phases[0].terrain.config.smoothing == pytest.approx(0.1)

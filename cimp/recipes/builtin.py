@@ -102,7 +102,16 @@ class ExplorationStage(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
     smoothing: Positive = 0.1
-    """Ramp width of the relaxed terrain (m)."""
+    """Ramp width of the relaxed terrain (m); the narrowest width (see ``widen``)."""
+    widen: NonNegative = 2.5
+    """``logistic`` with an anchor: widen the ramp to ``widen`` times the distance from the
+    anchor to the ramp centre when that is more than ``smoothing``. A logistic ramp's slope
+    at the anchor (where an in-place exploring jump lands) falls off as ``exp(-4 d / w)``
+    with that distance ``d``: a step further away pulls the exploring jump towards it only
+    as strongly as a near one if the ramp widens with the distance. The default 2.5 leaves
+    the 0.1 m ramp of the paper's steps (edge 0.125 m, ramp centre 3.6 cm in front of the
+    standing foot) as it is and widens it for edges beyond ~0.13 m (measured on
+    ``cimp robustness hyl-step10``, docs/sweeps.md). 0 keeps ``smoothing``."""
     shift: Finite = -0.02
     """Ramp centre relative to the edge (m)."""
     profile: Literal["smoothstep", "logistic"] = "logistic"
@@ -181,6 +190,15 @@ class Discovery(Recipe):
                 if anchor is None and xs:
                     anchor = max(xs)
                 logistic = st.profile == "logistic"
+                if logistic and anchor is not None and st.widen > 0:
+                    distance = relaxed["params"].get("edge_x", anchor) + st.shift - anchor
+                    relaxed = {
+                        **relaxed,
+                        "params": {
+                            **relaxed["params"],
+                            "smoothing": max(st.smoothing, st.widen * distance),
+                        },
+                    }
                 extra = {
                     "shift": st.shift,
                     "profile": st.profile,

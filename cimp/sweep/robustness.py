@@ -13,10 +13,16 @@ Perturbations (uniform, drawn with ``numpy.random.default_rng(seed)``, values ro
   friction in [0.6, 1.0], and joints weaker than modelled: every actuated joint's effort
   limit scaled by [0.85, 1.0] (``robot.params.effort_limits``).
 
-The initial posture and a payload are not config parameters of the shipped robot and
-tasks, so they are not perturbed. Every sample runs from the naive standing start with
+and on both, the **initial posture** ``task.params.initial_state``: every actuated joint
+offset from the nominal posture by [-0.1, 0.1] rad (clipped to its limits), the base
+height then set so that the lowest contact point stands on the ground; a posture whose
+contact points do not all touch the ground (a quadruped whose legs moved differently) is
+not used and the sample keeps the nominal start. The posture offsets come from a second
+generator (``default_rng([seed, 1])``), so the other values of a sample are those of the
+same seed without posture perturbation. A payload is not a config parameter of the
+shipped robots, so it is not perturbed. Every sample runs from the naive standing start with
 the preset's own recipe. Reported with 95 % Wilson intervals: the success rate (solved),
-the check pass rate, and for step terrains the foothold discovery rate (the final stance
+the check pass rate, and for step terrains the foothold discovery rate (solved, the final stance
 on ``box0.top``); every failure is listed with the ``cimp plan`` command that reproduces
 it; ``robustness.png`` shows the outcome over the perturbation space.
 """
@@ -44,6 +50,37 @@ FLAT_SPACE = {
 }
 
 
+#: each actuated joint's offset from the nominal posture (rad), drawn in [-r, r]
+POSTURE_RANGE = 0.1
+
+
+def perturbed_posture(robot, offsets, ground: float = 0.0):
+    """The nominal posture with ``offsets`` (rad, in the order of the actuated joints)
+    added and clipped to the joint limits, the base height set so that the lowest contact
+    point is at ``ground``; ``None`` when the contact points are then not all within 1 mm
+    of the ground."""
+    model = robot.model
+    q = robot.nominal_q.copy()
+    for joint, dq in zip(robot.meta.actuated_joints, offsets):
+        i = model.joints[model.getJointId(joint)].idx_q
+        q[i] = float(np.clip(q[i] + dq, model.lowerPositionLimit[i], model.upperPositionLimit[i]))
+    heights = [robot.frame_position(q, f)[2] for f in robot.contact_frames]
+    q[robot.meta.base_height_index] -= min(heights) - ground
+    if max(heights) - min(heights) > 1e-3:
+        return None
+    return q
+
+
+def _posture(setup, rng) -> dict:
+    robot = setup.robot
+    offsets = rng.uniform(-POSTURE_RANGE, POSTURE_RANGE, len(robot.meta.actuated_joints))
+    ground = float(getattr(setup.terrain.config, "ground_height", 0.0))
+    q = perturbed_posture(robot, offsets, ground)
+    if q is None:
+        return {}
+    return {"task.params.initial_state": {"q": [float(x) for x in q]}}
+
+
 def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     """The Wilson score interval (95 % by default) of a binomial rate."""
     if n == 0:
@@ -61,6 +98,7 @@ def draw_samples(config, n: int, seed: int) -> tuple[str, list[dict[str, object]
     setup = config
     kind = setup.config.terrain.kind
     rng = np.random.default_rng(seed)
+    posture_rng = np.random.default_rng([seed, 1])
     out = []
     if kind == "step":
         from cimp.tasks.jump import max_stance_trunk_height
@@ -70,6 +108,7 @@ def draw_samples(config, n: int, seed: int) -> tuple[str, list[dict[str, object]
             d = {k: round(float(rng.uniform(*r)), 4) for k, r in STEP_SPACE.items()}
             goal = max(d["terrain.params.height"] + d.pop("goal_offset"), floor)
             d["task.params.goal_height"] = round(goal, 4)
+            d.update(_posture(setup, posture_rng))
             out.append(d)
         return "step", out
     if kind == "flat":
@@ -81,6 +120,7 @@ def draw_samples(config, n: int, seed: int) -> tuple[str, list[dict[str, object]
             d["robot.params.effort_limits"] = {
                 j: round(float(v) * scale, 4) for j, v in limits.items()
             }
+            d.update(_posture(setup, posture_rng))
             out.append(d)
         return "flat", out
     from cimp.core.errors import ConfigError
@@ -130,6 +170,52 @@ def run_study(
     return report
 
 
+def _discovered(row) -> bool:
+    """A step sample's foothold was discovered: solved (an unconverged iterate standing on
+    the top counts for nothing) and ending in stance on the step top."""
+    return bool(row.get("ok")) and row.get("final_surface") == "box0.top"
+
+
+def outcome_by_range(space, points, rows) -> dict | None:
+    """Where in the perturbation space the study failed: for each scalar perturbation of
+    the space, the samples of each quarter of its range and how many of them succeeded
+    (on steps: ended on the step top; otherwise: solved and checked)."""
+    ranges = {k: r for k, r in (STEP_SPACE if space == "step" else FLAT_SPACE).items()}
+    ranges = {k: r for k, r in ranges.items() if "." in k}  # config keys, not derived draws
+    if space == "step":
+        lo = min((p["task.params.goal_height"] for p in points), default=0.0)
+        ranges["task.params.goal_height"] = (lo, max(p["task.params.goal_height"] for p in points))
+    if not points:
+        return None
+
+    def ok(r):
+        if space == "step":
+            return _discovered(r)
+        return bool(r.get("ok") and r.get("check"))
+
+    keys = {}
+    for key, (low, high) in ranges.items():
+        edges = np.linspace(low, high, 5)
+        bins = []
+        for i in range(4):
+            inside = [
+                ok(r)
+                for p, r in zip(points, rows)
+                if key in p and (edges[i] <= p[key] < edges[i + 1] or (i == 3 and p[key] == high))
+            ]
+            bins.append(
+                {
+                    "low": float(edges[i]),
+                    "high": float(edges[i + 1]),
+                    "count": sum(inside),
+                    "n": len(inside),
+                }
+            )
+        keys[key] = bins
+    outcome = "solved, on the step top" if space == "step" else "solved and checked"
+    return {"outcome": outcome, "keys": keys}
+
+
 def summarize(source, space, points, rows, *, seed, overrides) -> dict:
     """Rates with Wilson intervals and the failures with their reproducing commands."""
     n = len(rows)
@@ -137,7 +223,7 @@ def summarize(source, space, points, rows, *, seed, overrides) -> dict:
     checked = sum(1 for r in rows if r.get("check"))
     rates = {"success": (solved, n), "check": (checked, n)}
     if space == "step":
-        rates["discovery"] = (sum(1 for r in rows if r.get("final_surface") == "box0.top"), n)
+        rates["discovery"] = (sum(1 for r in rows if _discovered(r)), n)
     failures = []
     for r, p in zip(rows, points):
         failed = not (r.get("ok") and (space != "step" or r.get("final_surface") == "box0.top"))
@@ -181,6 +267,18 @@ def summarize(source, space, points, rows, *, seed, overrides) -> dict:
             f"| {k} | {t['count']}/{t['n']} | {100 * (t['rate'] or 0):.1f} % | "
             f"{100 * lo:.1f} - {100 * hi:.1f} % |"
         )
+    by_range = outcome_by_range(space, points, rows)
+    if by_range:
+        lines += [
+            "",
+            f"Outcome ({by_range['outcome']}) by perturbation, in quarters of each range:",
+            "",
+            "| perturbation | " + " | ".join(f"quarter {i + 1}" for i in range(4)) + " |",
+            "|---|---|---|---|---|",
+        ]
+        for key, bins in by_range["keys"].items():
+            cells = [f"{b['low']:.3g}-{b['high']:.3g}: {b['count']}/{b['n']}" for b in bins]
+            lines.append(f"| {key} | " + " | ".join(cells) + " |")
     lines += ["", f"{len(failures)} failures" + (":" if failures else ".")]
     for f in failures:
         lines.append(
@@ -194,6 +292,7 @@ def summarize(source, space, points, rows, *, seed, overrides) -> dict:
         "samples": n,
         "rates": table,
         "failures": failures,
+        "by_range": by_range,
         "points": points,
         "text": "\n".join(lines),
     }
