@@ -10,7 +10,13 @@ belongs to the solver or to the cores.
 The ceiling of any two-worker speed-up is ``2 / inflation`` with ``inflation`` the median
 together / alone time ratio.
 
-Usage: ``python benchmarks/parallel_ceiling.py [--rounds 7] [--out FILE]``
+``--table1`` measures the whole ``cimp bench table1 --quick --repeats 1`` workload (one
+job per task and recipe, longest first, as the benchmark submits them) three ways in one
+run: serially in one process, on a plain two-process pool (``multiprocessing``, no Dask),
+and on a two-worker cimp Dask cluster; it reports each one's wall time, the summed job and
+solve times, and the speed-ups.
+
+Usage: ``python benchmarks/parallel_ceiling.py [--rounds 7] [--table1] [--out FILE]``
 """
 
 from __future__ import annotations
@@ -36,6 +42,60 @@ def _solve() -> float:
     return table1.cell("step10", "single", 0.805, 1)["solve_time"]
 
 
+def _table1_groups():
+    from cimp.bench import table1
+
+    pairs = [(t, r) for t in table1.TASKS for r in table1.RECIPES]
+    return sorted(pairs, key=lambda g: (g[0] == "jump", g[1] == "single"))
+
+
+def _table1_job(pair):
+    from cimp.bench import table1
+
+    t = time.perf_counter()
+    rows = table1.group(*pair, table1.TASKS[pair[0]][1][::3], 1)
+    return {
+        "pair": list(pair),
+        "solve_s": sum(r["solve_time"] for r in rows),
+        "job_s": time.perf_counter() - t,
+        "iterations": [r["iterations"] for r in rows],
+    }
+
+
+def table1_workload() -> dict:
+    """The Table I quick workload serially, on a 2-process pool and on a 2-worker cimp
+    Dask cluster (see the module docstring)."""
+    from cimp.sweep.cluster import local_cluster
+
+    pairs = _table1_groups()
+    out = {}
+    for how in ("serial", "process-pool", "cimp-dask"):
+        t = time.perf_counter()
+        if how == "serial":
+            jobs = [_table1_job(p) for p in pairs]
+        elif how == "process-pool":
+            with mp.get_context("spawn").Pool(2) as pool:
+                jobs = list(pool.imap(_table1_job, pairs, chunksize=1))
+        else:
+            with local_cluster(2, dashboard=False) as client:
+                jobs = client.gather(client.map(_table1_job, pairs, pure=False))
+        out[how] = {
+            "wall_s": time.perf_counter() - t,
+            "summed_job_s": sum(j["job_s"] for j in jobs),
+            "summed_solve_s": sum(j["solve_s"] for j in jobs),
+            "jobs": jobs,
+        }
+    base = out["serial"]
+    for how in ("process-pool", "cimp-dask"):
+        r = out[how]
+        r["speedup"] = base["wall_s"] / r["wall_s"]
+        r["job_inflation"] = r["summed_job_s"] / base["summed_job_s"]
+        r["same_iterations"] = [j["iterations"] for j in r["jobs"]] == [
+            j["iterations"] for j in base["jobs"]
+        ]
+    return out
+
+
 def _worker(index, barrier, orders, results):
     from cimp.bench import table1
 
@@ -55,6 +115,7 @@ def _worker(index, barrier, orders, results):
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--rounds", type=int, default=7)
+    p.add_argument("--table1", action="store_true", help="also the Table I workload")
     p.add_argument("--out", default=None)
     a = p.parse_args()
     from cimp.bench.machine import cpu_counters, cpu_share, machine_info
@@ -83,7 +144,8 @@ def main() -> None:
     for pr in procs:
         pr.join()
     out = {
-        "command": f"python benchmarks/parallel_ceiling.py --rounds {a.rounds}",
+        "command": "python benchmarks/parallel_ceiling.py "
+        f"--rounds {a.rounds}{' --table1' if a.table1 else ''}",
         "machine": machine_info(),
         "times_s": times,
         "median_s": {k: statistics.median(v) for k, v in times.items()},
@@ -100,6 +162,20 @@ def main() -> None:
             f"  inflation x{out['inflation'][load]:.2f}"
             f"  ceiling {out['ceiling_2_workers'][load]:.2f}x"
         )
+    if a.table1:
+        cpu1 = cpu_counters()
+        out["table1"] = table1_workload()
+        out["table1"]["cpu_share"] = cpu_share(cpu1)
+        for how, r in out["table1"].items():
+            if how == "cpu_share":
+                continue
+            extra = (
+                f"  speed-up {r['speedup']:.2f}x  job time x{r['job_inflation']:.2f}"
+                if "speedup" in r
+                else ""
+            )
+            wall, jobs = r["wall_s"], r["summed_job_s"]
+            print(f"table1 {how:<13} wall {wall:.1f} s  jobs {jobs:.1f} s{extra}")
     if a.out:
         with open(a.out, "w") as f:
             json.dump(out, f, indent=1)

@@ -1,11 +1,12 @@
 """The same HyL solve in a plain process and in Dask workers, side by side.
 
 Measures IPOPT's solve time of one Table I cell (``step10`` / ``single`` at goal 0.805,
-NLP built once per process, then re-solved) in four places, one solve each per round,
-``--repeats`` rounds, so that the machine's drift hits all alike:
+NLP built once per process, then re-solved) in four processes, none of them this one
+(which hosts the clusters' schedulers): one solve each per round, ``--repeats`` rounds,
+so that the machine's drift hits all alike:
 
-1. ``plain``: this process; ``plain-thread``: this process, in a worker thread (as a Dask
-   worker runs its tasks);
+1. ``process``: a plain spawned process; ``process-trim``: the same with
+   ``MALLOC_TRIM_THRESHOLD_=65536`` set (the variable alone, no Dask);
 2. ``dask-default``: a one-worker ``LocalCluster`` with Dask's default worker environment
    (its nanny sets ``MALLOC_TRIM_THRESHOLD_=65536``);
 3. ``cimp-cluster``: :func:`cimp.sweep.cluster.local_cluster`, which starts workers
@@ -19,9 +20,12 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import statistics
 import time
 from contextlib import ExitStack
+
+TRIM = "MALLOC_TRIM_THRESHOLD_"
 
 
 def _build() -> None:
@@ -44,11 +48,39 @@ def solve_once() -> dict:
     }
 
 
-def _in_thread(fn):
-    from concurrent.futures import ThreadPoolExecutor
+def _serve(orders, results):
+    """A plain worker process: build the cell, then solve it once per order."""
+    _build()
+    results.put(None)
+    while orders.get() is not None:
+        results.put(solve_once())
 
-    with ThreadPoolExecutor(1) as pool:
-        return pool.submit(fn).result()
+
+class PlainProcess:
+    """A spawned process (no Dask) that solves on request; ``env`` is set before it starts
+    (glibc reads ``MALLOC_TRIM_THRESHOLD_`` at process start)."""
+
+    def __init__(self, env: dict):
+        import multiprocessing as mp
+
+        from cimp.sweep.cluster import kept_environment
+
+        ctx = mp.get_context("spawn")
+        self.orders, self.results = ctx.Queue(), ctx.Queue()
+        with kept_environment():
+            os.environ.pop(TRIM, None)
+            os.environ.update(env)
+            self.proc = ctx.Process(target=_serve, args=(self.orders, self.results))
+            self.proc.start()
+        self.results.get()  # built
+
+    def solve(self) -> dict:
+        self.orders.put(True)
+        return self.results.get()
+
+    def close(self) -> None:
+        self.orders.put(None)
+        self.proc.join()
 
 
 def main() -> None:
@@ -64,6 +96,10 @@ def main() -> None:
     cpu0 = cpu_counters()
     t0 = time.perf_counter()
     with ExitStack() as stack:
+        plain = PlainProcess({})
+        trim = PlainProcess({TRIM: "65536"})
+        stack.callback(plain.close)
+        stack.callback(trim.close)
         with kept_environment():  # the nanny writes its worker environment into ours
             cluster = stack.enter_context(
                 LocalCluster(
@@ -78,12 +114,11 @@ def main() -> None:
         default = stack.enter_context(Client(cluster))
         ours = stack.enter_context(local_cluster(1, dashboard=False))
         places = {
-            "plain": lambda: solve_once(),
-            "plain-thread": lambda: _in_thread(solve_once),
+            "process": plain.solve,
+            "process-trim": trim.solve,
             "dask-default": lambda: default.submit(solve_once, pure=False).result(),
             "cimp-cluster": lambda: ours.submit(solve_once, pure=False).result(),
         }
-        _build()
         default.submit(_build, pure=False).result()
         ours.submit(_build, pure=False).result()
         samples = {name: [] for name in places}
@@ -99,11 +134,11 @@ def main() -> None:
             "iterations": sorted({tuple(r["iterations"]) for r in rows}),
             "malloc_trim_threshold": rows[0]["malloc_trim_threshold"],
         }
-    base = runs["plain"]["median_s"]
+    base = runs["process"]["median_s"]
     for name, r in runs.items():
-        r["ratio_to_plain"] = r["median_s"] / base
+        r["ratio_to_process"] = r["median_s"] / base
         print(
-            f"{name:<13} median solve {r['median_s']:.3f} s  x{r['ratio_to_plain']:.2f}  "
+            f"{name:<13} median solve {r['median_s']:.3f} s  x{r['ratio_to_process']:.2f}  "
             f"iterations {r['iterations']}  "
             f"MALLOC_TRIM_THRESHOLD_={r['malloc_trim_threshold']}"
         )

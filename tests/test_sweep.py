@@ -150,7 +150,7 @@ def test_a_killed_worker_is_replaced_and_the_sweep_completes(jobs, tmp_path):
 
 
 def test_cimp_workers_run_without_the_nanny_malloc_trim_and_dask_defaults_are_named():
-    """Dask's nanny default (MALLOC_TRIM_THRESHOLD_=65536, a third slower IPOPT solves) is
+    """Dask's nanny default (MALLOC_TRIM_THRESHOLD_=65536, IPOPT solves 20-35 % slower) is
     flagged on a plain LocalCluster; cimp's clusters start without it, leave the driver's
     environment as it was and give a worker one job at a time."""
     from distributed import Client, LocalCluster

@@ -4,7 +4,7 @@ Dask's nanny starts each worker process with ``MALLOC_TRIM_THRESHOLD_=65536`` (i
 ``distributed.nanny.pre-spawn-environ`` default, meant to return memory of pandas-style
 workloads to the system). glibc then trims its heap at almost every ``free``, and the many
 small allocations of an IPOPT solve become system calls and page faults: the same HyL
-solve runs 25-40 % slower in such a worker than in a plain process (measured:
+solve runs 20-35 % slower in such a worker than in a plain process (measured:
 ``python benchmarks/worker_env.py``). cimp's local clusters start their workers without
 that variable (:data:`DASK_SETTINGS`); :func:`warn_slow_workers` names the fix when a
 given cluster's workers have it (docs/sweeps.md shows the worker configuration).
@@ -91,7 +91,7 @@ def warn_slow_workers(client, log=print) -> list[str]:
     if slow:
         log(
             f"warning: {len(slow)} of {len(found)} workers run with {TRIM_VARIABLE} set "
-            "(Dask's nanny default), which slows IPOPT solves by 25-40 %; start them with "
+            "(Dask's nanny default), which slows IPOPT solves by 20-35 %; start them with "
             "the worker configuration of docs/sweeps.md ('Several machines')"
         )
     return slow
