@@ -21,10 +21,11 @@ not used and the sample keeps the nominal start. The posture offsets come from a
 generator (``default_rng([seed, 1])``), so the other values of a sample are those of the
 same seed without posture perturbation. A payload is not a config parameter of the
 shipped robots, so it is not perturbed. Every sample runs from its standing start (no
-contact schedule, no foothold hint) with the preset's own recipe. Reported with 95 % Wilson intervals: the success rate (solved),
-the check pass rate, and for step terrains the foothold discovery rate (solved, the final stance
-on ``box0.top``); every failure is listed with the ``cimp plan`` command that reproduces
-it; ``robustness.png`` shows the outcome over the perturbation space.
+contact schedule, no foothold hint) with the preset's own recipe. Reported with 95 %
+Wilson intervals: the success rate (solved), the check pass rate, and for step terrains
+the foothold discovery rate (solved, the final stance on ``box0.top``); the outcome in
+each quarter of every perturbation's range; every failure with the ``cimp plan`` command
+that reproduces it; ``robustness.png`` shows the outcome over the perturbation space.
 """
 
 from __future__ import annotations
