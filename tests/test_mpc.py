@@ -189,6 +189,10 @@ def test_short_closed_loop_run_applies_each_replan_after_its_latency(mujoco, sho
     np.testing.assert_allclose(res.sim.q_ref[j], q_new[0], atol=1e-9)
     s = res.summary()
     assert s["replans"] == len(res.replans) and s["latency_median"] > 0
+    # every applied replan, re-checked with pinocchio on the exact terrain, is physical
+    checked = res.check_applied(hp.nominal_planner().model_path())
+    assert checked["checked"] == len(applied) >= 1
+    assert checked["passed"] == checked["checked"], checked["failures"]
 
 
 def test_replans_keep_the_config_transcription():
@@ -307,4 +311,6 @@ def test_mpc_command_writes_its_files_and_exits_by_success(mujoco, tmp_path, cap
     traj = np.load(out / "trajectory.npz")
     assert traj["q"].shape[0] == traj["t"].shape[0] and traj["t"][-1] > 1.25
     assert summary["scenario"]["name"] == "payload" and summary["scenario"]["magnitude"] == 0.15
+    check = summary["replans"]["check"]
+    assert check["checked"] == sum(r["applied"] for r in rec["replans"])
     assert "closed loop" in capsys.readouterr().out

@@ -82,8 +82,8 @@ class Tolerances:
     negative_normal_force: float = 1e-6  #: N
     limits: float = 1e-6  #: relative
     time: float = 1e-9  #: s, of ``t[k] - k h``
-    #: m: a plan not in equilibrium at knot 0 (``initial_equilibrium: false``) must start
-    #: with every contact point at least this far off the terrain
+    #: m: a plan not in equilibrium at knot 0 (``initial_equilibrium: false``) that starts
+    #: at rest must start with every contact point at least this far off the terrain
     initial_gap: float = 1e-6
 
     @classmethod
@@ -348,8 +348,13 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
       ``dynamics`` is ``full`` (limit 0). A plan of another model with an all-``NaN`` ``tau``
       (a centroidal phase) is checked on the unactuated rows only.
     * ``time_grid`` (s): ``max |t[k] - k h|``.
-    * ``initial_contact`` (frames): for a plan not in equilibrium at knot 0, the number of
-      contact frames closer than ``tol.initial_gap`` to the terrain at knot 0 (limit 0).
+    * ``initial_contact`` (frames): for a plan not in equilibrium at knot 0 that starts at
+      rest (``v[0] = 0``), the number of contact frames closer than ``tol.initial_gap`` to
+      the terrain at knot 0 (limit 0): a robot at rest on the terrain is in equilibrium
+      there, so its knot-0 torques and forces are judged. A moving start (``v[0] != 0``,
+      a state measured in mid-motion such as a closed-loop replan's) may touch the
+      terrain: knot 0 is its initial condition, and the first interval is judged at
+      knot 1 with the forces of knot 1.
 
     Parameters
     ----------
@@ -489,6 +494,7 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
     no_lower = np.full(len(act), -np.inf)
     previous = {}
     touching = []  # contact frames on the terrain at knot 0 of a plan not in equilibrium
+    at_rest_unbalanced = not plan.initial_equilibrium and not np.any(np.asarray(V[0]) != 0.0)
     for k in range(N + 1):
         q, v = Q[k], V[k]
         a = np.zeros(model.nv) if k == 0 else (V[k] - V[k - 1]) / h
@@ -513,7 +519,7 @@ def check_plan(plan: Plan, model_path, *, tolerances: Tolerances | None = None) 
             fn = float(f @ n)
             bump("penetration", max(0.0, -dist), k, name)
             bump("complementarity", max(fn, 0.0) * max(dist, 0.0), k, name)
-            if k == 0 and not plan.initial_equilibrium and not dist >= tol.initial_gap:
+            if k == 0 and at_rest_unbalanced and not dist >= tol.initial_gap:
                 touching.append(name)
             if dist <= tol.contact_gap and np.linalg.norm(f) > tol.force_floor:
                 # a closed contact carrying force: the force must lie in the cone

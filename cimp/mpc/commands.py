@@ -79,6 +79,7 @@ def _cmd_mpc(args) -> int:
             nominal, model, run.closed, run.open_loop, out / "mpc.gif", run.terrain
         )
     s = run.closed.summary()
+    s["check"] = run.closed.check_applied(model_path)
     summary = {
         "preset": scenario.preset,
         "scenario": {**_public(scenario), "magnitude": run.magnitude, "start": run.start},
@@ -96,7 +97,10 @@ def _cmd_mpc(args) -> int:
         f"{scenario.name} at {run.magnitude:g} {scenario.unit}: open loop "
         f"{'succeeds' if run.open_success else 'fails'}, closed loop "
         f"{'succeeds' if run.closed_success else 'fails'}; {s['replans']} replans "
-        f"({s['failed']} failed), latency median " + ("-" if lat is None else f"{1e3 * lat:.1f} ms")
+        f"({s['failed']} failed), latency median "
+        + ("-" if lat is None else f"{1e3 * lat:.1f} ms")
+        + f"; applied replans passing the independent check: {s['check']['passed']}"
+        f"/{s['check']['checked']}"
     )
     print(f"wrote {', '.join(str(p) for p in files.values())}")
     return 0 if run.closed_success else 1

@@ -191,6 +191,21 @@ class MPCResult:
     build_time: dict = field(default_factory=dict)
     options: MPCOptions = field(default_factory=MPCOptions)
 
+    def check_applied(self, model_path) -> dict:
+        """Re-check every applied replan independently (:func:`cimp.analysis.check.
+        check_plan`: pinocchio's algorithms on its knots, the exact terrain it was planned
+        on), after the run, so the check's time is not part of any latency. Returns
+        ``{"checked", "passed", "failures": [{"t_start", "failed"}]}``."""
+        from cimp.analysis.check import check_plan
+
+        failures, checked = [], 0
+        for t_start, plan in self.applied[1:]:  # the first is the nominal, checked apart
+            report = check_plan(plan, model_path)
+            checked += 1
+            if not report.passed:
+                failures.append({"t_start": float(t_start), "failed": report.failed()})
+        return {"checked": checked, "passed": checked - len(failures), "failures": failures}
+
     def latencies(self) -> np.ndarray:
         """Measured wall latency (s) of every replan."""
         return np.array([r.latency for r in self.replans])
