@@ -159,8 +159,8 @@ class SmoothStepTerrain(StepTerrain):
       towards the step. With ``anchor_x`` the profile is shifted down so that the
       surface is exactly at the ground at ``x = anchor_x`` (e.g. the initial foot,
       whose knot is fixed) and below it behind: ``s(x) = (L(x) - L(a)) / (1 - L(a))``,
-      the top still at ``height`` (the far edge, ``length`` away, keeps the
-      plain profile).
+      the top still at ``height`` (the far edge, ``length`` away, falls with the same
+      profile, less its value at the anchor: zero there, and with ``clamp`` behind it).
 
     Its gap is the vertical distance, its normal the profile's. The foot can slide up
     the ramp, which gives the solver a gradient towards the step top that the exact
@@ -200,12 +200,20 @@ class SmoothStepTerrain(StepTerrain):
         centre = c.edge_x + c.shift
 
         rise = self._ramp(x - centre)
+        fall = self._ramp(x - centre - c.length)
         if c.profile == "logistic" and c.anchor_x is not None:
             a = float(self._ramp(c.anchor_x - centre))
             rise = (rise - a) / (1.0 - a)
             if c.clamp:
                 rise = ca.fmax(rise, 0.0)
-        return c.ground_height + c.height * (rise - self._ramp(x - centre - c.length))
+            # the surface stays exactly at the ground at the anchor (and, clamped, behind
+            # it) however wide the ramp: a wide ramp's far edge reaches back to the anchor
+            b = float(self._ramp(c.anchor_x - centre - c.length))
+            if c.clamp:
+                fall = ca.fmax(fall - b, 0.0)
+            elif b > 1e-15:  # below that, its value at the anchor is under 1e-15 heights
+                fall = fall - b
+        return c.ground_height + c.height * (rise - fall)
 
     def surfaces(self, axes):
         def gap(p):
