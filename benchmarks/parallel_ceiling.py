@@ -45,8 +45,7 @@ def _solve() -> float:
 def _table1_groups():
     from cimp.bench import table1
 
-    pairs = [(t, r) for t in table1.TASKS for r in table1.RECIPES]
-    return sorted(pairs, key=lambda g: (g[0] == "jump", g[1] == "single"))
+    return table1.longest_first([(t, r) for t in table1.TASKS for r in table1.RECIPES])
 
 
 def _table1_job(pair):

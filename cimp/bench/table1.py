@@ -187,6 +187,13 @@ def run(
     return results
 
 
+def longest_first(pairs) -> list:
+    """``(task, recipe)`` pairs in the order their jobs go to a cluster: the step tasks'
+    two-phase recipes (the longest jobs) first, then the step tasks' ``single``, then the
+    jump."""
+    return sorted(pairs, key=lambda g: (g[0] == "jump", g[1] == "single"))
+
+
 def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
     from contextlib import ExitStack
 
@@ -204,11 +211,10 @@ def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
             log(f"Dask dashboard: {client.dashboard_link}")
         # One job per (task, recipe): a worker builds that pair's NLPs once and re-solves
         # them for every goal (cells of one pair on two workers would build them twice).
-        # The step tasks' two-phase recipes are the longest jobs: submitted first.
         groups: dict = {}
         for c in cells:
             groups.setdefault(c[:2], []).append(c[2])
-        order = sorted(groups, key=lambda g: (g[0] == "jump", g[1] == "single"))
+        order = longest_first(groups)
         batch = client.map(  # one batch: handed out in this order, one job per free worker
             group,
             [g[0] for g in order],

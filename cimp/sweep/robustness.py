@@ -181,13 +181,13 @@ def outcome_by_range(space, points, rows) -> dict | None:
     """Where in the perturbation space the study failed: for each scalar perturbation of
     the space, the samples of each quarter of its range and how many of them succeeded
     (on steps: ended on the step top; otherwise: solved and checked)."""
-    ranges = {k: r for k, r in (STEP_SPACE if space == "step" else FLAT_SPACE).items()}
-    ranges = {k: r for k, r in ranges.items() if "." in k}  # config keys, not derived draws
-    if space == "step":
-        lo = min((p["task.params.goal_height"] for p in points), default=0.0)
-        ranges["task.params.goal_height"] = (lo, max(p["task.params.goal_height"] for p in points))
     if not points:
         return None
+    space_ranges = STEP_SPACE if space == "step" else FLAT_SPACE
+    ranges = {k: r for k, r in space_ranges.items() if "." in k}  # config keys, not draws
+    if space == "step":
+        goals = [p["task.params.goal_height"] for p in points]
+        ranges["task.params.goal_height"] = (min(goals), max(goals))
 
     def ok(r):
         if space == "step":
