@@ -201,19 +201,28 @@ def _max_stance_search(robot, ground: float, samples: int) -> float:
         raise ModelError(
             "max_stance_trunk_height searches a grid and supports at most 3 actuated joints"
         )
+    import pinocchio as pin
+
     q0 = robot.nominal_q.copy()
     q0[robot.meta.base_height_index] = 0.0
     trunk0 = robot.trunk_height(q0)
+    # one pinocchio Data for the whole search (creating one per evaluation dominated it)
+    model = robot.model
+    data = model.createData()
+    feet = [model.getFrameId(f) for f in robot.contact_frames]
 
     def height(qa):
         q = q0.copy()
         q[idx] = qa
-        lowest = min(robot.frame_position(q, f)[2] for f in robot.contact_frames)
+        pin.forwardKinematics(model, data, q)
+        lowest = min(pin.updateFramePlacement(model, data, f).translation[2] for f in feet)
         return trunk0 - lowest + ground
 
     axes = [np.linspace(lim["q_lower"][i], lim["q_upper"][i], samples) for i in idx]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(idx))
-    best = max(grid, key=height)
+    heights = [height(qa) for qa in grid]
+    i_best = int(np.argmax(heights))
+    best, h_best = grid[i_best], heights[i_best]
     step = np.array([(lim["q_upper"][i] - lim["q_lower"][i]) / samples for i in idx])
     for _ in range(40):
         improved = False
@@ -223,8 +232,9 @@ def _max_stance_search(robot, ground: float, samples: int) -> float:
                 cand[d] = np.clip(
                     cand[d] + s * step[d], lim["q_lower"][idx[d]], lim["q_upper"][idx[d]]
                 )
-                if height(cand) > height(best):
-                    best, improved = cand, True
+                h_cand = height(cand)
+                if h_cand > h_best:
+                    best, h_best, improved = cand, h_cand, True
         if not improved:
             step /= 2
-    return float(height(best))
+    return float(h_best)
