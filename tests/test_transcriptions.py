@@ -272,3 +272,57 @@ def test_a_25ms_midpoint_step_plan_keeps_the_joint_speeds_within_10_percent(exec
     _, runs = executed_step15
     m = runs["hermite"]
     assert max(v["ratio"] for v in m["velocity"].values()) <= 1.10
+
+
+def _jump_problem(transcription="backward_euler", N=6, dynamics="full"):
+    robot = build("robots", {"kind": "hyl"}, "robot")
+    task = build("tasks", {"kind": "jump", "params": {"N": N, "h": 0.025}}, "task")
+    terrain = build("terrains", {"kind": "flat"}, "terrain")
+    return task, build("transcriptions", {"kind": transcription}, "t").transcribe(
+        robot,
+        task,
+        terrain,
+        build("dynamics", {"kind": dynamics}, "d"),
+        build("contacts", {"kind": "complementarity"}, "c"),
+        build("relaxations", {"kind": "scholtes"}, "r"),
+    )
+
+
+@pytest.mark.parametrize(
+    "transcription, dynamics, left_out, kept",
+    [
+        ("backward_euler", "full", ["kinematics"], "dynamics"),
+        ("midpoint", "full", ["kinematics"], "dynamics"),
+        ("backward_euler", "centroidal", ["com_kinematics", "com_position"], "linear_momentum"),
+    ],
+)
+def test_knot0_rows_of_the_fixed_state_alone_are_left_out(transcription, dynamics, left_out, kept):
+    """A start at rest has a knot-0 kinematics row ``h v[0] = 0`` of the fixed initial state
+    only: kept, it is an all-zero row of the Jacobian in the free variables (a singular KKT
+    matrix at every iteration). It is left out, and the equality rows have full rank."""
+    task, prob = _jump_problem(transcription, dynamics=dynamics)
+    nlp = prob.nlp
+    assert prob.initial_rows == left_out
+    for name in left_out:
+        assert 0 not in nlp.con_blocks[name].knots
+    assert 0 in nlp.con_blocks[kept].knots  # the equilibrium rows stay
+    p = prob.params(task, eps=1e-3)
+    lbx, ubx = nlp.bounds(p)
+    free = np.flatnonzero(lbx != ubx)
+    eq = np.flatnonzero(nlp.lbg == nlp.ubg)
+    J = ca.Function("J", [nlp.x, nlp.p], [ca.jacobian(nlp.g, nlp.x)])
+    x0 = np.clip(nlp.x0, lbx, ubx)
+    Jeq = np.array(J(x0, p))[np.ix_(eq, free)]
+    assert np.linalg.matrix_rank(Jeq) == len(eq)
+
+
+def test_an_initial_state_violating_the_left_out_rows_is_refused():
+    from cimp.core.errors import ConfigError
+
+    task, prob = _jump_problem()
+    q0, v0 = task.start_state(prob.robot)
+    moving = types.SimpleNamespace(
+        parameters=task.parameters, start_state=lambda robot: (q0, v0 + 0.5)
+    )
+    with pytest.raises(ConfigError, match="kinematics"):
+        prob.params(moving, eps=1e-3)
