@@ -70,13 +70,10 @@ def test_the_stagewise_layout_gives_the_block_layouts_plan(stagewise):
     assert plan.metrics["cost"] == pytest.approx(ref.metrics["cost"], rel=1e-5)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="fatrop regularizes the stage Hessians of the complementarity rows heavily "
-    "(log10 of its regularization 0.1-0.9 at every iteration) and creeps: after 300-400 "
-    "iterations its cost is still ~1.6 where IPOPT's optimum is 0.78 (N = 25)",
-)
 def test_fatrop_solves_the_hyl_jump_on_the_stagewise_layout():
+    """fatrop converges on the HyL jump (it crept at a cost twice IPOPT's while the NLP
+    kept the constant knot-0 kinematics rows: a singular KKT matrix), to IPOPT's optimum
+    within its tolerance 1e-4."""
     s = load(
         "hyl-jump",
         _pipeline(
@@ -86,3 +83,21 @@ def test_fatrop_solves_the_hyl_jump_on_the_stagewise_layout():
     )
     plan = s.pipeline.run(s.robot, s.task, s.terrain).plan
     assert plan.solver[0]["status"] == "success"
+    ref_setup = load("hyl-jump", SHORT)
+    ref = ref_setup.pipeline.run(ref_setup.robot, ref_setup.task, ref_setup.terrain).plan
+    assert plan.metrics["cost"] == pytest.approx(ref.metrics["cost"], rel=5e-3)
+
+
+def test_the_fatrop_preset_polishes_to_a_checked_plan_with_ipopts_cost(tmp_path):
+    """``hyl-jump-fatrop``: fatrop, then a few warm IPOPT iterations to the check's
+    tolerances; the plan passes the check at the cost of IPOPT alone."""
+    from conftest import run_preset
+
+    outcome = run_preset("hyl-jump-fatrop", SHORT, out=tmp_path)
+    assert outcome.ok, outcome.error
+    phases = outcome.summary["phases"]
+    assert [p["phase"] for p in phases] == ["fatrop", "polish"]
+    assert phases[1]["iterations"] <= 30
+    ref_setup = load("hyl-jump", SHORT)
+    ref = ref_setup.pipeline.run(ref_setup.robot, ref_setup.task, ref_setup.terrain).plan
+    assert outcome.summary["cost"] == pytest.approx(ref.metrics["cost"], rel=1e-6)

@@ -1,7 +1,8 @@
 """``cimp bench speed``: how fast the HyL jump plans, cold and warm, and what cimp costs.
 
 For each horizon N and solver variant (``ipopt``; ``ipopt`` with compiled functions;
-``fatrop`` on the stage-wise layout) a :class:`~cimp.planner.Planner` is built once and
+``fatrop+polish``: the ``hyl-jump-fatrop`` preset, fatrop on the stage-wise layout then a
+few warm IPOPT iterations) a :class:`~cimp.planner.Planner` is built once and
 
 * **cold**: the goal-0.85 jump planned from the standing guess ``repeats`` times;
 * **warm**: a primal-dual replan at goal 0.85 from the planner's own solution at 0.84;
@@ -35,14 +36,16 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 
+#: variant -> (preset, overrides)
 VARIANTS = {
-    "ipopt": [],
-    "ipopt-compiled": ["recipe.params.solver={kind: ipopt, params: {compile: true}}"],
-    "fatrop": [
-        "recipe=null",
-        "pipeline=[{name: full, transcription: {kind: backward_euler, params: {layout: "
-        "stagewise}}, solver: {kind: fatrop, params: {max_iter: 300}}}]",
-    ],
+    "ipopt": ("hyl-jump", []),
+    "ipopt-compiled": (
+        "hyl-jump",
+        ["recipe.params.solver={kind: ipopt, params: {compile: true}}"],
+    ),
+    # fatrop on the stage-wise layout, then a few warm IPOPT iterations to the check's
+    # tolerances; a warm replan re-solves the last (IPOPT) phase
+    "fatrop+polish": ("hyl-jump-fatrop", []),
 }
 
 
@@ -79,6 +82,15 @@ def _timed_solve(fn, args) -> dict:
     }
 
 
+def _phases(solver: list[dict]) -> dict:
+    """One solve row of a plan's phases: times and iterations summed, the last status."""
+    return {
+        "solve_time": sum(p["solve_time"] for p in solver),
+        "iterations": sum(p["iterations"] for p in solver),
+        "status": solver[-1]["status"],
+    }
+
+
 def _solve_row(s):
     it = s["iterations"]
     t = s["solve_time"]
@@ -98,7 +110,8 @@ def bench_variant(name, N, repeats, *, reference=None, reference_repeats=5, log=
     from cimp.planner import Planner
 
     t0 = time.perf_counter()
-    planner = Planner("hyl-jump", overrides=[f"task.params.N={N}", *VARIANTS[name]])
+    preset, overrides = VARIANTS[name]
+    planner = Planner(preset, overrides=[f"task.params.N={N}", *overrides])
     build = time.perf_counter() - t0
     ref_solver = ref_args = None
     if reference is not None:
@@ -129,15 +142,13 @@ def bench_variant(name, N, repeats, *, reference=None, reference_repeats=5, log=
         planner.forget()
         try:
             plan = planner.plan(goal_height=0.85)
-            cold.append(_solve_row(plan.solver[-1]))
+            cold.append(_solve_row(_phases(plan.solver)))
         except SolveFailed as exc:
-            cold.append(_solve_row(exc.plan.solver[-1]))
+            cold.append(_solve_row(_phases(exc.plan.solver)))
         if ref_solver is not None and i < reference_repeats:
             ref.append(_timed_solve(ref_solver, ref_args))
         if direct is not None and i < reference_repeats:
             raw.append(_timed_solve(direct, direct_args))
-        if name == "fatrop" and i >= 2:
-            break  # fatrop does not converge on this layout yet: a few runs say so
     base = None
     if cold and cold[-1]["status"] in ("success", "acceptable"):
         planner.forget()
@@ -364,7 +375,7 @@ def main(
     *,
     sizes=(25, 50, 100),
     repeats=20,
-    variants=("ipopt", "ipopt-compiled", "fatrop"),
+    variants=("ipopt", "ipopt-compiled", "fatrop+polish"),
     compiled_sizes=(25, 50),
     library=True,
     wall=True,
