@@ -372,11 +372,12 @@ def _split_constant(rows, state):
     solver treats the fixed entries as constants: it makes the KKT matrix singular, and the
     solver regularizes every iteration. Such rows are left out of the NLP and checked on
     the initial state instead."""
-    fixed = {v.name() for e in state for v in ca.symvar(ca.vec(e))}
+    fixed = ca.vertcat(*[v for e in state for v in ca.symvar(ca.vec(e))])
     kept, constant = [], []
     for d in rows:
-        symbols = {v.name() for v in ca.symvar(ca.vec(d.expr))}
-        (constant if symbols <= fixed else kept).append(d)
+        # symbol identity, not names: a plugin's parameter may share a variable's name
+        free = [v for v in ca.symvar(ca.vec(d.expr)) if not ca.depends_on(v, fixed)]
+        (kept if free else constant).append(d)
     return kept, constant
 
 
