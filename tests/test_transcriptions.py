@@ -291,15 +291,22 @@ def _jump_problem(transcription="backward_euler", N=6, dynamics="full"):
 @pytest.mark.parametrize(
     "transcription, dynamics, left_out, kept",
     [
-        ("backward_euler", "full", ["kinematics"], "dynamics"),
-        ("midpoint", "full", ["kinematics"], "dynamics"),
-        ("backward_euler", "centroidal", ["com_kinematics", "com_position"], "linear_momentum"),
+        ("backward_euler", "full", ["gap[foot@ground]", "kinematics"], "dynamics"),
+        ("midpoint", "full", ["gap[foot@ground]", "kinematics"], "dynamics"),
+        (
+            "backward_euler",
+            "centroidal",
+            ["gap[foot@ground]", "com_kinematics", "com_position"],
+            "linear_momentum",
+        ),
     ],
 )
 def test_knot0_rows_of_the_fixed_state_alone_are_left_out(transcription, dynamics, left_out, kept):
-    """A start at rest has a knot-0 kinematics row ``h v[0] = 0`` of the fixed initial state
-    only: kept, it is an all-zero row of the Jacobian in the free variables (a singular KKT
-    matrix at every iteration). It is left out, and the equality rows have full rank."""
+    """The initial state is fixed, so a knot-0 row of it alone is a constant: the
+    kinematics row ``h v[0] = 0`` of a start at rest (kept, an all-zero Jacobian row and a
+    singular KKT matrix at every iteration), the gap of the foot standing on the ground
+    (kept, an inequality whose slack is pinned to its bound). They are left out: no row
+    of the NLP is constant, and the equality rows have full rank."""
     task, prob = _jump_problem(transcription, dynamics=dynamics)
     nlp = prob.nlp
     assert prob.initial_rows == left_out
@@ -309,11 +316,12 @@ def test_knot0_rows_of_the_fixed_state_alone_are_left_out(transcription, dynamic
     p = prob.params(task, eps=1e-3)
     lbx, ubx = nlp.bounds(p)
     free = np.flatnonzero(lbx != ubx)
-    eq = np.flatnonzero(nlp.lbg == nlp.ubg)
     J = ca.Function("J", [nlp.x, nlp.p], [ca.jacobian(nlp.g, nlp.x)])
-    x0 = np.clip(nlp.x0, lbx, ubx)
-    Jeq = np.array(J(x0, p))[np.ix_(eq, free)]
-    assert np.linalg.matrix_rank(Jeq) == len(eq)
+    Jx = np.array(J(np.clip(nlp.x0, lbx, ubx), p))[:, free]
+    pattern = np.array(ca.DM(ca.jacobian(nlp.g, nlp.x).sparsity(), 1))[:, free]
+    assert np.all(pattern.sum(axis=1) > 0)  # no constant row
+    eq = np.flatnonzero(nlp.lbg == nlp.ubg)
+    assert np.linalg.matrix_rank(Jx[eq]) == len(eq)
 
 
 def test_an_initial_state_violating_the_left_out_rows_is_refused():
@@ -326,3 +334,9 @@ def test_an_initial_state_violating_the_left_out_rows_is_refused():
     )
     with pytest.raises(ConfigError, match="kinematics"):
         prob.params(moving, eps=1e-3)
+    sunk = q0.copy()
+    sunk[prob.robot.meta.base_height_index] -= 0.01  # the foot 1 cm inside the ground
+    inside = types.SimpleNamespace(parameters=task.parameters, start_state=lambda r: (sunk, v0))
+    with pytest.raises(ConfigError, match=r"gap\[foot@ground\]"):
+        prob.params(inside, eps=1e-3)
+    assert prob.params(task, eps=1e-3) is not None  # the task's own start is accepted

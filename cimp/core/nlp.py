@@ -183,6 +183,38 @@ class NLPBuilder:
         """Add a named cost term (summed into the objective)."""
         self._costs[name] = self._costs.get(name, 0) + expr
 
+    def take_constant_rows(self, knot: int) -> list[tuple[str, ca.SX, np.ndarray, np.ndarray]]:
+        """Remove the rows added at ``knot`` that depend on no free variable (only on
+        variables fixed by :meth:`fix` and on parameters) and return them as ``(block,
+        expr, lb, ub)``, expressions and bounds in scaled units.
+
+        A solver treats fixed variables as constants, so such a row is a constant: an
+        all-zero row of the Jacobian (a singular KKT matrix when it is an equality), or an
+        inequality whose slack is pinned to its bound (the knot-0 gap of a foot standing
+        on the ground). The caller checks the returned rows on the fixed values instead.
+        The rows of one :meth:`constraint` call are kept or taken together."""
+        fixed = set()
+        for _, variable, i in self._fixed:
+            v = self.var_blocks[variable]
+            start = v.rows.start + i * v.shape[1]
+            fixed.update(range(start, start + v.shape[1]))
+        x = ca.vertcat(*self._x)
+        free = x[[j for j in range(self._nx) if j not in fixed]]
+        taken = []
+        for name in list(self._pending):
+            rows = self._pending[name]
+            keep = []
+            for r in rows:
+                if r[3] == knot and not ca.depends_on(r[0], free):
+                    taken.append((name, r[0], r[1], r[2]))
+                else:
+                    keep.append(r)
+            if keep:
+                self._pending[name] = keep
+            else:
+                del self._pending[name]
+        return taken
+
     # -- output ---------------------------------------------------------------------
     def build(self) -> NLP:
         """Freeze the blocks into an :class:`NLP`."""

@@ -7,8 +7,8 @@ knot-0 row of that block at every solve, so another initial state needs no rebui
 Knot 0 is by default in equilibrium: its dynamics rows use a zero state difference, as
 if the robot had been at rest before (a task starting in mid-air, e.g. a drop, has no
 dynamics rows at knot 0). Knot-0 rows of the fixed initial state alone (e.g. ``h v[0] =
-0`` at rest) are left out of the NLP and checked on the initial state (see
-:func:`_split_constant`).
+0`` at rest, the gap of a foot standing on the ground) are left out of the NLP and checked
+on the initial state (:meth:`~cimp.core.nlp.NLPBuilder.take_constant_rows`).
 For ``k >= 1`` the model's implicit dynamics is evaluated at the end of the interval
 with ``dx = x[k] - x[k-1]`` (the manifold difference for ``q``), e.g. for the full model
 ``q[k-1] - q[k] + h v[k] = 0`` and ``M(q[k]) (v[k] - v[k-1]) + h (c(q[k], v[k]) -
@@ -33,6 +33,8 @@ from cimp.core.transcription import Problem, Transcription
 
 #: prefix of the parameter blocks holding the initial state (``initial.q``, ``initial.v``)
 INITIAL = "initial."
+#: how far (scaled row units) an initial state may violate a knot-0 row left out of the NLP
+INITIAL_TOL = 1.0e-6
 
 
 class BackwardEuler(Transcription):
@@ -170,26 +172,19 @@ class BackwardEulerProblem(Problem):
             )
 
         task_knots = []
-        initial_rows = []  # knot-0 rows that only restate the fixed initial state
         for k in knots:
             xk, uk = col(x, k), col(u, k)
             if k == 0 and task.initial_equilibrium:
                 # at rest before t = 0: a zero state difference at knot 0
                 dx = {n: dynamics.tangent(robot, n, xk[n], xk[n]) for n in self.state_names}
                 rows = dynamics.defects(robot, xk, dx, h, uk, forces[k])
-                rows, constant = _split_constant(rows, [xk[n] for n in self.state_names])
-                initial_rows += constant
             elif k > 0:
                 rows = self.interval_rows(robot, col(x, k - 1), col(u, k - 1), xk, uk, forces[k], h)
             else:
                 rows = []
             for d in rows:
                 b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
-            path = dynamics.path(robot, xk, uk)
-            if k == 0:  # the initial state is fixed at knot 0, moving start or not
-                path, constant = _split_constant(path, [xk[n] for n in self.state_names])
-                initial_rows += constant
-            for d in path:
+            for d in dynamics.path(robot, xk, uk):
                 b.constraint(d.name, d.expr, knot=k, scale=d.scale, labels=d.labels, hint=d.hint)
             task_knots.append(
                 Knot(
@@ -201,20 +196,25 @@ class BackwardEulerProblem(Problem):
                 )
             )
         task.add_to(b, robot, sym, task_knots, params)
+        # Knot-0 rows of the fixed initial state alone are constants: left out of the NLP,
+        # checked on every initial state by params() (NLPBuilder.take_constant_rows).
+        constant = b.take_constant_rows(0)
         if layout == "stagewise":
             nlp = _stagewise(b, dynamics.state_blocks(robot), N)
         else:
             nlp = b.build()
-        #: the knot-0 rows left out of the NLP (see :func:`_split_constant`), evaluated on
-        #: every initial state by :meth:`params`
-        self.initial_rows = [d.name for d in initial_rows]
-        self._initial_rows = (
-            ca.Function(
-                "initial_rows", [nlp.x, nlp.p], [ca.vertcat(*[d.expr for d in initial_rows])]
+        #: the blocks of the knot-0 rows left out of the NLP, in order
+        self.initial_rows = list(dict.fromkeys(name for name, *_ in constant))
+        self._initial_rows = None
+        if constant:
+            self._initial_rows = (
+                ca.Function(
+                    "initial_rows", [nlp.x, nlp.p], [ca.vertcat(*[e for _, e, _, _ in constant])]
+                ),
+                np.concatenate([lb for *_, lb, _ in constant]),
+                np.concatenate([ub for *_, ub in constant]),
+                [name for name, e, _, _ in constant for _ in range(e.shape[0])],
             )
-            if initial_rows
-            else None
-        )
         nlp.build_time = time.perf_counter() - t0
         super().__init__(
             robot=robot,
@@ -280,15 +280,20 @@ class BackwardEulerProblem(Problem):
         initial = {INITIAL + n: init[n] for n in self.state_names}
         p = self.nlp.params({**task.parameters(), "eps": eps, **initial})
         if self._initial_rows is not None:
+            fn, lb, ub, names = self._initial_rows
             lbx, _ = self.nlp.bounds(p)  # the fixed knot-0 entries hold the initial state
-            r = np.array(self._initial_rows(np.nan_to_num(lbx, posinf=0.0, neginf=0.0), p))
-            if np.max(np.abs(r), initial=0.0) > 1e-9:
+            r = np.array(fn(np.nan_to_num(lbx, posinf=0.0, neginf=0.0), p)).reshape(-1)
+            excess = np.maximum(np.maximum(lb - r, r - ub), 0.0)
+            bad = np.flatnonzero(~(excess <= INITIAL_TOL))  # NaN counts as violated
+            if bad.size:
                 from cimp.core.errors import ConfigError
 
+                rows = ", ".join(dict.fromkeys(names[i] for i in bad))
                 raise ConfigError(
                     "task.params.initial_state",
-                    f"violates the knot-0 rows {', '.join(self.initial_rows)} (largest "
-                    f"residual {np.max(np.abs(r)):.3g})",
+                    f"violates the knot-0 rows {rows} by up to {np.nanmax(excess):.3g} "
+                    "(e.g. a contact point inside the terrain, or a velocity at a start in "
+                    "equilibrium)",
                     value={"q": q0.tolist(), "v": v0.tolist()},
                 )
         return p
@@ -360,25 +365,6 @@ class BackwardEulerProblem(Problem):
 
 
 BackwardEuler.problem_class = BackwardEulerProblem
-
-
-def _split_constant(rows, state):
-    """``(kept, constant)``: the rows (:class:`~cimp.core.dynamics.Defect`) of knot 0 split
-    by whether they depend on a decision variable other than the knot's ``state``
-    expressions, which the initial state fixes.
-
-    A row of the fixed state alone (e.g. the kinematics row ``h v[0] = 0`` of a start at
-    rest, or a free-flyer's quaternion norm at knot 0) has an all-zero Jacobian once the
-    solver treats the fixed entries as constants: it makes the KKT matrix singular, and the
-    solver regularizes every iteration. Such rows are left out of the NLP and checked on
-    the initial state instead."""
-    fixed = ca.vertcat(*[v for e in state for v in ca.symvar(ca.vec(e))])
-    kept, constant = [], []
-    for d in rows:
-        # symbol identity, not names: a plugin's parameter may share a variable's name
-        free = [v for v in ca.symvar(ca.vec(d.expr)) if not ca.depends_on(v, fixed)]
-        (kept if free else constant).append(d)
-    return kept, constant
 
 
 def _stagewise(b: NLPBuilder, states, N: int):
