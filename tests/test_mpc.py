@@ -314,3 +314,27 @@ def test_mpc_command_writes_its_files_and_exits_by_success(mujoco, tmp_path, cap
     check = summary["replans"]["check"]
     assert check["checked"] == sum(r["applied"] for r in rec["replans"])
     assert "closed loop" in capsys.readouterr().out
+
+
+def test_a_refused_measured_state_is_a_failed_replan_not_a_crash(mujoco, short_jump, monkeypatch):
+    """A measured state the NLP refuses (``ConfigError``, e.g. a foot inside the terrain)
+    keeps the previous plan, as a failed solve does, and is recorded as ``refused``."""
+    from cimp.core.errors import ConfigError
+    from cimp.mpc.loop import MPCOptions, run_mpc
+    from cimp.planner import Planner
+    from cimp.sim.simulate import SimOptions
+
+    def refuse(self, **kw):
+        raise ConfigError("task.params.initial_state", "violates the knot-0 rows gap")
+
+    monkeypatch.setattr(Planner, "replan", refuse)
+    data, hp, plan = short_jump
+    res = run_mpc(
+        data,
+        hp.nominal_planner().model_path(),
+        options=MPCOptions(replan_until=0.1),
+        sim_options=SimOptions(settle=0.1),
+        nominal=plan,
+    )
+    assert res.replans and all(r.status == "refused" and not r.applied for r in res.replans)
+    assert len(res.applied) == 1  # the nominal plan only

@@ -10,7 +10,10 @@ spacing ``h``; default one knot) at time ``t_i = k h`` the loop
 2. replans the rest of the motion with :meth:`cimp.Planner.replan`: the same task over the
    remaining ``N_i = N - k`` intervals from the measured state (``moving_start``: no
    equilibrium at knot 0), warm-started primal-dual from the current plan shifted by the
-   elapsed knots (:func:`cimp.mpc.shift.shift_iterate`);
+   elapsed knots (:func:`cimp.mpc.shift.shift_iterate`); a measured state the NLP
+   refuses (e.g. a foot inside the terrain, see
+   :meth:`~cimp.core.nlp.NLPBuilder.take_constant_rows`) is a failed replan, status
+   ``refused``;
 3. keeps simulating the *old* plan for the replan's measured wall time ``L`` and applies
    the new plan at ``t_i + L`` (rounded up to the next MuJoCo step), its time 0 at
    ``t_i``: the new reference starts where the new plan says the robot is at the
@@ -40,7 +43,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from cimp.core.errors import CimpError, SolveFailed
+from cimp.core.errors import CimpError, ConfigError, SolveFailed
 from cimp.mpc.shift import shift_iterate
 
 #: replan statuses that count as a solved replan
@@ -300,7 +303,7 @@ def run_mpc(
                 p.remember(Solution(dict(p.task.parameters()), q0, v0, x, lx, lg, dst.signature()))
                 try:
                     p.replan(initial_state=(q0, v0))
-                except SolveFailed:
+                except (SolveFailed, ConfigError):
                     pass
                 p.forget()
                 p._mpc_warm = True
@@ -343,6 +346,9 @@ def run_mpc(
             status, iters, cost = stats["status"], int(stats["iterations"]), stats.get("cost")
         except SolveFailed as exc:
             (status, iters), new, cost = _failure(exc), None, None
+        except ConfigError as exc:  # a measured state the NLP refuses (a foot in the terrain)
+            status, iters, new, cost = "refused", 0, None, None
+            say(f"t = {t_i:.3f} s: the measured state was refused: {exc}")
         latency = time.perf_counter() - t0
         t_apply = t_i + math.ceil(opt.latency_scale * latency / dt - 1e-9) * dt
         ok = new is not None and status in SOLVED
