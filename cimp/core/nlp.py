@@ -72,6 +72,7 @@ class NLPBuilder:
         self._pending: dict[str, list] = {}
         self._hints: dict[str, str] = {}
         self._fixed: list[tuple[str, str, int]] = []
+        self._constant: list[tuple[str, ca.SX, np.ndarray, np.ndarray]] = []
 
     # -- variables ------------------------------------------------------------------
     def variable(
@@ -183,16 +184,17 @@ class NLPBuilder:
         """Add a named cost term (summed into the objective)."""
         self._costs[name] = self._costs.get(name, 0) + expr
 
-    def take_constant_rows(self, knot: int) -> list[tuple[str, ca.SX, np.ndarray, np.ndarray]]:
-        """Remove the rows added at ``knot`` that depend on no free variable (only on
-        variables fixed by :meth:`fix` and on parameters) and return them as ``(block,
-        expr, lb, ub)``, expressions and bounds in scaled units.
+    def take_constant_rows(self, knot: int) -> list[str]:
+        """Take the rows added at ``knot`` that depend on no free variable (only on
+        variables fixed by :meth:`fix` and on parameters) out of the NLP; return their
+        block names, in order.
 
         A solver treats fixed variables as constants, so such a row is a constant: an
         all-zero row of the Jacobian (a singular KKT matrix when it is an equality), or an
         inequality whose slack is pinned to its bound (the knot-0 gap of a foot standing
-        on the ground). The caller checks the returned rows on the fixed values instead.
-        The rows of one :meth:`constraint` call are kept or taken together."""
+        on the ground). The built NLP evaluates them on the fixed values instead
+        (:meth:`NLP.constant_row_violations`). The rows of one :meth:`constraint` call are
+        kept or taken together."""
         fixed = set()
         for _, variable, i in self._fixed:
             v = self.var_blocks[variable]
@@ -200,20 +202,21 @@ class NLPBuilder:
             fixed.update(range(start, start + v.shape[1]))
         x = ca.vertcat(*self._x)
         free = x[[j for j in range(self._nx) if j not in fixed]]
-        taken = []
+        names = []
         for name in list(self._pending):
             rows = self._pending[name]
             keep = []
             for r in rows:
                 if r[3] == knot and not ca.depends_on(r[0], free):
-                    taken.append((name, r[0], r[1], r[2]))
+                    self._constant.append((name, r[0], r[1], r[2]))
+                    names.append(name)
                 else:
                     keep.append(r)
             if keep:
                 self._pending[name] = keep
             else:
                 del self._pending[name]
-        return taken
+        return list(dict.fromkeys(names))
 
     # -- output ---------------------------------------------------------------------
     def build(self) -> NLP:
@@ -245,10 +248,28 @@ class NLPBuilder:
             fixed.append((parameter, slice(start, start + v.shape[1])))
         terms = dict(self._costs)
         f = sum(terms.values()) if terms else ca.SX(0)
+        x, p = ca.vertcat(*self._x), ca.vertcat(*self._p)
+        constant = None
+        if self._constant:
+            # the taken rows read only fixed entries: put x = p[parameter] / scale in
+            idx = [j for _, rows in fixed for j in range(rows.start, rows.stop)]
+            value = ca.vertcat(
+                *[
+                    p[self.par_blocks[parameter].rows] / ca.DM(_entry_scale(self.var_blocks, rows))
+                    for parameter, rows in fixed
+                ]
+            )
+            rows = ca.substitute(ca.vertcat(*[e for _, e, _, _ in self._constant]), x[idx], value)
+            constant = (
+                ca.Function("constant_rows", [p], [rows]),
+                np.concatenate([lb for *_, lb, _ in self._constant]),
+                np.concatenate([ub for *_, ub in self._constant]),
+                [name for name, e, _, _ in self._constant for _ in range(e.shape[0])],
+            )
         return NLP(
             name=self.name,
-            x=ca.vertcat(*self._x),
-            p=ca.vertcat(*self._p),
+            x=x,
+            p=p,
             f=f,
             g=ca.vertcat(*self._g),
             lbx=cat(self._lbx),
@@ -262,6 +283,7 @@ class NLPBuilder:
             con_blocks=self.con_blocks,
             cost_terms=terms,
             fixed=fixed,
+            constant_rows=constant,
         )
 
 
@@ -291,6 +313,9 @@ class NLP:
     build_time: float = 0.0
     #: parameterized bounds: (parameter block, variable rows) pairs (see NLPBuilder.fix)
     fixed: list[tuple[str, slice]] = field(default_factory=list)
+    #: rows taken out as constants (NLPBuilder.take_constant_rows): ``(function of p, lb,
+    #: ub, block of each row)``, or None
+    constant_rows: tuple | None = None
     #: stage structure of a stage-wise NLP (None otherwise): per stage ``{x, u, link, path}``,
     #: the indices of its state and control entries, of its rows linking it to the next
     #: stage (``x_{k+1} - F(x_k, u_k) = 0``, in the order of ``x_{k+1}``) and of its own rows
@@ -344,6 +369,20 @@ class NLP:
             raise ValueError(f"NLP parameters without a value: {', '.join(missing)}")
         return p
 
+    def constant_row_violations(self, p, tol: float) -> tuple[list[str], float]:
+        """The blocks of the rows taken out as constants that parameter vector ``p`` (its
+        fixed values) violates by more than ``tol`` (scaled units; NaN counts as
+        violated), in order, and the largest violation."""
+        if self.constant_rows is None:
+            return [], 0.0
+        fn, lb, ub, names = self.constant_rows
+        r = np.array(fn(p)).reshape(-1)
+        excess = np.maximum(np.maximum(lb - r, r - ub), 0.0)
+        bad = np.flatnonzero(~(excess <= tol))
+        if not bad.size:
+            return [], 0.0
+        return list(dict.fromkeys(names[i] for i in bad)), float(np.nanmax(excess))
+
     def bounds(self, p=None) -> tuple[np.ndarray, np.ndarray]:
         """``(lbx, ubx)`` of a solve with parameter vector ``p``: the stored bounds with every
         parameterized bound (:meth:`NLPBuilder.fix`) set from ``p`` (scaled units)."""
@@ -359,10 +398,7 @@ class NLP:
 
     def _scale(self, rows: slice) -> np.ndarray:
         """Per-entry scale of the variable entries ``rows`` (all within one block)."""
-        for b in self.var_blocks.values():
-            if b.rows.start <= rows.start and rows.stop <= b.rows.stop:
-                return b.scale[rows.start - b.rows.start : rows.stop - b.rows.start]
-        raise ValueError(f"variable rows {rows} span more than one block")
+        return _entry_scale(self.var_blocks, rows)
 
     def signature(self) -> tuple:
         """Block layout: equal signatures mean iterates can be exchanged between the NLPs."""
@@ -413,3 +449,11 @@ class NLP:
         if self.cost_terms:
             lines.append("  cost terms: " + ", ".join(self.cost_terms))
         return "\n".join(lines)
+
+
+def _entry_scale(var_blocks: dict[str, Block], rows: slice) -> np.ndarray:
+    """Per-entry scale of the variable entries ``rows`` (all within one block)."""
+    for b in var_blocks.values():
+        if b.rows.start <= rows.start and rows.stop <= b.rows.stop:
+            return b.scale[rows.start - b.rows.start : rows.stop - b.rows.start]
+    raise ValueError(f"variable rows {rows} span more than one block")

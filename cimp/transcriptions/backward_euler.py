@@ -198,23 +198,12 @@ class BackwardEulerProblem(Problem):
         task.add_to(b, robot, sym, task_knots, params)
         # Knot-0 rows of the fixed initial state alone are constants: left out of the NLP,
         # checked on every initial state by params() (NLPBuilder.take_constant_rows).
-        constant = b.take_constant_rows(0)
+        #: the blocks of the knot-0 rows left out of the NLP, in order
+        self.initial_rows = b.take_constant_rows(0)
         if layout == "stagewise":
             nlp = _stagewise(b, dynamics.state_blocks(robot), N)
         else:
             nlp = b.build()
-        #: the blocks of the knot-0 rows left out of the NLP, in order
-        self.initial_rows = list(dict.fromkeys(name for name, *_ in constant))
-        self._initial_rows = None
-        if constant:
-            self._initial_rows = (
-                ca.Function(
-                    "initial_rows", [nlp.x, nlp.p], [ca.vertcat(*[e for _, e, _, _ in constant])]
-                ),
-                np.concatenate([lb for *_, lb, _ in constant]),
-                np.concatenate([ub for *_, ub in constant]),
-                [name for name, e, _, _ in constant for _ in range(e.shape[0])],
-            )
         nlp.build_time = time.perf_counter() - t0
         super().__init__(
             robot=robot,
@@ -279,23 +268,17 @@ class BackwardEulerProblem(Problem):
         init = self.dynamics.initial_values(self.robot, q0, v0)
         initial = {INITIAL + n: init[n] for n in self.state_names}
         p = self.nlp.params({**task.parameters(), "eps": eps, **initial})
-        if self._initial_rows is not None:
-            fn, lb, ub, names = self._initial_rows
-            lbx, _ = self.nlp.bounds(p)  # the fixed knot-0 entries hold the initial state
-            r = np.array(fn(np.nan_to_num(lbx, posinf=0.0, neginf=0.0), p)).reshape(-1)
-            excess = np.maximum(np.maximum(lb - r, r - ub), 0.0)
-            bad = np.flatnonzero(~(excess <= INITIAL_TOL))  # NaN counts as violated
-            if bad.size:
-                from cimp.core.errors import ConfigError
+        rows, worst = self.nlp.constant_row_violations(p, INITIAL_TOL)
+        if rows:
+            from cimp.core.errors import ConfigError
 
-                rows = ", ".join(dict.fromkeys(names[i] for i in bad))
-                raise ConfigError(
-                    "task.params.initial_state",
-                    f"violates the knot-0 rows {rows} by up to {np.nanmax(excess):.3g} "
-                    "(e.g. a contact point inside the terrain, or a velocity at a start in "
-                    "equilibrium)",
-                    value={"q": q0.tolist(), "v": v0.tolist()},
-                )
+            raise ConfigError(
+                "task.params.initial_state",
+                f"violates the knot-0 rows {', '.join(rows)} by up to {worst:.3g} "
+                "(e.g. a contact point inside the terrain, or a velocity at a start in "
+                "equilibrium)",
+                value={"q": q0.tolist(), "v": v0.tolist()},
+            )
         return p
 
     # -- maps ------------------------------------------------------------------------
