@@ -73,11 +73,12 @@ def main(argv=None) -> dict:
     fn = ca.nlpsol("hyq", "ipopt", {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}, opts)
     out["solver_build"] = time.perf_counter() - t0
     x0 = prob.initial_guess(standing_plan(robot, ptask, terrain.geometry()))
-    p = nlp.params({**ptask.parameters(), "eps": _eps(phase)})
+    p = prob.params(ptask, eps=_eps(phase))
+    lbx, ubx = nlp.bounds(p)
     runs = []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
-        fn(x0=x0, p=p, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+        fn(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
         wall = time.perf_counter() - t0
         st = fn.stats()
         evals = {k: st.get(f"t_wall_{k}", 0.0) for k in EVALS}

@@ -158,6 +158,34 @@ def test_hyq_matches_pinocchio():
     _assert_all_small(errors)
 
 
+def test_joint_frame_rnea_equals_the_world_frame_derivation_with_a_smaller_graph(rng):
+    """Two derivations of inverse dynamics (joint frames, world frame) agree on a model
+    with every supported joint kind, and the joint-frame graph and its Lagrangian Hessian
+    are the smaller ones (what the NLP differentiates at every knot)."""
+    model = free_flyer_quadruped(rng)
+    sym = SymbolicModel(model)
+    feet = [f"{leg}_foot" for leg in ("lf", "rf", "lh", "rh")]
+    q, v, a = ca.SX.sym("q", sym.nq), ca.SX.sym("v", sym.nv), ca.SX.sym("a", sym.nv)
+    f = ca.SX.sym("f", 3, len(feet))
+    fext = {name: f[:, i] for i, name in enumerate(feet)}
+    lam = ca.SX.sym("lam", sym.nv)
+    x = ca.vertcat(q, v, a, ca.vec(f))
+    fns, hessians = {}, {}
+    for name, method in (("joint", sym.rnea), ("world", sym.rnea_world)):
+        tau = method(q, v, a, fext)
+        fns[name] = ca.Function(name, [q, v, a, f], [tau])
+        hess, _ = ca.hessian(ca.dot(lam, tau), x)
+        hessians[name] = ca.Function(name, [x, lam], [ca.triu(hess)]).n_nodes()
+    for _ in range(5):
+        qs = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+        args = (qs, rng.normal(size=sym.nv), rng.normal(size=sym.nv), rng.normal(size=(3, 4)))
+        np.testing.assert_allclose(
+            np.array(fns["joint"](*args)), np.array(fns["world"](*args)), atol=1e-9, rtol=0
+        )
+    assert fns["joint"].n_nodes() < 0.8 * fns["world"].n_nodes()
+    assert hessians["joint"] < 0.5 * hessians["world"], hessians
+
+
 def test_check_reports_a_wrong_model(monkeypatch):
     """The checker fails loudly, naming the quantity and the sample, on a mismatch."""
     import cimp.testing.dynamics

@@ -11,9 +11,14 @@ Conventions
 * A placement ``(R, p)`` is a rotation ``R`` (3x3) and a translation ``p`` (3,) that
   map coordinates in a child frame to its parent (or the world): ``x = R @ x_c + p``.
 * Spatial motion vectors are ``[linear; angular]`` (6,), spatial forces
-  ``[force; torque]`` (6,), as in pinocchio. Inside the algorithms every spatial
-  quantity is expressed in the world frame and taken at the world origin, so forces
-  of a subtree add up without transforms.
+  ``[force; torque]`` (6,), as in pinocchio. :meth:`SymbolicModel.rnea` runs in the
+  joint frames, as pinocchio does: body inertias stay constants and a joint's
+  transform is one axis rotation after a constant placement, which keeps the graph
+  and, above all, its second derivatives small (the NLP's Lagrangian Hessian differentiates
+  one RNEA per knot twice). The other algorithms express every spatial quantity in the
+  world frame at the world origin, so forces of a subtree add up without transforms;
+  :meth:`SymbolicModel.rnea_world` is inverse dynamics derived that way, kept as a
+  second derivation for the tests.
 * Joints: revolute and prismatic about/along a constant axis (aligned with x, y or z
   or unaligned), and the free-flyer, whose configuration is
   ``[x, y, z, qx, qy, qz, qw]`` (position and unit quaternion of the base in the
@@ -211,6 +216,61 @@ def se3_log(quat, trans):
     )
     wxp = ca.cross(w, trans)
     return ca.vertcat(trans - 0.5 * wxp + beta * ca.cross(w, wxp), w)
+
+
+# Motions and forces as (linear, angular) pairs of 3-vectors, for the joint-frame RNEA:
+# no 6-vector stacking, and constant operands stay numbers the graph folds away.
+
+
+def _motion_inverse(placement, m):
+    """A motion ``(lin, ang)`` given in the parent frame, expressed in the child frame of
+    ``placement = (R, p)``: ``(R^T (lin - p x ang), R^T ang)``."""
+    r, p = placement
+    lin, ang = m
+    return r.T @ (lin - ca.cross(p, ang)), r.T @ ang
+
+
+def _force_act(placement, f):
+    """A force ``(lin, ang)`` given in the child frame of ``placement = (R, p)``, expressed
+    in the parent frame: ``(R lin, R ang + p x R lin)``."""
+    r, p = placement
+    lin = r @ f[0]
+    return lin, r @ f[1] + ca.cross(p, lin)
+
+
+def _motion_cross(v, m):
+    """Spatial cross product ``v x m`` of two motions ``(lin, ang)``."""
+    return ca.cross(v[1], m[0]) + ca.cross(v[0], m[1]), ca.cross(v[1], m[1])
+
+
+def _force_cross(v, f):
+    """Dual cross product ``v x* f`` of a motion and a force ``(lin, ang)``."""
+    return ca.cross(v[1], f[0]), ca.cross(v[1], f[1]) + ca.cross(v[0], f[0])
+
+
+def _inertia_times(inertia, m):
+    """A body's spatial inertia ``(mass, com, I_com)`` (its own frame) applied to a motion
+    ``(lin, ang)``: the momentum ``(mass (lin - com x ang), I_com ang + com x lin')``."""
+    mass, com, rot = inertia
+    lin = mass * (m[0] - ca.cross(com, m[1]))
+    return lin, rot @ m[1] + ca.cross(com, lin)
+
+
+def _joint_motion(joint, qd):
+    """``S qd`` of a joint as a motion ``(lin, ang)`` in its child frame."""
+    if joint.kind == "free_flyer":
+        return qd[:3], qd[3:6]
+    e = ca.DM(joint.axis) * qd[0]
+    zero = ca.SX.zeros(3)
+    return (zero, e) if joint.kind == "revolute" else (e, zero)
+
+
+def _joint_force(joint, f):
+    """``S^T f`` of a joint, as a list of its ``nv`` entries."""
+    if joint.kind == "free_flyer":
+        return [f[0][k] for k in range(3)] + [f[1][k] for k in range(3)]
+    e = ca.DM(joint.axis)
+    return [ca.dot(e, f[1] if joint.kind == "revolute" else f[0])]
 
 
 # --------------------------------------------------------------------------------------
@@ -422,7 +482,81 @@ class SymbolicModel:
             External forces, by frame name: a force in world axes applied at the frame
             origin (``J_f`` is the linear part of the frame's Jacobian). Forces on
             frames fixed to the universe have no effect.
+
+        Notes
+        -----
+        Featherstone's recursion in the joint frames, as pinocchio runs it: velocities,
+        accelerations and forces are expressed in each joint's own frame, so the body
+        inertias are constants, a joint's transform is one axis rotation after a
+        constant placement, and a revolute joint's motion subspace picks one
+        component. (Expressed in the world frame, every body inertia becomes a
+        rotated 6x6 matrix of the configuration, and the graph and its Hessian grow
+        several times; see :meth:`rnea_world`.)
         """
+        q = _vector(q, self.nq, "q")
+        v, a = _vector(v, self.nv, "v"), _vector(a, self.nv, "a")
+        joints, n = self._joints, len(self._joints)
+        local = [None] * n  # (R, p): joint frame i in its parent joint frame
+        world_rot = [ca.SX.eye(3)] + [None] * (n - 1)  # only what external forces need
+        for i, joint in enumerate(joints[1:], start=1):
+            local[i] = compose(joint.placement, joint.transform(q[joint.qs]))
+        external = [None] * n
+        for name, force in (f_ext or {}).items():
+            frame = self._frame(name)
+            i = frame.parentJoint
+            if i == 0:
+                continue
+            force = _vector(force, 3, f"external force on {name!r}")
+            fl = self._world_rotation(i, local, world_rot).T @ force
+            wrench = (fl, ca.cross(ca.DM(frame.placement.translation), fl))
+            external[i] = (
+                wrench
+                if external[i] is None
+                else (external[i][0] + wrench[0], external[i][1] + wrench[1])
+            )
+        zero = ca.SX.zeros(3)
+        gravity = np.asarray(self.model.gravity.vector, dtype=float)
+        vel = [(zero, zero)] + [None] * (n - 1)
+        acc = [(ca.SX(ca.DM(-gravity[:3])), ca.SX(ca.DM(-gravity[3:])))] + [None] * (n - 1)
+        forces = [None] * n
+        for i, joint in enumerate(joints[1:], start=1):
+            placement = local[i]
+            vj, aj = _joint_motion(joint, v[joint.vs]), _joint_motion(joint, a[joint.vs])
+            vp = _motion_inverse(placement, vel[joint.parent])
+            vi = (vp[0] + vj[0], vp[1] + vj[1])
+            ap = _motion_inverse(placement, acc[joint.parent])
+            cross = _motion_cross(vi, vj)
+            ai = (ap[0] + aj[0] + cross[0], ap[1] + aj[1] + cross[1])
+            vel[i], acc[i] = vi, ai
+            inertia = (joint.mass, joint.lever, joint.inertia)
+            fi = _inertia_times(inertia, ai)
+            fc = _force_cross(vi, _inertia_times(inertia, vi))
+            fi = (fi[0] + fc[0], fi[1] + fc[1])
+            if external[i] is not None:
+                fi = (fi[0] - external[i][0], fi[1] - external[i][1])
+            forces[i] = fi
+        tau = [None] * self.nv
+        for i in range(n - 1, 0, -1):
+            joint = joints[i]
+            fi = forces[i]
+            for k, value in zip(range(joint.vs.start, joint.vs.stop), _joint_force(joint, fi)):
+                tau[k] = value
+            parent = joint.parent
+            if parent > 0:
+                fp = _force_act(local[i], fi)
+                forces[parent] = (forces[parent][0] + fp[0], forces[parent][1] + fp[1])
+        return ca.densify(ca.vertcat(*tau))
+
+    def _world_rotation(self, i, local, world_rot):
+        """World rotation of joint frame ``i`` (memoized in ``world_rot``)."""
+        if world_rot[i] is None:
+            parent = self._joints[i].parent
+            world_rot[i] = self._world_rotation(parent, local, world_rot) @ local[i][0]
+        return world_rot[i]
+
+    def rnea_world(self, q, v, a, f_ext=None):
+        """:meth:`rnea` computed with every quantity in the world frame (the same values;
+        a larger graph, kept as a second derivation for the tests)."""
         v, a = _vector(v, self.nv, "v"), _vector(a, self.nv, "a")
         placements = self.forward_kinematics(q)
         subspaces = self._subspaces(placements)
