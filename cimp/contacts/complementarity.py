@@ -221,25 +221,24 @@ class ComplementarityContact(ContactModel):
         for frame in robot.contact_frames:
             P, F = np.asarray(positions[frame]), np.asarray(forces[frame])
             nk = P.shape[0]
-            gaps = np.array([[float(fn(P[k])[0]) for k in range(nk)] for _, fn in surf])
-            inside = np.array(
-                [[float(np.min(np.array(fn(P[k])[3]))) >= 0 for k in range(nk)] for _, fn in surf]
-            )
+            # every surface's functions evaluated at all knots at once (columns)
+            at = [_at_knots(fn, P) for _, fn in surf]
+            gaps = np.array([gap for gap, _, _, _ in at])
+            inside = np.array([np.min(reg, axis=1) >= 0 for _, _, _, reg in at])
             # Each knot's force goes to the nearest surface whose region contains the point.
             score = np.where(inside, np.abs(gaps), np.inf)
             owner = np.argmin(score, axis=0)
-            for si, (s, fn) in enumerate(surf):
+            for si, (s, _) in enumerate(surf):
+                _, n, T, _ = at[si]
                 dims = 1 + (len(robot.meta.contact_axes) - 1)
                 lam = np.zeros((nk, dims))
-                for k in range(nk):
-                    if owner[k] == si and np.isfinite(score[si, k]):
-                        _, n, T, _ = fn(P[k])
-                        n, T = np.array(n).reshape(-1), np.array(T)
-                        lam[k, 0] = max(F[k] @ n / mg, 0.0)
-                        lam[k, 1:] = T.T @ F[k] / mg
+                mine = (owner == si) & np.isfinite(score[si])
+                lam[:, 0] = np.maximum(np.einsum("kj,kj->k", F, n) / mg, 0.0)
+                lam[:, 1:] = np.einsum("kjt,kj->kt", T, F) / mg
+                lam[~mine] = 0.0
                 out[f"force[{frame}@{s.name}]"] = lam
             for so, fn in sol:
-                d = np.array([np.array(fn(P[k])).reshape(-1) for k in range(nk)])
+                d = np.array(fn(P.T)).T.reshape(nk, -1)
                 alpha = np.zeros_like(d)
                 alpha[np.arange(nk), np.argmax(d, axis=1)] = 1.0
                 out[f"clearance[{frame}@{so.name}]"] = alpha
@@ -259,11 +258,20 @@ class ComplementarityContact(ContactModel):
             names = [""] * nk
             for s, fn in surf:
                 lam = values[f"force[{frame}@{s.name}]"]
+                _, n, T, _ = _at_knots(fn, P)
+                F += mg * (lam[:, :1] * n + np.einsum("kjt,kt->kj", T, lam[:, 1:]))
                 for k in range(nk):
-                    _, n, T, _ = fn(P[k])
-                    f = mg * (lam[k, 0] * np.array(n).reshape(-1) + np.array(T) @ lam[k, 1:])
-                    F[k] += f
                     if lam[k, 0] * mg > max(best[k], 1e-12):
                         best[k], names[k] = lam[k, 0] * mg, s.name
             out[frame] = (F, names)
         return out
+
+
+def _at_knots(fn, P):
+    """A surface function ``fn(p) -> (gap, n, T, region)`` at every row of ``P`` (K, 3),
+    in one call over K columns: ``gap`` (K,), ``n`` (K, 3), ``T`` (K, 3, n_t), ``region``
+    (K, m)."""
+    nk = P.shape[0]
+    gap, n, T, reg = (np.array(o) for o in fn(np.asarray(P, float).T))
+    T = T.reshape(3, nk, -1).transpose(1, 0, 2) if T.size else np.zeros((nk, 3, 0))
+    return gap.reshape(-1), n.T, T, reg.T

@@ -80,8 +80,9 @@ def _entries() -> dict[str, dict[str, PluginEntry]]:
     source = _source_checkout_entries()
     for e in source:
         table.setdefault(e.group, {})[e.name] = e
+    installed = metadata.entry_points()  # one scan of the installed distributions
     for group in GROUPS:
-        for ep in metadata.entry_points(group=f"cimp.{group}"):
+        for ep in installed.select(group=f"cimp.{group}"):
             dist = ep.dist.name if ep.dist is not None else "?"
             if source and dist == "cimp":
                 continue

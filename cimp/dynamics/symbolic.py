@@ -13,6 +13,7 @@ import threading
 import time
 
 import casadi as ca
+import numpy as np
 
 from cimp.dynamics.spatial import SymbolicModel
 
@@ -66,4 +67,12 @@ class SymbolicRobot:
         self.integrate_fn = ca.Function(
             "integrate", [q, dv], [m.integrate(q, dv)], ["q", "dv"], ["q_next"]
         )
+        self.frames = list(robot.contact_frames)
         self.build_time = time.perf_counter() - t0
+
+    def contact_tracks(self, q) -> dict:
+        """Positions of every contact frame at the configurations ``q`` (K, nq), one
+        evaluation of :attr:`contact_points` over all K columns: ``{frame: (K, 3)}``."""
+        q = np.atleast_2d(np.asarray(q, float))
+        pts = np.array(self.contact_points(q.T)).reshape(3, q.shape[0], len(self.frames))
+        return {f: pts[:, :, i].T.copy() for i, f in enumerate(self.frames)}

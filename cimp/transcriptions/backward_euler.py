@@ -317,8 +317,7 @@ class BackwardEulerProblem(Problem):
         q = vals["q"]
         v = vals["v"]
         tau = vals["tau"] if "tau" in vals else np.full((self.N + 1, robot.nu), np.nan)
-        pts = np.array([np.array(self.sym.contact_points(q[k])) for k in range(self.N + 1)])
-        positions = {f: pts[:, :, i] for i, f in enumerate(robot.contact_frames)}
+        positions = self.sym.contact_tracks(q)
         from cimp.core.plan import ContactTrack
 
         contacts = {}
