@@ -340,3 +340,40 @@ def test_an_initial_state_violating_the_left_out_rows_is_refused():
     with pytest.raises(ConfigError, match=r"gap\[foot@ground\]"):
         prob.params(inside, eps=1e-3)
     assert prob.params(task, eps=1e-3) is not None  # the task's own start is accepted
+
+
+@pytest.mark.parametrize("preset", ["hyl-step10", "hyl-jump"])
+def test_batched_contact_guess_and_extract_equal_a_knot_by_knot_evaluation(preset):
+    """The contact model evaluates its surface functions over all knots in one call; a
+    knot-by-knot loop over the same functions gives the same surface forces and world
+    forces (the stance surface and its normal and tangents per knot)."""
+    from cimp.core.config import load
+
+    s = load(preset)
+    robot, terrain = s.robot, s.terrain
+    contact = s.pipeline.phases[-1].contact
+    surf, _ = data = contact.create_data(robot, terrain)
+    rng = np.random.default_rng(3)
+    nk = 9
+    frame = robot.contact_frames[0]
+    positions = {frame: rng.normal(scale=0.1, size=(nk, 3)) + [0.1, 0.0, 0.05]}
+    forces = {frame: rng.normal(scale=100.0, size=(nk, 3)) + [0.0, 0.0, 200.0]}
+    values = contact.guess(None, robot, terrain, forces, positions, data=data)
+    mg = robot.weight
+    total = np.zeros((nk, 3))
+    assigned = np.zeros(nk, int)
+    for s_, fn in surf:
+        lam = values[f"force[{frame}@{s_.name}]"]
+        for k in range(nk):
+            gap, n, T, _ = (np.array(o) for o in fn(positions[frame][k]))
+            if lam[k].any():  # the owning surface: the force's components on its axes
+                assigned[k] += 1
+                np.testing.assert_allclose(
+                    lam[k, 0], max(forces[frame][k] @ n.reshape(-1) / mg, 0), atol=1e-12
+                )
+                np.testing.assert_allclose(lam[k, 1:], T.T @ forces[frame][k] / mg, atol=1e-12)
+            total[k] += mg * (lam[k, 0] * n.reshape(-1) + T @ lam[k, 1:])
+    assert assigned.max() <= 1 and assigned.sum() > 0
+    extracted, names = contact.extract(values, robot, terrain, positions, data=data)[frame]
+    np.testing.assert_allclose(extracted, total, atol=1e-9)
+    assert len(names) == nk
