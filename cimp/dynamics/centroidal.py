@@ -107,8 +107,8 @@ class CentroidalDynamics(DynamicsModel):
         if lin:
             out.append(Defect("com_position", x["com"] - sym.com(x["q"])[lin]))
         if ang:
-            A = sym.centroidal_map(x["q"])
-            out.append(Defect("angular_map", x["ang_mom"] - (A[3:, :] @ u["v"])[ang]))
+            h = sym.centroidal_momentum(x["q"], u["v"])
+            out.append(Defect("angular_map", x["ang_mom"] - h[3:][ang]))
         return out
 
     def knot_defects(self, robot, x):

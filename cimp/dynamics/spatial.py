@@ -626,7 +626,35 @@ class SymbolicModel:
 
     def com(self, q):
         """Centre of mass (3,) of the whole robot, world frame."""
-        return self._com(self.forward_kinematics(q))
+        q = _vector(q, self.nq, "q")
+        return self._first_moment(self._local_placements(q)) / self._total_mass
+
+    def _local_placements(self, q):
+        """Placement ``(R, p)`` of every joint frame in its parent joint frame."""
+        return [None] + [compose(j.placement, j.transform(q[j.qs])) for j in self._joints[1:]]
+
+    def _subtree_masses(self):
+        masses = [j.mass if j is not None else 0.0 for j in self._joints]
+        for i in range(len(self._joints) - 1, 0, -1):
+            masses[self._joints[i].parent] += masses[i]
+        return masses
+
+    def _first_moment(self, local):
+        """``sum_i m_i c_i`` (3,) in world axes, accumulated from the leaves in the joint
+        frames (each subtree's moment moved once into its parent's frame)."""
+        joints, n = self._joints, len(self._joints)
+        subtree = self._subtree_masses()
+        moment = [None] + [ca.SX(j.mass * j.lever) for j in joints[1:]]
+        total = ca.SX.zeros(3)
+        for i in range(n - 1, 0, -1):
+            r, p = local[i]
+            moved = r @ moment[i] + subtree[i] * p
+            parent = joints[i].parent
+            if parent > 0:
+                moment[parent] = moment[parent] + moved
+            else:
+                total = total + moved
+        return total
 
     def _com(self, placements):
         total = ca.SX.zeros(3)
@@ -650,8 +678,35 @@ class SymbolicModel:
         return ca.densify(ca.vertcat(lin, ang - skew(self._com(placements)) @ lin))
 
     def centroidal_momentum(self, q, v):
-        """Centroidal momentum ``[linear; angular]`` (6,) about the CoM, world axes."""
-        return self.centroidal_map(q) @ _vector(v, self.nv, "v")
+        """Centroidal momentum ``[linear; angular]`` (6,) about the CoM, world axes
+        (``centroidal_map(q) @ v``).
+
+        Computed without the map: body velocities by the joint-frame recursion of
+        :meth:`rnea`, each body's momentum ``I_i v_i`` with its constant inertia, summed
+        from the leaves into the world, then moved to the centre of mass. The graph, and
+        above all its second derivatives, are a fraction of those of the map times ``v``.
+        """
+        q, v = _vector(q, self.nq, "q"), _vector(v, self.nv, "v")
+        joints, n = self._joints, len(self._joints)
+        local = self._local_placements(q)
+        zero = ca.SX.zeros(3)
+        vel = [(zero, zero)] + [None] * (n - 1)
+        momentum = [None] * n
+        for i, joint in enumerate(joints[1:], start=1):
+            vp = _motion_inverse(local[i], vel[joint.parent])
+            vj = _joint_motion(joint, v[joint.vs])
+            vel[i] = (vp[0] + vj[0], vp[1] + vj[1])
+            momentum[i] = _inertia_times((joint.mass, joint.lever, joint.inertia), vel[i])
+        lin, ang = zero, zero
+        for i in range(n - 1, 0, -1):
+            moved = _force_act(local[i], momentum[i])
+            parent = joints[i].parent
+            if parent > 0:
+                momentum[parent] = (momentum[parent][0] + moved[0], momentum[parent][1] + moved[1])
+            else:
+                lin, ang = lin + moved[0], ang + moved[1]
+        com = self._first_moment(local) / self._total_mass
+        return ca.densify(ca.vertcat(lin, ang - ca.cross(com, lin)))
 
     # ----------------------------------------------------------------- configuration space
 

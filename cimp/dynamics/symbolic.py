@@ -37,6 +37,7 @@ class SymbolicRobot:
     Attributes (casadi.Function): ``rnea(q, v, a, f) -> tau`` where ``f`` stacks the
     world forces (3 per contact frame, in ``robot.contact_frames`` order);
     ``contact_points(q) -> p`` (3, n_contacts); ``com(q)``; ``centroidal_map(q)`` (6, nv);
+    ``centroidal_momentum(q, v)`` (6,: ``centroidal_map(q) @ v``, a smaller graph);
     ``trunk_height(q)``; ``difference_fn(q0, q1)``; ``integrate_fn(q, dv)``.
     """
 
@@ -57,6 +58,9 @@ class SymbolicRobot:
         self.com = ca.Function("com", [q], [m.com(q)], ["q"], ["com"])
         self.centroidal_map = ca.Function(
             "centroidal_map", [q], [m.centroidal_map(q)], ["q"], ["A"]
+        )
+        self.centroidal_momentum = ca.Function(
+            "centroidal_momentum", [q, v], [m.centroidal_momentum(q, v)], ["q", "v"], ["h"]
         )
         self.trunk_height = ca.Function(
             "trunk_height", [q], [m.frame_placement(q, robot.meta.trunk_frame)[1][2]], ["q"], ["w"]
