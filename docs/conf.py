@@ -15,6 +15,7 @@ an undefined name fails the ``-W`` build.
 from __future__ import annotations
 
 import json
+import statistics
 import sys
 from pathlib import Path
 
@@ -139,6 +140,7 @@ def _table1_figures(table1: dict) -> dict[str, str]:
     for task, recipes in table1["table"].items():
         for recipe, row in recipes.items():
             out[f"t1_{task}_{recipe}_cost"] = f"{row['cost_reduction'][0]:.1f} %"
+            out[f"t1_{task}_{recipe}_time"] = f"{row['time_reduction'][0]:.1f} %"
             out[f"t1_{task}_{recipe}_top"] = f"{row['on_step_top']}/{row['goals']}"
     its = [
         r["iterations"]
@@ -279,7 +281,52 @@ def closed_loop_figures() -> dict[str, str]:
     return out
 
 
-myst_substitutions = {**figures(), **closed_loop_figures()}
+def graph_figures() -> dict[str, str]:
+    """HyQ's time split (``hyq-jump.json``), the full-table worker pairs
+    (``table1-workers-full.json``) and the contention run (``contention.json``)."""
+    hyq = _read("hyq-jump.json")
+    runs = hyq["runs"]
+    med = lambda key: statistics.median(r[key] for r in runs)  # noqa: E731
+    out = {
+        "hyq_robot_load": f"{hyq['robot_load']:.1f} s",
+        "hyq_symbolic": f"{hyq['symbolic_robot']:.1f} s",
+        "hyq_nlp_build": f"{hyq['nlp_build']:.1f} s",
+        "hyq_solver_build": f"{hyq['solver_build']:.1f} s",
+        "hyq_solves": _seconds([r["wall"] for r in runs]),
+        "hyq_solve_median": f"{hyq['solve_median']:.1f} s",
+        "hyq_iterations": "/".join(sorted({str(r["iterations"]) for r in runs})),
+        "hyq_hessian": f"{med('nlp_hess_l'):.1f} s",
+        "hyq_jacobian": f"{med('nlp_jac_g'):.1f} s",
+        "hyq_other": f"{med('other'):.1f} s",
+        "hyq_other_share": f"{100 * med('other') / hyq['solve_median']:.0f} %",
+        "hyq_factorization": f"{1000 * med('other') / runs[0]['iterations']:.0f} ms",
+    }
+    pairs = [p for p in _read("table1-workers-full.json")["pairs"] if p["note"].startswith("clean")]
+    last = pairs[-1]
+    w1, w2 = last["summed_solve_s"]["workers_1"], last["summed_solve_s"]["workers_2"]
+    out.update(
+        {
+            "t1w_pairs": ", ".join(
+                f"{p['workers_1_wall_s']:.0f} s and {p['workers_2_wall_s']:.0f} s "
+                f"({p['speedup']:.2f}x)"
+                for p in pairs
+            ),
+            "t1w_inflation": "-".join(
+                f"{v:.2f}" for v in sorted({round(p["job_inflation"], 2) for p in pairs})
+            ),
+            "t1w_summed": f"{w2:.0f} s against {w1:.0f} s",
+            "t1w_half_solve": f"{w2 / 2:.0f} s",
+            "t1w_half_rest": f"{(last['workers_1_wall_s'] - w1) / 2:.0f} s",
+            "t1w_wall": f"{last['workers_2_wall_s']:.0f} s",
+        }
+    )
+    con = _read("contention.json")
+    for kind in ("plain", "dask"):
+        out[f"contention_{kind}"] = " and ".join(f"{r['inflation']:.2f}x" for r in con[kind])
+    return out
+
+
+myst_substitutions = {**figures(), **closed_loop_figures(), **graph_figures()}
 
 
 def setup(app):

@@ -151,6 +151,22 @@ _TYPED_TIME = re.compile(
 )
 
 
+def test_every_substitution_a_page_uses_is_defined():
+    """A ``{{ name }}`` the pages use is computed by docs/conf.py from the result files (a
+    misspelt name would render as the raw braces)."""
+    import runpy
+
+    subs = runpy.run_path(str(ROOT / "docs" / "conf.py"))["myst_substitutions"]
+    used = {
+        (page.name, m[1])
+        for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+        for m in re.finditer(r"\{\{\s*(\w+)\s*\}\}", page.read_text())
+    }
+    assert used, "no page uses a substitution"
+    missing = sorted(f"{page}: {name}" for page, name in used if name not in subs)
+    assert not missing, missing
+
+
 def test_no_measured_time_is_typed_in_the_docs():
     """Measured times are MyST substitutions computed from benchmarks/results (see
     benchmarks/README.md), never typed: typed copies drift apart from page to page."""
