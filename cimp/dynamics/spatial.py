@@ -496,10 +496,8 @@ class SymbolicModel:
         q = _vector(q, self.nq, "q")
         v, a = _vector(v, self.nv, "v"), _vector(a, self.nv, "a")
         joints, n = self._joints, len(self._joints)
-        local = [None] * n  # (R, p): joint frame i in its parent joint frame
+        local = self._local_placements(q)
         world_rot = [ca.SX.eye(3)] + [None] * (n - 1)  # only what external forces need
-        for i, joint in enumerate(joints[1:], start=1):
-            local[i] = compose(joint.placement, joint.transform(q[joint.qs]))
         external = [None] * n
         for name, force in (f_ext or {}).items():
             frame = self._frame(name)
