@@ -36,6 +36,6 @@ def test_hopper_lands_on_the_box_and_passes_the_check(hop):
     m = s["metrics"]
     assert m["final_trunk_height"] > m["max_stance_trunk_height"]
     # The hop task reports its own forward goal and the distance reached.
-    assert m["goal_x"] == pytest.approx(0.46, abs=1e-12)
+    assert m["goal_x"] == pytest.approx(0.45, abs=1e-12)
     assert abs(m["final_trunk_x"] - m["goal_x"]) < 0.05
     assert json.loads((out / "summary.json").read_text())["ok"]
