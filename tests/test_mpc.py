@@ -338,3 +338,28 @@ def test_a_refused_measured_state_is_a_failed_replan_not_a_crash(mujoco, short_j
     )
     assert res.replans and all(r.status == "refused" and not r.applied for r in res.replans)
     assert len(res.applied) == 1  # the nominal plan only
+
+
+def test_a_measured_joint_past_its_stop_is_put_back_on_its_limit():
+    """MuJoCo's joint stops are soft: a measured knee 1e-5 rad past its limit becomes the
+    limit itself (the replan's knot 0 is this state and the check holds knots to the
+    limits), and a foot below the ground is still lifted out; joints within their limits
+    are untouched."""
+    from cimp.core.config import build
+    from cimp.mpc.loop import measured_state
+
+    robot = build("robots", {"kind": "hyl"}, "robot")
+    terrain = build("terrains", {"kind": "flat"}, "terrain").geometry()
+    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    q = np.array(robot.nominal_q, float)
+    knee = robot.nq - 1
+    q[knee] = hi[knee] + 1e-5
+    q[robot.meta.base_height_index] -= 0.01  # the foot 1 cm into the ground
+    q_adm, v_adm = measured_state(robot, q, np.zeros(robot.nv), terrain)
+    assert q_adm[knee] == hi[knee]
+    assert np.all(q_adm >= lo) and np.all(q_adm <= hi)
+    foot = robot.frame_position(q_adm, robot.contact_frames[0])
+    assert -1e-9 <= foot[2] <= 1e-6
+    untouched = [i for i in range(robot.nq) if i not in (knee, robot.meta.base_height_index)]
+    np.testing.assert_array_equal(q_adm[untouched], q[untouched])
+    np.testing.assert_array_equal(v_adm, np.zeros(robot.nv))

@@ -167,12 +167,20 @@ def planners_for(data: dict, solver: dict | None = None) -> HorizonPlanners:
 
 
 def measured_state(robot, q, v, terrain) -> tuple[np.ndarray, np.ndarray]:
-    """The measured ``(q, v)`` made admissible for the planner: a contact point below the
-    exact terrain (MuJoCo's contacts are soft, the planner's gap rows hard) is lifted out
-    by raising the base along its vertical axis by the deepest penetration."""
+    """The measured ``(q, v)`` made admissible for the planner: coordinates a hair past
+    their position limits are put back on them (MuJoCo's joint stops are soft; the plan's
+    knot 0 is this state, and the check holds every knot to the limits), then a contact
+    point below the exact terrain (MuJoCo's contacts are soft, the planner's gap rows
+    hard) is lifted out by raising the base along its vertical axis by the deepest
+    penetration."""
     from cimp.core.geometry import terrain_distance
 
-    q = np.array(q, float)
+    model = robot.model
+    q = np.clip(
+        np.array(q, float),
+        np.asarray(model.lowerPositionLimit, float),
+        np.asarray(model.upperPositionLimit, float),
+    )
     depth = 0.0
     for f in robot.contact_frames:
         d, _, _ = terrain_distance(terrain, robot.frame_position(q, f))
