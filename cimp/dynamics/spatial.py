@@ -222,6 +222,11 @@ def se3_log(quat, trans):
 # no 6-vector stacking, and constant operands stay numbers the graph folds away.
 
 
+def _add(a, b):
+    """Sum of two ``(lin, ang)`` pairs."""
+    return a[0] + b[0], a[1] + b[1]
+
+
 def _motion_inverse(placement, m):
     """A motion ``(lin, ang)`` given in the parent frame, expressed in the child frame of
     ``placement = (R, p)``: ``(R^T (lin - p x ang), R^T ang)``."""
@@ -392,6 +397,10 @@ class SymbolicModel:
         self._joints = [None] + [_parse_joint(model, i) for i in range(1, model.njoints)]
         self._gravity = ca.DM(np.asarray(model.gravity.vector, dtype=float))
         self._total_mass = sum(j.mass for j in self._joints[1:])
+        #: mass of the subtree below each joint (index 0: the whole robot)
+        self._subtree_mass = [0.0] + [j.mass for j in self._joints[1:]]
+        for i in range(len(self._joints) - 1, 0, -1):
+            self._subtree_mass[self._joints[i].parent] += self._subtree_mass[i]
 
     # ----------------------------------------------------------------- kinematics
 
@@ -507,29 +516,21 @@ class SymbolicModel:
             force = _vector(force, 3, f"external force on {name!r}")
             fl = self._world_rotation(i, local, world_rot).T @ force
             wrench = (fl, ca.cross(ca.DM(frame.placement.translation), fl))
-            external[i] = (
-                wrench
-                if external[i] is None
-                else (external[i][0] + wrench[0], external[i][1] + wrench[1])
-            )
-        zero = ca.SX.zeros(3)
+            external[i] = wrench if external[i] is None else _add(external[i], wrench)
+        vel, joint_vel = self._velocities(local, v)
         gravity = np.asarray(self.model.gravity.vector, dtype=float)
-        vel = [(zero, zero)] + [None] * (n - 1)
         acc = [(ca.SX(ca.DM(-gravity[:3])), ca.SX(ca.DM(-gravity[3:])))] + [None] * (n - 1)
         forces = [None] * n
         for i, joint in enumerate(joints[1:], start=1):
-            placement = local[i]
-            vj, aj = _joint_motion(joint, v[joint.vs]), _joint_motion(joint, a[joint.vs])
-            vp = _motion_inverse(placement, vel[joint.parent])
-            vi = (vp[0] + vj[0], vp[1] + vj[1])
-            ap = _motion_inverse(placement, acc[joint.parent])
-            cross = _motion_cross(vi, vj)
-            ai = (ap[0] + aj[0] + cross[0], ap[1] + aj[1] + cross[1])
-            vel[i], acc[i] = vi, ai
+            vi = vel[i]
+            ap = _motion_inverse(local[i], acc[joint.parent])
+            acc[i] = _add(
+                _add(ap, _joint_motion(joint, a[joint.vs])), _motion_cross(vi, joint_vel[i])
+            )
             inertia = (joint.mass, joint.lever, joint.inertia)
-            fi = _inertia_times(inertia, ai)
-            fc = _force_cross(vi, _inertia_times(inertia, vi))
-            fi = (fi[0] + fc[0], fi[1] + fc[1])
+            fi = _add(
+                _inertia_times(inertia, acc[i]), _force_cross(vi, _inertia_times(inertia, vi))
+            )
             if external[i] is not None:
                 fi = (fi[0] - external[i][0], fi[1] - external[i][1])
             forces[i] = fi
@@ -539,11 +540,19 @@ class SymbolicModel:
             fi = forces[i]
             for k, value in zip(range(joint.vs.start, joint.vs.stop), _joint_force(joint, fi)):
                 tau[k] = value
-            parent = joint.parent
-            if parent > 0:
-                fp = _force_act(local[i], fi)
-                forces[parent] = (forces[parent][0] + fp[0], forces[parent][1] + fp[1])
+            if joint.parent > 0:
+                forces[joint.parent] = _add(forces[joint.parent], _force_act(local[i], fi))
         return ca.densify(ca.vertcat(*tau))
+
+    def _velocities(self, local, v):
+        """Spatial velocity ``(lin, ang)`` of every joint frame in its own frame, and each
+        joint's own ``S qd``, by the joint-frame recursion (index 0: the universe)."""
+        zero = ca.SX.zeros(3)
+        vel, joint_vel = [(zero, zero)] + [None] * (len(local) - 1), [None] * len(local)
+        for i, joint in enumerate(self._joints[1:], start=1):
+            joint_vel[i] = _joint_motion(joint, v[joint.vs])
+            vel[i] = _add(_motion_inverse(local[i], vel[joint.parent]), joint_vel[i])
+        return vel, joint_vel
 
     def _world_rotation(self, i, local, world_rot):
         """World rotation of joint frame ``i`` (memoized in ``world_rot``)."""
@@ -631,17 +640,11 @@ class SymbolicModel:
         """Placement ``(R, p)`` of every joint frame in its parent joint frame."""
         return [None] + [compose(j.placement, j.transform(q[j.qs])) for j in self._joints[1:]]
 
-    def _subtree_masses(self):
-        masses = [j.mass if j is not None else 0.0 for j in self._joints]
-        for i in range(len(self._joints) - 1, 0, -1):
-            masses[self._joints[i].parent] += masses[i]
-        return masses
-
     def _first_moment(self, local):
         """``sum_i m_i c_i`` (3,) in world axes, accumulated from the leaves in the joint
         frames (each subtree's moment moved once into its parent's frame)."""
         joints, n = self._joints, len(self._joints)
-        subtree = self._subtree_masses()
+        subtree = self._subtree_mass
         moment = [None] + [ca.SX(j.mass * j.lever) for j in joints[1:]]
         total = ca.SX.zeros(3)
         for i in range(n - 1, 0, -1):
@@ -687,22 +690,20 @@ class SymbolicModel:
         q, v = _vector(q, self.nq, "q"), _vector(v, self.nv, "v")
         joints, n = self._joints, len(self._joints)
         local = self._local_placements(q)
-        zero = ca.SX.zeros(3)
-        vel = [(zero, zero)] + [None] * (n - 1)
-        momentum = [None] * n
-        for i, joint in enumerate(joints[1:], start=1):
-            vp = _motion_inverse(local[i], vel[joint.parent])
-            vj = _joint_motion(joint, v[joint.vs])
-            vel[i] = (vp[0] + vj[0], vp[1] + vj[1])
-            momentum[i] = _inertia_times((joint.mass, joint.lever, joint.inertia), vel[i])
-        lin, ang = zero, zero
+        vel, _ = self._velocities(local, v)
+        momentum = [None] + [
+            _inertia_times((j.mass, j.lever, j.inertia), vel[i])
+            for i, j in enumerate(joints[1:], start=1)
+        ]
+        total = (ca.SX.zeros(3), ca.SX.zeros(3))
         for i in range(n - 1, 0, -1):
             moved = _force_act(local[i], momentum[i])
             parent = joints[i].parent
             if parent > 0:
-                momentum[parent] = (momentum[parent][0] + moved[0], momentum[parent][1] + moved[1])
+                momentum[parent] = _add(momentum[parent], moved)
             else:
-                lin, ang = lin + moved[0], ang + moved[1]
+                total = _add(total, moved)
+        lin, ang = total
         com = self._first_moment(local) / self._total_mass
         return ca.densify(ca.vertcat(lin, ang - ca.cross(com, lin)))
 
