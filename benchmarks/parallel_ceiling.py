@@ -61,37 +61,66 @@ def _table1_job(pair):
     }
 
 
-def table1_workload() -> dict:
-    """The Table I quick workload serially, on a 2-process pool and on a 2-worker cimp
-    Dask cluster (see the module docstring)."""
+#: Dask's periodic work switched off or slowed: the worker's statistical profiler (100 Hz),
+#: every server's event-loop tick (50 Hz), the system monitor (2 Hz), the nanny's memory
+#: monitor (10 Hz)
+QUIET = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
+def table1_workload(rounds: int = 1) -> dict:
+    """The Table I quick workload serially, on a 2-process pool and on 2-worker cimp
+    Dask clusters (as shipped, and with :data:`QUIET`), ``rounds`` times in rotation (see
+    the module docstring); each setting's figures are medians over the rounds."""
     from cimp.sweep.cluster import local_cluster
 
     pairs = _table1_groups()
+    hows = ("serial", "process-pool", "cimp-dask", "cimp-dask-quiet")
+    runs: dict = {how: [] for how in hows}
+    for _ in range(rounds):
+        for how in hows:
+            t = time.perf_counter()
+            if how == "serial":
+                jobs = [_table1_job(p) for p in pairs]
+            elif how == "process-pool":
+                with mp.get_context("spawn").Pool(2) as pool:
+                    jobs = list(pool.imap(_table1_job, pairs, chunksize=1))
+            else:
+                quiet = QUIET if how.endswith("quiet") else None
+                with local_cluster(2, dashboard=False, settings=quiet) as client:
+                    jobs = client.gather(client.map(_table1_job, pairs, pure=False))
+            runs[how].append(
+                {
+                    "wall_s": time.perf_counter() - t,
+                    "summed_job_s": sum(j["job_s"] for j in jobs),
+                    "summed_solve_s": sum(j["solve_s"] for j in jobs),
+                    "jobs": jobs,
+                }
+            )
+            print(f"  {how:<15} wall {runs[how][-1]['wall_s']:.1f} s", flush=True)
     out = {}
-    for how in ("serial", "process-pool", "cimp-dask"):
-        t = time.perf_counter()
-        if how == "serial":
-            jobs = [_table1_job(p) for p in pairs]
-        elif how == "process-pool":
-            with mp.get_context("spawn").Pool(2) as pool:
-                jobs = list(pool.imap(_table1_job, pairs, chunksize=1))
-        else:
-            with local_cluster(2, dashboard=False) as client:
-                jobs = client.gather(client.map(_table1_job, pairs, pure=False))
+    for how, rs in runs.items():
         out[how] = {
-            "wall_s": time.perf_counter() - t,
-            "summed_job_s": sum(j["job_s"] for j in jobs),
-            "summed_solve_s": sum(j["solve_s"] for j in jobs),
-            "jobs": jobs,
+            key: statistics.median(r[key] for r in rs)
+            for key in ("wall_s", "summed_job_s", "summed_solve_s")
         }
+        out[how]["rounds"] = rs
     base = out["serial"]
-    for how in ("process-pool", "cimp-dask"):
+    for how in hows[1:]:
         r = out[how]
         r["speedup"] = base["wall_s"] / r["wall_s"]
         r["job_inflation"] = r["summed_job_s"] / base["summed_job_s"]
-        r["same_iterations"] = [j["iterations"] for j in r["jobs"]] == [
-            j["iterations"] for j in base["jobs"]
+        r["speedups_per_round"] = [
+            s["wall_s"] / d["wall_s"] for s, d in zip(runs["serial"], r["rounds"])
         ]
+        r["same_iterations"] = all(
+            [j["iterations"] for j in d["jobs"]] == [j["iterations"] for j in s["jobs"]]
+            for s, d in zip(runs["serial"], r["rounds"])
+        )
     return out
 
 
@@ -115,6 +144,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--rounds", type=int, default=7)
     p.add_argument("--table1", action="store_true", help="also the Table I workload")
+    p.add_argument("--table1-rounds", type=int, default=1, help="rounds of the workload")
     p.add_argument("--out", default=None)
     a = p.parse_args()
     from cimp.bench.machine import cpu_counters, cpu_share, machine_info
@@ -144,7 +174,8 @@ def main() -> None:
         pr.join()
     out = {
         "command": "python benchmarks/parallel_ceiling.py "
-        f"--rounds {a.rounds}{' --table1' if a.table1 else ''}",
+        f"--rounds {a.rounds}"
+        + (f" --table1 --table1-rounds {a.table1_rounds}" if a.table1 else ""),
         "machine": machine_info(),
         "times_s": times,
         "median_s": {k: statistics.median(v) for k, v in times.items()},
@@ -163,7 +194,7 @@ def main() -> None:
         )
     if a.table1:
         cpu1 = cpu_counters()
-        out["table1"] = table1_workload()
+        out["table1"] = table1_workload(a.table1_rounds)
         out["table1"]["cpu_share"] = cpu_share(cpu1)
         for how, r in out["table1"].items():
             if how == "cpu_share":

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,13 +150,57 @@ def test_a_killed_worker_is_replaced_and_the_sweep_completes(jobs, tmp_path):
     assert len(rows) == len(more) and all(r["ok"] for r in rows), [r.get("error") for r in rows]
 
 
+def _parsed(value):
+    from dask.utils import parse_timedelta
+
+    return parse_timedelta(value) if isinstance(value, str) else value
+
+
+def _quiet_config() -> dict:
+    """The quieted settings as a worker process sees them."""
+    import dask
+
+    from cimp.sweep.cluster import QUIET_SETTINGS
+
+    return {k: _parsed(dask.config.get(k)) for k in QUIET_SETTINGS}
+
+
+def test_the_documented_worker_configuration_is_the_local_clusters():
+    """docs/sweeps.md's worker file sets what cimp's local clusters set on their workers."""
+    import re
+
+    import yaml
+
+    from cimp.sweep.cluster import DASK_SETTINGS
+
+    text = (Path(__file__).parents[1] / "docs" / "sweeps.md").read_text()
+    block = re.search(r"```yaml\n(distributed:.*?)```", text, re.S).group(1)
+
+    def flat(tree, prefix):
+        for key, value in tree.items():
+            if isinstance(value, dict):
+                yield from flat(value, f"{prefix}{key}.")
+            else:
+                yield f"{prefix}{key}", value
+
+    documented = dict(flat(yaml.safe_load(block), ""))
+    workers = {k: v for k, v in DASK_SETTINGS.items() if not k.startswith("distributed.scheduler")}
+    assert documented == workers
+
+
 def test_cimp_workers_run_without_the_nanny_malloc_trim_and_dask_defaults_are_named():
     """Dask's nanny default (MALLOC_TRIM_THRESHOLD_=65536, IPOPT solves 20-35 % slower) is
     flagged on a plain LocalCluster; cimp's clusters start without it, leave the driver's
     environment as it was and give a worker one job at a time."""
     from distributed import Client, LocalCluster
 
-    from cimp.sweep.cluster import TRIM_VARIABLE, kept_environment, local_cluster, warn_slow_workers
+    from cimp.sweep.cluster import (
+        QUIET_SETTINGS,
+        TRIM_VARIABLE,
+        kept_environment,
+        local_cluster,
+        warn_slow_workers,
+    )
 
     before = os.environ.get(TRIM_VARIABLE)
     said = []
@@ -176,6 +221,11 @@ def test_cimp_workers_run_without_the_nanny_malloc_trim_and_dask_defaults_are_na
     with local_cluster(1, dashboard=False) as client:
         assert warn_slow_workers(client, said.append) == []
         assert set(client.run(lambda: os.environ.get(TRIM_VARIABLE)).values()) == {None}
+        # the worker processes run with Dask's bookkeeping quieted (no profiler thread)
+        seen_by_workers = client.run(_quiet_config)
+        assert list(seen_by_workers.values()) == [
+            {k: _parsed(v) for k, v in QUIET_SETTINGS.items()}
+        ]
         # one job at a time per worker (worker-saturation 1.0): the others wait at the
         # scheduler, free for whichever worker finishes first
         futures = client.map(time.sleep, [0.5] * 3, pure=False)  # one batch, as cimp submits

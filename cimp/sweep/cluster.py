@@ -9,6 +9,16 @@ solve runs 20-35 % slower in such a worker than in a plain process (measured:
 that variable (:data:`DASK_SETTINGS`); :func:`warn_slow_workers` names the fix when a
 given cluster's workers have it (docs/sweeps.md shows the worker configuration).
 
+Dask's servers also wake up often for bookkeeping: a worker samples its threads' stacks
+100 times a second for the dashboard's profile, every server (scheduler, nanny, worker)
+ticks its event loop 50 times a second to detect blocking, the system monitor samples
+twice a second and a nanny polls its worker's memory ten times a second. An idle
+two-worker local cluster used 13 % of one core this way (driver 5 %, each worker 4 %); when
+both cores solve, that time and its interruptions come out of the solves. cimp's clusters
+switch the profiler off and slow the others (:data:`QUIET_SETTINGS`: idle 1.6 % of a core);
+on the quick Table I workload, jobs then took x1.12 of their serial time instead of x1.42
+(``python benchmarks/parallel_ceiling.py --table1 --table1-rounds 3``).
+
 A nanny also writes its worker environment into the ``os.environ`` of the process that
 starts it (a local cluster's driver), where every later cluster of that process would
 inherit it: :func:`local_cluster` restores the driver's environment after start-up.
@@ -28,9 +38,22 @@ TRIM_VARIABLE = "MALLOC_TRIM_THRESHOLD_"
 #: (``worker-saturation`` 1.0; Dask's 1.1 gives a single-threaded worker two jobs at once,
 #: so a long job can wait behind another while a second worker idles at the end of a sweep
 #: of few, uneven jobs such as Table I's)
+#: Dask's periodic bookkeeping switched off or slowed in cimp's clusters (see the module
+#: docstring): no statistical profiler (the dashboard's profile page stays empty),
+#: event-loop ticks every second (blocked-loop warnings are coarser), the system monitor
+#: every 5 s and the nanny's memory check every second (a worker over its memory limit is
+#: stopped up to a second later)
+QUIET_SETTINGS = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
 DASK_SETTINGS = {
     f"distributed.nanny.pre-spawn-environ.{TRIM_VARIABLE}": None,
     "distributed.scheduler.worker-saturation": 1.0,
+    **QUIET_SETTINGS,
 }
 
 
