@@ -301,28 +301,32 @@ def graph_figures() -> dict[str, str]:
         "hyq_other_share": f"{100 * med('other') / hyq['solve_median']:.0f} %",
         "hyq_factorization": f"{1000 * med('other') / runs[0]['iterations']:.0f} ms",
     }
-    pairs = [p for p in _read("table1-workers-full.json")["pairs"] if p["note"].startswith("clean")]
-    last = pairs[-1]
-    w1, w2 = last["summed_solve_s"]["workers_1"], last["summed_solve_s"]["workers_2"]
+    clean = [p for p in _read("table1-workers-full.json")["pairs"] if p["note"].startswith("clean")]
+    before = [p for p in clean if p.get("dask_bookkeeping", "default") == "default"]
+    pairs = [p for p in clean if p.get("dask_bookkeeping") == "quiet"]
+
+    def listed(ps):
+        return ", ".join(
+            f"{p['workers_1_wall_s']:.0f} s and {p['workers_2_wall_s']:.0f} s ({p['speedup']:.2f}x)"
+            for p in ps
+        )
+
+    def inflation(ps):
+        return "-".join(f"{v:.2f}" for v in sorted({round(p["job_inflation"], 2) for p in ps}))
+
     out.update(
         {
-            "t1w_pairs": ", ".join(
-                f"{p['workers_1_wall_s']:.0f} s and {p['workers_2_wall_s']:.0f} s "
-                f"({p['speedup']:.2f}x)"
-                for p in pairs
-            ),
-            "t1w_inflation": "-".join(
-                f"{v:.2f}" for v in sorted({round(p["job_inflation"], 2) for p in pairs})
-            ),
-            "t1w_summed": f"{w2:.0f} s against {w1:.0f} s",
-            "t1w_half_solve": f"{w2 / 2:.0f} s",
-            "t1w_half_rest": f"{(last['workers_1_wall_s'] - w1) / 2:.0f} s",
-            "t1w_wall": f"{last['workers_2_wall_s']:.0f} s",
+            "t1w_pairs": listed(pairs),
+            "t1w_inflation": inflation(pairs),
+            "t1w_speedup": f"{statistics.median(p['speedup'] for p in pairs):.2f}x",
+            "t1w_pairs_before": listed(before),
+            "t1w_inflation_before": inflation(before),
         }
     )
-    con = _read("contention.json")
-    for kind in ("plain", "dask"):
-        out[f"contention_{kind}"] = " and ".join(f"{r['inflation']:.2f}x" for r in con[kind])
+    pcq = _read("parallel_ceiling_quiet.json")
+    for key, how in (("pool", "process-pool"), ("dask", "cimp-dask"), ("quiet", "cimp-dask-quiet")):
+        out[f"pcq_{key}"] = f"x{pcq['table1'][how]['job_inflation']:.2f}"
+    out["pcq_spin"] = f"{pcq['inflation']['spin']:.2f}x"
     return out
 
 
