@@ -164,6 +164,10 @@ def _cmd_plan(args) -> int:
     with allow_unsafe_solver_options(args.allow_unsafe_solver_options):
         setup = parse(apply_overrides(data, list(args.set or [])), source=str(args.config))
     log = None if args.quiet else (lambda s: print(s, flush=True))
+    if args.out and not args.no_plot:
+        from cimp.analysis.plotting import prefetch
+
+        prefetch()  # matplotlib's import overlaps the solve
     outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
     s = outcome.summary
     cost = f"{s['cost']:.6g}" if s["cost"] is not None else "none"

@@ -8,6 +8,7 @@ forces as per-joint external forces, so agreement also tests the force conversio
 
 from __future__ import annotations
 
+import copy
 import json
 import pathlib
 
@@ -442,6 +443,24 @@ def test_plot_plan_writes_png(model, hyl, tmp_path):
     )
     out = plot_plan(_stance_flight_stance(), tmp_path / "step.png")
     assert out.is_file()
+    # two contact frames: the footfall diagram adds a row and 1.5 in of height (120 dpi)
+    two = copy.deepcopy(plan)
+    two.contacts["foot_b"] = copy.deepcopy(next(iter(plan.contacts.values())))
+    two.contact_sequence = []
+    gait = plot_plan(two, tmp_path / "gait.png", task=JumpTask(goal_height=0.7), robot=hyl)
+    assert plt.imread(gait).shape[0] == plt.imread(out).shape[0] + 180
+
+
+def test_prefetch_imports_matplotlib_in_the_background():
+    """`cimp plan` starts matplotlib's import before the solve (it overlaps the solve)."""
+    import sys
+
+    from cimp.analysis.plotting import prefetch
+
+    thread = prefetch()
+    thread.join(timeout=60)
+    assert not thread.is_alive() and thread.daemon
+    assert "matplotlib.figure" in sys.modules and "matplotlib.backends.backend_agg" in sys.modules
 
 
 def test_declared_surface_sets_the_normal_but_not_the_gap():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,28 @@ import numpy as np
 from cimp.analysis.sequence import contact_sequence
 from cimp.core.geometry import terrain_distance, terrain_height
 from cimp.core.plan import Plan
+
+
+def _import_matplotlib() -> None:
+    from matplotlib.backends import backend_agg  # noqa: F401
+    from matplotlib.figure import Figure  # noqa: F401
+
+
+def prefetch() -> threading.Thread:
+    """Import matplotlib in a background thread (about a second of Python) while the
+    caller builds and solves: casadi releases Python's lock while a solver runs, so the
+    import overlaps the solve on a second core and :func:`plot_plan` later finds it done.
+    Returns the (daemon) thread; a failed import is left for :func:`plot_plan` to report."""
+
+    def run():
+        try:
+            _import_matplotlib()
+        except Exception:  # plot_plan imports it again and raises there
+            pass
+
+    thread = threading.Thread(target=run, name="cimp-prefetch-matplotlib", daemon=True)
+    thread.start()
+    return thread
 
 
 def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
@@ -23,22 +46,18 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
     widened by h/2 on both sides; a robot with several contact frames gets a footfall
     (gait) diagram instead, one bar per frame over its stance intervals.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # a bare Figure on the Agg canvas with fixed margins: pyplot's import and the
+    # constrained layout cost about 0.2 s of the plot's 1.1 s, and `cimp plan` waits for it
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     t = np.asarray(plan.t, float)
     footfall = len(plan.contacts) > 1
     rows, ratios = (4, [3, 3, 3, 1.2]) if footfall else (3, [1, 1, 1])
-    fig, axes = plt.subplots(
-        rows,
-        1,
-        sharex=True,
-        figsize=(7.0, 7.5 + footfall * 1.5),
-        constrained_layout=True,
-        gridspec_kw={"height_ratios": ratios},
-    )
+    fig = Figure(figsize=(7.0, 7.5 + footfall * 1.5))
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, 1, sharex=True, gridspec_kw={"height_ratios": ratios})
+    fig.subplots_adjust(left=0.12, right=0.97, top=0.955, bottom=0.065, hspace=0.1)
     ax_task, ax_foot, ax_force = axes[:3]
     ax_gait = axes[3] if footfall else None
     axes = [ax_task, ax_foot, ax_force]
@@ -89,7 +108,6 @@ def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
