@@ -216,8 +216,15 @@ def test_cimp_workers_run_without_the_nanny_malloc_trim_and_dask_defaults_are_na
         Client(cluster) as client,
     ):
         assert len(warn_slow_workers(client, said.append)) == 1
-    assert said and TRIM_VARIABLE in said[0] and "docs/sweeps.md" in said[0]
+    assert len(said) == 1 and TRIM_VARIABLE in said[0] and "docs/sweeps.md" in said[0]
+    assert "profiler" in said[0]
     assert os.environ.get(TRIM_VARIABLE) == before
+    # only the profiler left on: still named, and only that
+    with local_cluster(
+        1, dashboard=False, settings={"distributed.worker.profile.enabled": True}
+    ) as client:
+        assert len(warn_slow_workers(client, said.append)) == 1
+    assert "profiler" in said[1] and TRIM_VARIABLE not in said[1]
     with local_cluster(1, dashboard=False) as client:
         assert warn_slow_workers(client, said.append) == []
         assert set(client.run(lambda: os.environ.get(TRIM_VARIABLE)).values()) == {None}
@@ -234,7 +241,7 @@ def test_cimp_workers_run_without_the_nanny_malloc_trim_and_dask_defaults_are_na
             seen = max(seen, *(len(k) for k in client.processing().values()))
             time.sleep(0.05)
         assert seen == 1
-    assert os.environ.get(TRIM_VARIABLE) == before and len(said) == 1
+    assert os.environ.get(TRIM_VARIABLE) == before and len(said) == 2
 
 
 def test_a_solver_failure_is_a_row_not_a_crash(tmp_path):

@@ -7,7 +7,8 @@ small allocations of an IPOPT solve become system calls and page faults: the sam
 solve runs 20-35 % slower in such a worker than in a plain process (measured:
 ``python benchmarks/worker_env.py``). cimp's local clusters start their workers without
 that variable (:data:`DASK_SETTINGS`); :func:`warn_slow_workers` names the fix when a
-given cluster's workers have it (docs/sweeps.md shows the worker configuration).
+given cluster's workers have it or run Dask's profiler (below); docs/sweeps.md shows the
+worker configuration.
 
 Dask's servers also wake up often for bookkeeping: a worker samples its threads' stacks
 100 times a second for the dashboard's profile, every server (scheduler, nanny, worker)
@@ -99,22 +100,40 @@ def local_cluster(workers: int, *, dashboard: bool = True, settings: dict | None
             cluster.close()
 
 
-def _trim_setting():
-    return os.environ.get(TRIM_VARIABLE)
+def _worker_settings() -> dict:
+    """What a worker runs with, of what slows its solves (run on each worker)."""
+    import dask
+
+    return {
+        "trim": os.environ.get(TRIM_VARIABLE),
+        "profiler": bool(dask.config.get("distributed.worker.profile.enabled", True)),
+    }
 
 
 def warn_slow_workers(client, log=print) -> list[str]:
     """Log one warning if workers of ``client``'s cluster run with
-    ``MALLOC_TRIM_THRESHOLD_`` set; return the addresses of those workers."""
+    ``MALLOC_TRIM_THRESHOLD_`` set or with Dask's statistical profiler on; return the
+    addresses of those workers."""
     try:
-        found = client.run(_trim_setting)
+        found = client.run(_worker_settings)
     except Exception:  # a cluster that cannot run functions on its workers: nothing to say
         return []
-    slow = sorted(addr for addr, value in found.items() if value is not None)
-    if slow:
-        log(
-            f"warning: {len(slow)} of {len(found)} workers run with {TRIM_VARIABLE} set "
-            "(Dask's nanny default), which slows IPOPT solves by 20-35 %; start them with "
-            "the worker configuration of docs/sweeps.md ('Several machines')"
+    trim = sorted(a for a, v in found.items() if v["trim"] is not None)
+    profiler = sorted(a for a, v in found.items() if v["profiler"])
+    reasons = []
+    if trim:
+        reasons.append(
+            f"{len(trim)} of {len(found)} run with {TRIM_VARIABLE} set (Dask's nanny "
+            "default), which slows IPOPT solves by 20-35 %"
         )
-    return slow
+    if profiler:
+        reasons.append(
+            f"{len(profiler)} of {len(found)} run Dask's statistical profiler (100 samples "
+            "a second beside every solve)"
+        )
+    if reasons:
+        log(
+            f"warning: workers: {'; '.join(reasons)}; start them with the worker "
+            "configuration of docs/sweeps.md ('Several machines')"
+        )
+    return sorted(set(trim) | set(profiler))
