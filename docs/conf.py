@@ -327,6 +327,9 @@ def graph_figures() -> dict[str, str]:
     for key, how in (("pool", "process-pool"), ("dask", "cimp-dask"), ("quiet", "cimp-dask-quiet")):
         out[f"pcq_{key}"] = f"x{pcq['table1'][how]['job_inflation']:.2f}"
     out["pcq_spin"] = f"{pcq['inflation']['spin']:.2f}x"
+    idle = _read("dask_idle.json")["runs"]
+    out["idle_default"] = f"{idle['Dask defaults']['cpu']['total']:.0f} %"
+    out["idle_quiet"] = f"{idle['cimp (quieted)']['cpu']['total']:.0f} %"
     return out
 
 

@@ -14,9 +14,11 @@ Dask's servers also wake up often for bookkeeping: a worker samples its threads'
 100 times a second for the dashboard's profile, every server (scheduler, nanny, worker)
 ticks its event loop 50 times a second to detect blocking, the system monitor samples
 twice a second and a nanny polls its worker's memory ten times a second. An idle
-two-worker local cluster used 13 % of one core this way (driver 5 %, each worker 4 %); when
-both cores solve, that time and its interruptions come out of the solves. cimp's clusters
-switch the profiler off and slow the others (:data:`QUIET_SETTINGS`: idle 1.6 % of a core);
+two-worker local cluster used 10-13 % of one core this way, about a third in each worker
+and the rest in the driver (``python benchmarks/dask_idle.py``); casadi releases Python's
+lock while IPOPT runs, so when both cores solve, that time and its interruptions come out
+of the solves. cimp's clusters switch the profiler off and slow the others
+(:data:`QUIET_SETTINGS`: idle about 2 % of a core);
 on the quick Table I workload, jobs then took x1.12 of their serial time instead of x1.42
 (``python benchmarks/parallel_ceiling.py --table1 --table1-rounds 3``).
 
