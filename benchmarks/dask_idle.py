@@ -46,16 +46,13 @@ def idle_cpu(settings: dict, seconds: float) -> dict:
 
 def main() -> None:
     from cimp.bench.machine import machine_info
-    from cimp.sweep.cluster import QUIET_SETTINGS
+    from cimp.sweep.cluster import QUIET_SETTINGS, default_bookkeeping
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seconds", type=float, default=30.0)
     p.add_argument("--out", default=None)
     a = p.parse_args()
-    import dask
-    import distributed  # noqa: F401  (registers its configuration defaults)
-
-    defaults = {k: dask.config.get(k) for k in QUIET_SETTINGS}
+    defaults = default_bookkeeping()
     runs = {"cimp (quieted)": {}, "Dask defaults": defaults}
     for key, value in QUIET_SETTINGS.items():
         runs[f"defaults but {key}"] = {**defaults, key: value}

@@ -11,12 +11,14 @@ The ceiling of any two-worker speed-up is ``2 / inflation`` with ``inflation`` t
 together / alone time ratio.
 
 ``--table1`` measures the whole ``cimp bench table1 --quick --repeats 1`` workload (one
-job per task and recipe, longest first, as the benchmark submits them) three ways in one
-run: serially in one process, on a plain two-process pool (``multiprocessing``, no Dask),
-and on a two-worker cimp Dask cluster; it reports each one's wall time, the summed job and
-solve times, and the speed-ups.
+job per task and recipe, longest first, as the benchmark submits them) four ways,
+``--table1-rounds`` times in rotation: serially in one process, on a plain two-process
+pool (``multiprocessing``, no Dask), on a two-worker cimp Dask cluster that keeps Dask's
+bookkeeping, and on one as shipped (quieted); it reports each one's wall time, the summed
+job and solve times, and the speed-ups.
 
-Usage: ``python benchmarks/parallel_ceiling.py [--rounds 7] [--table1] [--out FILE]``
+Usage: ``python benchmarks/parallel_ceiling.py [--rounds 7] [--table1] [--table1-rounds 1]
+[--out FILE]``
 """
 
 from __future__ import annotations
@@ -61,22 +63,13 @@ def _table1_job(pair):
     }
 
 
-#: Dask's periodic work switched off or slowed: the worker's statistical profiler (100 Hz),
-#: every server's event-loop tick (50 Hz), the system monitor (2 Hz), the nanny's memory
-#: monitor (10 Hz)
-QUIET = {
-    "distributed.worker.profile.enabled": False,
-    "distributed.admin.tick.interval": "1s",
-    "distributed.admin.system-monitor.interval": "5s",
-    "distributed.worker.memory.monitor-interval": "1s",
-}
-
-
 def table1_workload(rounds: int = 1) -> dict:
     """The Table I quick workload serially, on a 2-process pool and on 2-worker cimp
-    Dask clusters (as shipped, and with :data:`QUIET`), ``rounds`` times in rotation (see
-    the module docstring); each setting's figures are medians over the rounds."""
-    from cimp.sweep.cluster import local_cluster
+    Dask clusters (``cimp-dask``: with Dask's own bookkeeping,
+    :func:`~cimp.sweep.cluster.default_bookkeeping`; ``cimp-dask-quiet``: as shipped, with
+    :data:`~cimp.sweep.cluster.QUIET_SETTINGS`), ``rounds`` times in rotation (see the
+    module docstring); each setting's figures are medians over the rounds."""
+    from cimp.sweep.cluster import default_bookkeeping, local_cluster
 
     pairs = _table1_groups()
     hows = ("serial", "process-pool", "cimp-dask", "cimp-dask-quiet")
@@ -90,8 +83,8 @@ def table1_workload(rounds: int = 1) -> dict:
                 with mp.get_context("spawn").Pool(2) as pool:
                     jobs = list(pool.imap(_table1_job, pairs, chunksize=1))
             else:
-                quiet = QUIET if how.endswith("quiet") else None
-                with local_cluster(2, dashboard=False, settings=quiet) as client:
+                kept = None if how.endswith("quiet") else default_bookkeeping()
+                with local_cluster(2, dashboard=False, settings=kept) as client:
                     jobs = client.gather(client.map(_table1_job, pairs, pure=False))
             runs[how].append(
                 {

@@ -35,12 +35,6 @@ from contextlib import contextmanager
 #: the glibc variable Dask's nanny sets in every worker by default
 TRIM_VARIABLE = "MALLOC_TRIM_THRESHOLD_"
 
-#: Dask configuration of cimp's clusters: workers are started without
-#: ``MALLOC_TRIM_THRESHOLD_`` (see the module docstring), and the scheduler sends a
-#: worker its next job of a batch (``client.map``) only when it is free
-#: (``worker-saturation`` 1.0; Dask's 1.1 gives a single-threaded worker two jobs at once,
-#: so a long job can wait behind another while a second worker idles at the end of a sweep
-#: of few, uneven jobs such as Table I's)
 #: Dask's periodic bookkeeping switched off or slowed in cimp's clusters (see the module
 #: docstring): no statistical profiler (the dashboard's profile page stays empty),
 #: event-loop ticks every second (blocked-loop warnings are coarser), the system monitor
@@ -53,11 +47,28 @@ QUIET_SETTINGS = {
     "distributed.worker.memory.monitor-interval": "1s",
 }
 
+#: Dask configuration of cimp's clusters: workers are started without
+#: ``MALLOC_TRIM_THRESHOLD_`` (see the module docstring), and the scheduler sends a
+#: worker its next job of a batch (``client.map``) only when it is free
+#: (``worker-saturation`` 1.0; Dask's 1.1 gives a single-threaded worker two jobs at once,
+#: so a long job can wait behind another while a second worker idles at the end of a sweep
+#: of few, uneven jobs such as Table I's); Dask's bookkeeping is quieted
+#: (:data:`QUIET_SETTINGS`)
 DASK_SETTINGS = {
     f"distributed.nanny.pre-spawn-environ.{TRIM_VARIABLE}": None,
     "distributed.scheduler.worker-saturation": 1.0,
     **QUIET_SETTINGS,
 }
+
+
+def default_bookkeeping() -> dict:
+    """The keys of :data:`QUIET_SETTINGS` as this process's Dask configuration has them
+    (Dask's defaults unless a configuration file sets them): passed as ``settings`` to
+    :func:`local_cluster`, a cluster that keeps Dask's bookkeeping (for comparisons)."""
+    import dask
+    import distributed  # noqa: F401  (registers its configuration defaults)
+
+    return {key: dask.config.get(key) for key in QUIET_SETTINGS}
 
 
 @contextmanager
