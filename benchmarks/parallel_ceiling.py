@@ -140,6 +140,8 @@ def main() -> None:
     p.add_argument("--table1-rounds", type=int, default=1, help="rounds of the workload")
     p.add_argument("--out", default=None)
     a = p.parse_args()
+    if a.rounds < 1 or a.table1_rounds < 1:
+        p.error("--rounds and --table1-rounds must be at least 1")
     from cimp.bench.machine import cpu_counters, cpu_share, machine_info
 
     cpu0 = cpu_counters()
