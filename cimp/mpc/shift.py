@@ -19,13 +19,16 @@ import numpy as np
 
 
 def _rows(block) -> dict[int | None, np.ndarray]:
-    """``knot -> entry indices`` (into the NLP vector) of every row of ``block``."""
+    """``knot -> entry indices`` (into the NLP vector) of every row of ``block``, in order;
+    a block may hold several rows per knot (e.g. one per segment between two knots)."""
     nk, dim = block.shape
     knots = block.knots if block.knots is not None else [None] * nk
-    return {
-        k: np.arange(block.rows.start + j * dim, block.rows.start + (j + 1) * dim)
-        for j, k in enumerate(knots)
-    }
+    out: dict[int | None, list[np.ndarray]] = {}
+    for j, k in enumerate(knots):
+        out.setdefault(k, []).append(
+            np.arange(block.rows.start + j * dim, block.rows.start + (j + 1) * dim)
+        )
+    return {k: np.concatenate(v) for k, v in out.items()}
 
 
 def _pairs(src_blocks, dst_blocks, shift: int):
@@ -41,7 +44,7 @@ def _pairs(src_blocks, dst_blocks, shift: int):
         i_src, i_dst = [], []
         for k, rows in dst.items():
             key = k + shift if knotted else k
-            if key in src:
+            if key in src and src[key].size == rows.size:
                 i_src.append(src[key])
                 i_dst.append(rows)
         if i_dst:
