@@ -133,6 +133,37 @@ def test_shift_maps_rows_by_knot_and_refuses_bad_sizes(short_jump):
         shift_iterate(src, x, np.zeros(src.nx), np.zeros(src.ng), dst, -1)
 
 
+def test_shift_moves_every_row_of_a_block_with_several_rows_per_knot():
+    """A block may hold several rows per knot (the clearance of each segment between two
+    knots): every one of them is shifted, variables and constraint multipliers alike (a
+    knot -> row map that kept one row per knot left the others at the guess, 0.34 scaled
+    units infeasible on the midpoint step plan's clearance rows)."""
+    from types import SimpleNamespace
+
+    from cimp.core.nlp import Block
+    from cimp.mpc.shift import shift_iterate
+
+    def nlp(n_knots):  # knots 1..n, two rows of dim 2 per knot, in a var and a con block
+        knots = [k for k in range(1, n_knots + 1) for _ in range(2)]
+        size = 2 * len(knots)
+        b = Block("between", slice(0, size), (len(knots), 2), knots, np.ones(size))
+        return SimpleNamespace(
+            nx=size,
+            ng=size,
+            x0=np.full(size, -1.0),
+            var_blocks={"between": b},
+            con_blocks={"between": b},
+        )
+
+    src, dst = nlp(5), nlp(3)
+    x = np.arange(src.nx, dtype=float)
+    out, lx, lg = shift_iterate(src, x, x + 100, x + 200, dst, 2)
+    # knot j of the new NLP is knot j + 2 of the old: both of its rows, in order
+    np.testing.assert_array_equal(out, x[8:20])
+    np.testing.assert_array_equal(lx, x[8:20] + 100)
+    np.testing.assert_array_equal(lg, x[8:20] + 200)
+
+
 def test_moving_start_accepts_a_velocity_and_drops_knot0_dynamics(short_jump):
     _, hp, plan = short_jump
     p = hp.get(plan.N - 3)
@@ -193,6 +224,49 @@ def test_short_closed_loop_run_applies_each_replan_after_its_latency(mujoco, sho
     checked = res.check_applied(hp.nominal_planner().model_path())
     assert checked["checked"] == len(applied) >= 1
     assert checked["passed"] == checked["checked"], checked["failures"]
+
+
+@pytest.mark.parametrize("switch", [True, False])
+def test_a_terrain_update_applies_the_stored_plan_of_the_new_map(mujoco, short_jump, switch):
+    """At the reveal the loop applies the revealed map's stored nominal plan at once (its
+    time 0 at 0, status ``library``, not counted as a replan's latency), and replans from
+    the next period on that map; with ``switch_on_reveal`` off the first action after the
+    update is a replan on the new map."""
+    from cimp.core.interpolate import _positions
+    from cimp.mpc.loop import MPCOptions, planners_for, run_mpc
+    from cimp.sim.simulate import SimOptions
+
+    data, hp, plan = short_jump
+    # a far step: the same jump is feasible on the new map, planned apart
+    spec = {"kind": "step", "params": {"height": 0.1, "edge_x": 1.0}}
+    res = run_mpc(
+        data,
+        hp.nominal_planner().model_path(),
+        options=MPCOptions(replan_until=0.2, switch_on_reveal=switch),
+        sim_options=SimOptions(settle=0.05),
+        nominal=plan,
+        revealed=(0.025, spec),  # at the first replan's time
+    )
+    stored = planners_for({**data, "terrain": spec}).nominal()
+    after = res.replans
+    assert len(after) >= 2 and all(r.terrain == "revealed" for r in after)
+    library = [r for r in res.replans if r.status == "library"]
+    assert res.summary()["library_switches"] == len(library)
+    assert len(res.latencies()) == len(res.replans) - len(library)
+    if not switch:
+        assert not library and after[0].iterations > 0
+        return
+    first = after[0]
+    assert library == [first] and first.applied and first.iterations == 0
+    assert first.t_apply - first.t_start <= 2e-3  # a lookup, one MuJoCo step
+    assert any(p is stored and t == 0.0 for t, p in res.applied)
+    assert after[1].t_start >= first.t_apply and after[1].status != "library"
+    # between the switch and the next application the reference is the stored plan's
+    i = int(np.searchsorted(res.sim.t, first.t_apply + 4e-3))
+    q_ref, _ = _positions(
+        stored, np.array([4e-3 * np.floor(res.sim.t[i] / 4e-3 + 1e-6)]), "trapezoid"
+    )
+    np.testing.assert_allclose(res.sim.q_ref[i], q_ref[0], atol=1e-9)
 
 
 def test_replans_keep_the_config_transcription():
@@ -256,6 +330,7 @@ def _args(**kw):
         period=0.025,
         replan_until=None,
         no_gif=True,
+        no_switch=False,
     )
     base.update(kw)
     return argparse.Namespace(**base)
@@ -363,3 +438,15 @@ def test_a_measured_joint_past_its_stop_is_put_back_on_its_limit():
     untouched = [i for i in range(robot.nq) if i not in (knee, robot.meta.base_height_index)]
     np.testing.assert_array_equal(q_adm[untouched], q[untouched])
     np.testing.assert_array_equal(v_adm, np.zeros(robot.nv))
+    # an actuated joint faster than its limit is put back on it; the base is untouched
+    act = robot.actuated_v_indices
+    vmax = robot.model.velocityLimit
+    v = np.zeros(robot.nv)
+    v[act[-1]] = -1.05 * vmax[act[-1]]
+    v[act[0]] = 0.5 * vmax[act[0]]
+    base = [i for i in range(robot.nv) if i not in act]
+    v[base] = 3.0
+    _, v_adm = measured_state(robot, robot.nominal_q, v, terrain)
+    assert v_adm[act[-1]] == -vmax[act[-1]]
+    assert v_adm[act[0]] == v[act[0]]
+    np.testing.assert_array_equal(v_adm[base], v[base])

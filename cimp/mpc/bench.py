@@ -88,9 +88,9 @@ def main(
                 "open_loop": run.open_success,
                 "closed_loop": run.closed_success,
                 "latencies": run.closed.latencies().tolist(),
-                "iterations": [r.iterations for r in run.closed.replans],
-                "replans": len(run.closed.replans),
-                "failed_replans": sum(1 for r in run.closed.replans if not r.applied),
+                "iterations": [r.iterations for r in run.closed.solves()],
+                "replans": len(run.closed.solves()),
+                "failed_replans": sum(1 for r in run.closed.solves() if not r.applied),
                 "closed_final_surface": run.closed.sim.metrics["final_foothold"],
                 "open_final_surface": run.open_loop.metrics["final_foothold"],
             }
@@ -116,7 +116,7 @@ def main(
                 m = evaluate(judged, model, res.sim, run.open_loop.metrics["options"]["gains"])
                 rec["ideal_closed_loop"] = bool(m["standing"])
                 rec["ideal_latencies"] = res.latencies().tolist()
-                rec["ideal_failed_replans"] = sum(1 for r in res.replans if not r.applied)
+                rec["ideal_failed_replans"] = sum(1 for r in res.solves() if not r.applied)
             done.append(rec)
             say(
                 f"{sc.name} sample {j}: magnitude {d['magnitude']:g} {sc.unit}: open loop "

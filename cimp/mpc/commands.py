@@ -42,7 +42,11 @@ def _cmd_mpc(args) -> int:
         scenario.check_magnitude(args.magnitude)
     require_mujoco()
     out = check_out(args.out, replace=False)
-    opts = MPCOptions(period=args.period, replan_until=args.replan_until)
+    opts = MPCOptions(
+        period=args.period,
+        replan_until=args.replan_until,
+        switch_on_reveal=not getattr(args, "no_switch", False),
+    )
     t0 = time.perf_counter()
     run = run_scenario(
         scenario,
@@ -157,6 +161,12 @@ def add_parsers(subparsers) -> None:
     )
     s.add_argument(
         "--replan-until", type=float, default=None, help="no replan starts after this time (s)"
+    )
+    s.add_argument(
+        "--no-switch",
+        action="store_true",
+        help="at a terrain update, replan at once instead of first applying the stored plan "
+        "of the new map",
     )
     s.add_argument("--no-gif", action="store_true", help="skip the animation")
     s.set_defaults(fn=_cmd_mpc)

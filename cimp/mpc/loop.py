@@ -46,8 +46,9 @@ import numpy as np
 from cimp.core.errors import CimpError, ConfigError, SolveFailed
 from cimp.mpc.shift import shift_iterate
 
-#: replan statuses that count as a solved replan
-SOLVED = ("success", "acceptable")
+#: replan statuses that count as a solved replan (``library``: the stored plan of a
+#: revealed map, applied at a terrain update)
+SOLVED = ("success", "acceptable", "library")
 
 
 @dataclass
@@ -66,6 +67,11 @@ class MPCOptions:
     slower or faster computer)."""
     solver: dict | None = None
     """Solver spec of the replans (``{kind, params}``); default :data:`REPLAN_SOLVER`."""
+    switch_on_reveal: bool = True
+    """At a terrain update, first apply the revealed map's stored nominal plan (a lookup,
+    its measured time the latency; status ``library``), then replan from the next period
+    on; False: the first action after the update is a replan (warm-started from that
+    plan)."""
 
 
 @dataclass
@@ -169,7 +175,10 @@ def planners_for(data: dict, solver: dict | None = None) -> HorizonPlanners:
 def measured_state(robot, q, v, terrain) -> tuple[np.ndarray, np.ndarray]:
     """The measured ``(q, v)`` made admissible for the planner: coordinates a hair past
     their position limits are put back on them (MuJoCo's joint stops are soft; the plan's
-    knot 0 is this state, and the check holds every knot to the limits), then a contact
+    knot 0 is this state, and the check holds every knot to the limits), actuated joint
+    speeds past their velocity limits likewise (the planned torques keep a joint within
+    them only at the knots: between knots, or after a disturbance, the executed joint may
+    pass them), then a contact
     point below the exact terrain (MuJoCo's contacts are soft, the planner's gap rows
     hard) is lifted out by raising the base along its vertical axis by the deepest
     penetration."""
@@ -181,13 +190,19 @@ def measured_state(robot, q, v, terrain) -> tuple[np.ndarray, np.ndarray]:
         np.asarray(model.lowerPositionLimit, float),
         np.asarray(model.upperPositionLimit, float),
     )
+    v = np.array(v, float)
+    act = list(robot.actuated_v_indices)
+    vmax = np.asarray(model.velocityLimit, float)[act]
+    limited = vmax > 0  # 0: no limit
+    idx = np.asarray(act)[limited]
+    v[idx] = np.clip(v[idx], -vmax[limited], vmax[limited])
     depth = 0.0
     for f in robot.contact_frames:
         d, _, _ = terrain_distance(terrain, robot.frame_position(q, f))
         depth = max(depth, -float(d))
     if depth > 0.0:
         q[robot.meta.base_height_index] += depth + 1e-7
-    return q, np.array(v, float)
+    return q, v
 
 
 @dataclass
@@ -217,19 +232,27 @@ class MPCResult:
                 failures.append({"t_start": float(t_start), "failed": report.failed()})
         return {"checked": checked, "passed": checked - len(failures), "failures": failures}
 
+    def solves(self) -> list[Replan]:
+        """The replans that solved an NLP (not the ``library`` switches of a terrain
+        update)."""
+        return [r for r in self.replans if r.status != "library"]
+
     def latencies(self) -> np.ndarray:
-        """Measured wall latency (s) of every replan."""
-        return np.array([r.latency for r in self.replans])
+        """Measured wall latency (s) of every replan that solved an NLP."""
+        return np.array([r.latency for r in self.solves()])
 
     def summary(self) -> dict:
-        """Replan counts and latency / iteration statistics (JSON-friendly)."""
+        """Replan counts and latency / iteration statistics (JSON-friendly; the
+        ``library`` switches are counted apart and are not in the statistics)."""
+        solves = self.solves()
         lat = self.latencies()
-        its = np.array([r.iterations for r in self.replans])
-        ok = [r for r in self.replans if r.status in SOLVED]
+        its = np.array([r.iterations for r in solves])
+        ok = [r for r in solves if r.status in SOLVED]
         return {
-            "replans": len(self.replans),
+            "replans": len(solves),
+            "library_switches": len(self.replans) - len(solves),
             "solved": len(ok),
-            "failed": len(self.replans) - len(ok),
+            "failed": len(solves) - len(ok),
             "latency_median": float(np.median(lat)) if len(lat) else None,
             "latency_p90": float(np.percentile(lat, 90)) if len(lat) else None,
             "latency_max": float(lat.max()) if len(lat) else None,
@@ -336,9 +359,35 @@ def run_mpc(
         ex.step_until(t_i)
         which = "revealed" if revealed is not None and t_i >= revealed[0] - 1e-9 else "map"
         if which == "revealed" and not switched:  # the map changed: start from its plan
+            t0 = time.perf_counter()
             plan_r, nlp_r = sources["revealed"]
             cur = {"plan": plan_r, "knot": 0, "nlp": nlp_r, "iterate": plan_r.iterate}
             switched = True
+            if opt.switch_on_reveal:  # apply the stored plan of the new map now
+                latency = time.perf_counter() - t0
+                t_apply = t_i + math.ceil(opt.latency_scale * latency / dt - 1e-9) * dt
+                ex.step_until(t_apply)
+                ex.set_reference(plan_r, 0.0)
+                applied.append((0.0, plan_r))
+                replans.append(
+                    Replan(
+                        t_start=float(t_i),
+                        t_apply=float(t_apply),
+                        knot=int(k),
+                        N=int(N - k),
+                        iterations=0,
+                        latency=float(latency),
+                        status="library",
+                        applied=True,
+                        cost=None,
+                        terrain=which,
+                    )
+                )
+                say(f"t = {t_i:.3f} s: terrain update, applied the stored plan of the new map")
+                k += k_period
+                while k * h < t_apply - 1e-9:
+                    k += k_period
+                continue
         p = planners[which].get(N - k)
         t0 = time.perf_counter()  # the latency counts the state read and the shift too
         q, v = measured_state(robot, *ex.state(), p.terrain.geometry())

@@ -176,27 +176,55 @@ SCENARIOS: dict[str, Scenario] = {
             overrides=("recipe.params.refine_h=null", "task.params.goal_height=0.85"),
             resolution=0.01,
         ),
+        # the midpoint step plan lands open loop on a step 2 cm higher or 3 cm further:
+        # these ranges start where it fails open loop
         Scenario(
             name="step-higher-midpoint",
-            description="as step-higher, on the midpoint-transcribed 25 ms step plan",
+            description="the step is 3-4 cm higher than mapped, revealed at 25 ms, on the "
+            "midpoint-transcribed 25 ms step plan",
             preset="hyl-step10-midpoint",
             kind="step_higher",
             magnitude=0.03,
-            magnitude_range=(0.02, 0.04),
+            magnitude_range=(0.03, 0.04),
             unit="m",
             reveal=0.025,
             resolution=0.01,
         ),
         Scenario(
             name="step-further-midpoint",
-            description="as step-further, on the midpoint-transcribed 25 ms step plan",
+            description="the step edge is 5-8 cm further than mapped, revealed at 25 ms, on "
+            "the midpoint-transcribed 25 ms step plan",
             preset="hyl-step10-midpoint",
             kind="step_further",
-            magnitude=0.03,
-            magnitude_range=(0.03, 0.03),
+            magnitude=0.05,
+            magnitude_range=(0.05, 0.08),
             unit="m",
             reveal=0.025,
             resolution=0.01,
+        ),
+        # the flat-ground disturbances on the step plan, where they make open loop fail
+        Scenario(
+            name="push-down-step",
+            description="a downward push on the trunk during the push-off of the midpoint "
+            "step plan",
+            preset="hyl-step10-midpoint",
+            kind="push",
+            magnitude=-100.0,
+            magnitude_range=(-150.0, -80.0),
+            unit="N",
+            start=0.025,
+            start_range=(0.0, 0.025),
+            duration=0.05,
+        ),
+        Scenario(
+            name="payload-step",
+            description="an unmodelled payload on the trunk (+30 % trunk mass) during the "
+            "midpoint step plan",
+            preset="hyl-step10-midpoint",
+            kind="payload",
+            magnitude=0.30,
+            magnitude_range=(0.25, 0.35),
+            unit="(fraction of the trunk mass)",
         ),
     )
 }
