@@ -176,8 +176,9 @@ SCENARIOS: dict[str, Scenario] = {
             overrides=("recipe.params.refine_h=null", "task.params.goal_height=0.85"),
             resolution=0.01,
         ),
-        # the midpoint step plan lands open loop on a step 2 cm higher or 3 cm further:
-        # these ranges start where it fails open loop
+        # the midpoint step plan lands open loop on a step 2 cm higher or 3 cm further, and
+        # also 7 cm further (its foothold, 0.28 m, is still on the top and its swing clears
+        # that edge): these ranges are where it fails open loop
         Scenario(
             name="step-higher-midpoint",
             description="the step is 3-4 cm higher than mapped, revealed at 25 ms, on the "
@@ -192,12 +193,12 @@ SCENARIOS: dict[str, Scenario] = {
         ),
         Scenario(
             name="step-further-midpoint",
-            description="the step edge is 5-8 cm further than mapped, revealed at 25 ms, on "
+            description="the step edge is 5-6 cm further than mapped, revealed at 25 ms, on "
             "the midpoint-transcribed 25 ms step plan",
             preset="hyl-step10-midpoint",
             kind="step_further",
             magnitude=0.05,
-            magnitude_range=(0.05, 0.08),
+            magnitude_range=(0.05, 0.06),
             unit="m",
             reveal=0.025,
             resolution=0.01,
