@@ -281,6 +281,31 @@ def closed_loop_figures() -> dict[str, str]:
     return out
 
 
+def replan_warm_figures() -> dict[str, str]:
+    """The replan cost split of docs/mpc.md, from ``replan_warm.json``."""
+    rows = _read("replan_warm.json")["rows"]
+
+    def row(problem, setting, perturb=0.0):
+        return next(
+            r
+            for r in rows
+            if r["problem"].startswith(problem)
+            and r["setting"].startswith(setting)
+            and r["perturb"] == perturb
+        )
+
+    flat, one = row("hyl-jump", "default"), row("hyl-jump", "max_iter 1")
+    mid, mid9 = row("hyl-step10-midpoint", "default"), row("hyl-step10-midpoint", "warm_dual")
+    per_it = (flat["solve_ms"] - one["solve_ms"]) / (flat["iterations"][0] - 1)
+    return {
+        "rw_flat_first": f"{one['wall_ms']:.0f} ms",
+        "rw_flat_per_iteration": f"{per_it:.1f} ms",
+        "rw_flat_iterations": str(flat["iterations"][0]),
+        "rw_mid_iterations": str(mid["iterations"][0]),
+        "rw_mid_mu9_iterations": str(mid9["iterations"][0]),
+    }
+
+
 def graph_figures() -> dict[str, str]:
     """HyQ's time split (``hyq-jump.json``), the full-table worker pairs
     (``table1-workers-full.json``) and the contention run (``contention.json``)."""
@@ -333,7 +358,12 @@ def graph_figures() -> dict[str, str]:
     return out
 
 
-myst_substitutions = {**figures(), **closed_loop_figures(), **graph_figures()}
+myst_substitutions = {
+    **figures(),
+    **closed_loop_figures(),
+    **replan_warm_figures(),
+    **graph_figures(),
+}
 
 
 def setup(app):
