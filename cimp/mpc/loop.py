@@ -30,9 +30,11 @@ kept in a per-process cache (:class:`HorizonPlanners`); each is warmed up with o
 from the shifted nominal plan, so solver instances exist before the loop. Build and
 warm-up times are reported, not counted as latency. A terrain update (``revealed``) is a
 candidate map prepared the same way: its problems and its own nominal plan (the preset's
-pipeline on that map, cold) are made before the loop, and the first replan after the
-reveal is warm-started from that plan shifted to the current knot instead of from the
-current plan, whose footholds are on the old map.
+pipeline on that map, cold) are made before the loop. At the first period at or after the
+reveal that stored plan is applied at once (``MPCOptions.switch_on_reveal``; a
+``library`` entry of the replans, its lookup time its latency), and the next replan is
+warm-started from it shifted to the current knot instead of from the current plan, whose
+footholds are on the old map.
 """
 
 from __future__ import annotations
