@@ -360,62 +360,44 @@ def run_mpc(
         t_i = k * h
         ex.step_until(t_i)
         which = "revealed" if revealed is not None and t_i >= revealed[0] - 1e-9 else "map"
+        library = False
         if which == "revealed" and not switched:  # the map changed: start from its plan
             t0 = time.perf_counter()
             plan_r, nlp_r = sources["revealed"]
             cur = {"plan": plan_r, "knot": 0, "nlp": nlp_r, "iterate": plan_r.iterate}
             switched = True
-            if opt.switch_on_reveal:  # apply the stored plan of the new map now
-                latency = time.perf_counter() - t0
-                t_apply = t_i + math.ceil(opt.latency_scale * latency / dt - 1e-9) * dt
-                ex.step_until(t_apply)
-                ex.set_reference(plan_r, 0.0)
-                applied.append((0.0, plan_r))
-                replans.append(
-                    Replan(
-                        t_start=float(t_i),
-                        t_apply=float(t_apply),
-                        knot=int(k),
-                        N=int(N - k),
-                        iterations=0,
-                        latency=float(latency),
-                        status="library",
-                        applied=True,
-                        cost=None,
-                        terrain=which,
-                    )
-                )
-                say(f"t = {t_i:.3f} s: terrain update, applied the stored plan of the new map")
-                k += k_period
-                while k * h < t_apply - 1e-9:
-                    k += k_period
-                continue
-        p = planners[which].get(N - k)
-        t0 = time.perf_counter()  # the latency counts the state read and the shift too
-        q, v = measured_state(robot, *ex.state(), p.terrain.geometry())
-        dst = p.last_problem.nlp
-        it = cur["iterate"]
-        shift = k - cur["knot"]
-        x, lx, lg = shift_iterate(cur["nlp"], it["x"], it["lam_x"], it["lam_g"], dst, shift)
-        p.forget()
-        p.remember(Solution(dict(p.task.parameters()), q, v, x, lx, lg, dst.signature()))
-        try:
-            new = p.replan(initial_state=(q, v))
-            stats = new.solver[-1]
-            status, iters, cost = stats["status"], int(stats["iterations"]), stats.get("cost")
-        except SolveFailed as exc:
-            (status, iters), new, cost = _failure(exc), None, None
-        except ConfigError as exc:  # a measured state the NLP refuses (a foot in the terrain)
-            status, iters, new, cost = "refused", 0, None, None
-            say(f"t = {t_i:.3f} s: the measured state was refused: {exc}")
+            library = opt.switch_on_reveal  # apply the stored plan of the new map now
+        if library:
+            new, dst, status, iters, cost = plan_r, nlp_r, "library", 0, None
+            t_ref, knot_ref = 0.0, 0
+        else:
+            p = planners[which].get(N - k)
+            t0 = time.perf_counter()  # the latency counts the state read and the shift too
+            q, v = measured_state(robot, *ex.state(), p.terrain.geometry())
+            dst = p.last_problem.nlp
+            it = cur["iterate"]
+            shift = k - cur["knot"]
+            x, lx, lg = shift_iterate(cur["nlp"], it["x"], it["lam_x"], it["lam_g"], dst, shift)
+            p.forget()
+            p.remember(Solution(dict(p.task.parameters()), q, v, x, lx, lg, dst.signature()))
+            try:
+                new = p.replan(initial_state=(q, v))
+                stats = new.solver[-1]
+                status, iters, cost = stats["status"], int(stats["iterations"]), stats.get("cost")
+            except SolveFailed as exc:
+                (status, iters), new, cost = _failure(exc), None, None
+            except ConfigError as exc:  # a measured state the NLP refuses (a foot in the terrain)
+                status, iters, new, cost = "refused", 0, None, None
+                say(f"t = {t_i:.3f} s: the measured state was refused: {exc}")
+            t_ref, knot_ref = t_i, k
         latency = time.perf_counter() - t0
         t_apply = t_i + math.ceil(opt.latency_scale * latency / dt - 1e-9) * dt
         ok = new is not None and status in SOLVED
         ex.step_until(t_apply)
         if ok:
-            ex.set_reference(new, t_i)
-            cur = {"plan": new, "knot": k, "nlp": dst, "iterate": new.iterate}
-            applied.append((t_i, new))
+            ex.set_reference(new, t_ref)
+            cur = {"plan": new, "knot": knot_ref, "nlp": dst, "iterate": new.iterate}
+            applied.append((t_ref, new))
         replans.append(
             Replan(
                 t_start=float(t_i),
@@ -430,10 +412,13 @@ def run_mpc(
                 terrain=which,
             )
         )
-        say(
-            f"t = {t_i:.3f} s: N = {N - k}, {status}, {iters} it, {1e3 * latency:.1f} ms"
-            + ("" if ok else " (kept the previous plan)")
-        )
+        if library:
+            say(f"t = {t_i:.3f} s: terrain update, applied the stored plan of the new map")
+        else:
+            say(
+                f"t = {t_i:.3f} s: N = {N - k}, {status}, {iters} it, {1e3 * latency:.1f} ms"
+                + ("" if ok else " (kept the previous plan)")
+            )
         k += k_period
         while k * h < t_apply - 1e-9:
             k += k_period
