@@ -273,6 +273,21 @@ def closed_loop_figures() -> dict[str, str]:
             f"{m['load_average'][0]:.1f} at the start, {r['load_average_end'][0]:.1f} at the end"
         ),
     }
+    # the terrain updates of the midpoint step plan: the first solve after the switch to
+    # the stored plan of the new map, and the later ones (step-higher-midpoint)
+    recs = [x for x in r["records"] if x["scenario"].endswith("-midpoint") and x["latencies"]]
+    first_it = [x["iterations"][0] for x in recs]
+    first_lat = [x["latencies"][0] for x in recs]
+    higher = [x for x in recs if x["scenario"] == "step-higher-midpoint"]
+    later_it = [i for x in higher for i in x["iterations"][1:]]
+    later_lat = [t for x in higher for t in x["latencies"][1:]]
+    out["cl_switch_first_iterations"] = f"{min(first_it)}-{max(first_it)}"
+    out["cl_switch_first_latency"] = f"{min(first_lat):.1f}-{max(first_lat):.1f} s"
+    out["cl_switch_later_iterations"] = f"{statistics.median(later_it):.0f}"
+    out["cl_switch_later_latency"] = ms(statistics.median(later_lat))
+    push = [x for x in r["records"] if x["scenario"] in ("push-down-step", "payload-step")]
+    its = [x["iterations"][0] for x in push if x["iterations"]]  # the first, after the push
+    out["cl_pushoff_iterations"] = f"{min(its)}-{max(its)}"
     for name, row in by.items():
         key = name.replace("-", "_")
         out[f"cl_{key}_iterations"] = str(row["iterations_median"])
