@@ -81,6 +81,7 @@ def main(
         done = []
         for j, d in enumerate(draws):
             run = run_scenario(sc, magnitude=d["magnitude"], start=d["start"])
+            solves = run.closed.solves()
             rec = {
                 "scenario": sc.name,
                 "sample": j,
@@ -88,9 +89,9 @@ def main(
                 "open_loop": run.open_success,
                 "closed_loop": run.closed_success,
                 "latencies": run.closed.latencies().tolist(),
-                "iterations": [r.iterations for r in run.closed.solves()],
-                "replans": len(run.closed.solves()),
-                "failed_replans": sum(1 for r in run.closed.solves() if not r.applied),
+                "iterations": [r.iterations for r in solves],
+                "replans": len(solves),
+                "failed_replans": sum(1 for r in solves if not r.applied),
                 "closed_final_surface": run.closed.sim.metrics["final_foothold"],
                 "open_final_surface": run.open_loop.metrics["final_foothold"],
             }

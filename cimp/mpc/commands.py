@@ -45,7 +45,7 @@ def _cmd_mpc(args) -> int:
     opts = MPCOptions(
         period=args.period,
         replan_until=args.replan_until,
-        switch_on_reveal=not getattr(args, "no_switch", False),
+        switch_on_reveal=not args.no_switch,
     )
     t0 = time.perf_counter()
     run = run_scenario(
