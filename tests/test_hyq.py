@@ -269,3 +269,36 @@ def test_a_free_flyer_plan_runs_in_mujoco_and_stands(small_plan):
     assert m["standing"], m["final_foothold"]
     assert all(f["on_intended_surface"] for f in m["final_foothold"].values())
     np.testing.assert_allclose(np.linalg.norm(res.q[:, 3:7], axis=1), 1.0, atol=1e-9)
+
+
+def test_the_floating_base_animation_draws_the_tree_and_every_frame(small_plan, tmp_path):
+    pytest.importorskip("mujoco", reason="the simulator needs the 'sim' extra")
+    import pinocchio as pin
+    from PIL import Image
+
+    from cimp.core.plan import Plan
+    from cimp.sim.report import knot_configurations, tree_segments, write_all
+    from cimp.sim.simulate import SimOptions, simulate
+
+    _, out = small_plan
+    plan = Plan.load(out)
+    model = pin.buildModelFromUrdf(str(out / "model.urdf"), pin.JointModelFreeFlyer())
+    feet = list(plan.contacts)
+    segs = tree_segments(model, feet)
+    # 8 leg links below the hips, 4 feet, and the trunk's outline through its 4 hips
+    assert len(segs) == 8 + 4 + 4 and len(set(map(frozenset, segs))) == 16
+    hips = {model.names[j][:2]: j - 1 for j in range(2, model.njoints) if model.parents[j] == 1}
+    ring = {frozenset((a, b)) for a, b in segs[12:]}
+    assert set().union(*ring) == set(hips.values())
+    # the outline goes round the trunk, never across it (no lf-rh or rf-lh diagonal)
+    assert frozenset((hips["lf"], hips["rh"])) not in ring
+    assert frozenset((hips["rf"], hips["lh"])) not in ring
+    # between knots the configurations stay on the manifold, at knots they are the knots
+    qs = knot_configurations(model, plan, [plan.t[2], 0.5 * (plan.t[2] + plan.t[3])])
+    np.testing.assert_allclose(qs[0], plan.q[2], atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(qs[1][3:7]), 1.0, atol=1e-12)
+
+    res = simulate(plan, out / "model.urdf", SimOptions(settle=0.2))
+    files = write_all(plan, out / "model.urdf", res, tmp_path)
+    gif = Image.open(files["gif"])
+    assert gif.n_frames == len(np.arange(res.t[0], res.t[-1] + 1e-9, 1 / 25))

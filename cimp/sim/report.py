@@ -1,5 +1,6 @@
 """Files of a simulation: ``sim.json`` (metrics), ``sim.png`` (plan vs simulation) and
-``sim.gif`` (stick figures of the plan and the simulation side by side)."""
+``sim.gif`` (stick figures of the plan and the simulation side by side: in the x-z plane for
+a robot on a fixed base, in an oblique 3D view for a floating base)."""
 
 from __future__ import annotations
 
@@ -169,15 +170,172 @@ def animate(plan, model, res, path: Path, fps: int = 25) -> Path:
     return path
 
 
+#: the oblique camera of :func:`animate_3d`: azimuth and elevation (rad)
+VIEW = (np.deg2rad(-60.0), np.deg2rad(20.0))
+
+
+def _camera(azimuth: float, elevation: float) -> np.ndarray:
+    """(2, 3) projection onto the screen's right and up axes of a camera looking from
+    ``azimuth`` (about z, from +x) and ``elevation`` (above the ground plane)."""
+    ca_, sa = np.cos(azimuth), np.sin(azimuth)
+    ce, se = np.cos(elevation), np.sin(elevation)
+    right = np.array([-sa, ca_, 0.0])
+    up = np.array([-se * ca_, -se * sa, ce])
+    return np.stack([right, up])
+
+
+def tree_segments(model, frames) -> list[tuple[int, int]]:
+    """The links of the kinematic tree as index pairs into :func:`tree_points`' rows: each
+    joint to its parent joint, each frame of ``frames`` to its parent joint; a root body
+    that carries three or more joints (a trunk with its hips) is drawn as its outline
+    instead, its child joints in angular order about their centroid, closed."""
+    import pinocchio as pin
+
+    nj = model.njoints - 1  # row j - 1 is joint j (the universe has no row)
+    children = [j for j in range(2, model.njoints) if model.parents[j] == 1]
+    ring = len(children) >= 3
+    segs = [
+        (model.parents[j] - 1, j - 1)
+        for j in range(2, model.njoints)
+        if model.parents[j] > 1 or (model.parents[j] == 1 and not ring)
+    ]
+    for i, f in enumerate(frames):
+        segs.append((model.frames[model.getFrameId(f)].parentJoint - 1, nj + i))
+    if ring:
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        pts = np.array([data.oMi[j].translation[:2] for j in children])
+        order = np.argsort(np.arctan2(*(pts - pts.mean(0)).T[::-1]))
+        ring = [children[i] - 1 for i in order]
+        segs += list(zip(ring, ring[1:] + ring[:1]))
+    return segs
+
+
+def tree_points(model, qs, frames) -> np.ndarray:
+    """(len(qs), njoints - 1 + len(frames), 3): world positions of every joint origin, then
+    of ``frames``, per configuration."""
+    import pinocchio as pin
+
+    data = model.createData()
+    fids = [model.getFrameId(f) for f in frames]
+    out = []
+    for q in qs:
+        pin.framesForwardKinematics(model, data, q)
+        pts = [data.oMi[j].translation for j in range(1, model.njoints)]
+        pts += [data.oMf[f].translation for f in fids]
+        out.append(np.array(pts))
+    return np.array(out)
+
+
+def knot_configurations(model, plan, times) -> np.ndarray:
+    """The plan's configurations at ``times``: on the manifold (pinocchio's ``interpolate``)
+    between the knots around each time, the last knot after the plan's end."""
+    import pinocchio as pin
+
+    t = np.asarray(plan.t)
+    out = []
+    for s in times:
+        k = int(np.clip(np.searchsorted(t, s, side="right") - 1, 0, len(t) - 1))
+        if k == len(t) - 1:
+            out.append(np.asarray(plan.q[k]))
+            continue
+        a = float(np.clip((s - t[k]) / (t[k + 1] - t[k]), 0.0, 1.0))
+        out.append(pin.interpolate(model, plan.q[k], plan.q[k + 1], a))
+    return np.array(out)
+
+
+def _box_edges(b) -> list[np.ndarray]:
+    lo, hi = np.asarray(b["min"], float), np.asarray(b["max"], float)
+    c = np.array([[hi[i] if (n >> i) & 1 else lo[i] for i in range(3)] for n in range(8)])
+    return [c[[a, a | (1 << i)]] for a in range(8) for i in range(3) if not (a >> i) & 1]
+
+
+def animate_3d(plan, model, res, path: Path, fps: int = 25, view=VIEW) -> Path:
+    """Stick figures of a floating-base robot in an oblique 3D view (camera ``view``:
+    azimuth, elevation): the plan (left, its knots interpolated on the manifold) and the
+    simulation (right), with the ground's grid, the terrain's boxes and each foot's contact
+    (filled while its planned normal force, or the simulated one, exceeds 1 N)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.collections import LineCollection
+
+    frames = list(plan.contacts)
+    times = np.arange(res.t[0], res.t[-1] + 1e-9, 1.0 / fps)
+    idx_sim = np.clip(np.searchsorted(res.t, times), 0, len(res.t) - 1)
+    cam = _camera(*view)
+    W = tree_points(model, knot_configurations(model, plan, times), frames)
+    P = W @ cam.T
+    S = tree_points(model, res.q[idx_sim], frames) @ cam.T
+    k_plan = np.clip(np.searchsorted(plan.t, times, side="left"), 0, len(plan.t) - 1)
+    on_plan = np.stack([plan.contacts[f].force[k_plan, 2] > 1.0 for f in frames], 1)
+    on_sim = np.stack([res.contacts[f]["force"][idx_sim, 2] > 1.0 for f in frames], 1)
+    segs = tree_segments(model, frames)
+    nj = model.njoints - 1
+
+    g = plan.terrain.get("ground_height", 0.0)
+    lo, hi = W.reshape(-1, 3).min(0), W.reshape(-1, 3).max(0)
+    mid, half = (lo + hi) / 2, max(hi[0] - lo[0], hi[1] - lo[1], 0.4) * 0.75
+    ticks = np.linspace(-half, half, 5)
+    grid = []  # ground lines along x and along y under the motion
+    for s in ticks:
+        grid.append(np.array([[mid[0] - half, mid[1] + s, g], [mid[0] + half, mid[1] + s, g]]))
+        grid.append(np.array([[mid[0] + s, mid[1] - half, g], [mid[0] + s, mid[1] + half, g]]))
+    boxes = [e for b in plan.terrain.get("boxes", []) for e in _box_edges(b)]
+    fixed = [seg @ cam.T for seg in grid] + [e @ cam.T for e in boxes]
+    allpts = np.concatenate([P.reshape(-1, 2), S.reshape(-1, 2)] + fixed)
+    lo, hi = allpts.min(0), allpts.max(0)
+    pad = 0.05
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.6))
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.08, top=0.92, wspace=0.02)
+    artists = []
+    for ax, title, color in zip(axes, ("plan", "simulation"), ("C0", "C3")):
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+        ax.add_collection(LineCollection(fixed[: len(grid)], colors="0.8", lw=0.8))
+        ax.add_collection(LineCollection(fixed[len(grid) :], colors="0.35", lw=1.2))
+        ax.set_title(title)
+        links = LineCollection([], colors=color, lw=2.5)
+        ax.add_collection(links)
+        (joints,) = ax.plot([], [], "o", color=color, ms=3)
+        (stance,) = ax.plot([], [], "o", color="k", ms=7, mfc="k")
+        (swing,) = ax.plot([], [], "o", color="k", ms=7, mfc="none")
+        text = ax.text(0.02, 0.0, "", transform=ax.transAxes, va="bottom", fontsize=8)
+        artists.append((links, joints, stance, swing, text))
+
+    def draw(i):
+        out = []
+        for (links, joints, stance, swing, text), pts, on in zip(
+            artists, (P[i], S[i]), (on_plan[i], on_sim[i])
+        ):
+            links.set_segments([pts[[a, b]] for a, b in segs])
+            joints.set_data(pts[:nj, 0], pts[:nj, 1])
+            feet = pts[nj:]
+            stance.set_data(feet[on, 0], feet[on, 1])
+            swing.set_data(feet[~on, 0], feet[~on, 1])
+            text.set_text(f"t = {times[i]:.2f} s  (filled: foot in contact)")
+            out += [links, joints, stance, swing, text]
+        return out
+
+    anim = FuncAnimation(fig, draw, frames=len(times), blit=True)
+    anim.save(str(path), writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path
+
+
 def write_all(plan, model_path, res, out: Path, *, gif: bool = True) -> dict:
     """Write ``sim.json``, ``sim.png`` and (unless ``gif`` is false) ``sim.gif`` to ``out``."""
     import pinocchio as pin
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    if plan.root_joint == "free_flyer":
+    free = plan.root_joint == "free_flyer"
+    if free:
         model = pin.buildModelFromUrdf(str(model_path), pin.JointModelFreeFlyer())
-        gif = False  # the stick-figure animation draws one planar leg chain
     else:
         model = pin.buildModelFromUrdf(str(model_path))
     files = {
@@ -187,5 +345,6 @@ def write_all(plan, model_path, res, out: Path, *, gif: bool = True) -> dict:
     (out / "sim.xml").write_text(res.mjcf)
     files["mjcf"] = out / "sim.xml"
     if gif:
-        files["gif"] = animate(plan, model, res, out / "sim.gif")
+        draw = animate_3d if free else animate
+        files["gif"] = draw(plan, model, res, out / "sim.gif")
     return files
