@@ -164,6 +164,38 @@ def test_shift_moves_every_row_of_a_block_with_several_rows_per_knot():
     np.testing.assert_array_equal(lg, x[8:20] + 200)
 
 
+def test_shift_maps_are_kept_per_source_and_shift_and_convert_scales():
+    """The index maps are computed once per (source NLP, shift) and kept on the target: a
+    second source or another shift onto the same target gets its own map, and variables and
+    their multipliers convert between the two NLPs' scales."""
+    from types import SimpleNamespace
+
+    from cimp.core.nlp import Block
+    from cimp.mpc.shift import shift_iterate
+
+    def nlp(n_knots, scale):
+        size = n_knots
+        b = Block("q", slice(0, size), (size, 1), list(range(size)), np.full(size, scale))
+        c = Block("dyn", slice(0, size), (size, 1), list(range(size)), np.ones(size))
+        return SimpleNamespace(
+            nx=size, ng=size, x0=np.zeros(size), var_blocks={"q": b}, con_blocks={"dyn": c}
+        )
+
+    dst = nlp(3, 1.0)
+    a, b = nlp(6, 2.0), nlp(5, 4.0)
+    x, lam = np.arange(6.0), np.arange(6.0) + 10
+    for _ in range(2):  # the second call uses the kept maps
+        out, lx, lg = shift_iterate(a, x, lam, lam, dst, 2)
+        np.testing.assert_array_equal(out, 2.0 * x[2:5])  # physical values agree
+        np.testing.assert_array_equal(lx, lam[2:5] / 2.0)
+        np.testing.assert_array_equal(lg, lam[2:5])
+        out, _, _ = shift_iterate(b, x[:5], lam[:5], lam[:5], dst, 2)
+        np.testing.assert_array_equal(out, 4.0 * x[2:5])
+        out, _, _ = shift_iterate(a, x, lam, lam, dst, 3)
+        np.testing.assert_array_equal(out, 2.0 * x[3:6])
+    assert len(dst._shift_maps) == 3
+
+
 def test_moving_start_accepts_a_velocity_and_drops_knot0_dynamics(short_jump):
     _, hp, plan = short_jump
     p = hp.get(plan.N - 3)

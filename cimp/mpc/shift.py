@@ -51,6 +51,33 @@ def _pairs(src_blocks, dst_blocks, shift: int):
             yield np.concatenate(i_src), np.concatenate(i_dst), a, b
 
 
+def _cat(parts, dtype=int) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.zeros(0, dtype)
+
+
+def _maps(src, dst, shift: int):
+    """The index maps of :func:`shift_iterate` from ``src`` to ``dst`` at ``shift``: variable
+    indices and the factor between their scales, constraint indices. Computed once per
+    (source, shift) and kept on ``dst`` (a closed loop shifts between the same few NLPs at
+    every period; the structure of an NLP does not change once built)."""
+    cache = dst.__dict__.setdefault("_shift_maps", {})
+    hit = cache.get((id(src), shift))
+    if hit is not None and hit[0] is src:  # the reference keeps ``id(src)`` unique
+        return hit[1]
+    xs, xd, fx = [], [], []
+    for i_src, i_dst, a, b in _pairs(src.var_blocks, dst.var_blocks, shift):
+        xs.append(i_src)
+        xd.append(i_dst)
+        fx.append(a.scale[i_src - a.rows.start] / b.scale[i_dst - b.rows.start])
+    gs, gd = [], []
+    for i_src, i_dst, _, _ in _pairs(src.con_blocks, dst.con_blocks, shift):
+        gs.append(i_src)
+        gd.append(i_dst)
+    maps = (_cat(xs), _cat(xd), _cat(fx, float), _cat(gs), _cat(gd))
+    cache[(id(src), shift)] = (src, maps)
+    return maps
+
+
 def shift_iterate(src, x, lam_x, lam_g, dst, shift: int):
     """The iterate ``(x, lam_x, lam_g)`` of NLP ``src`` (scaled units) moved onto NLP
     ``dst``, whose knot ``j`` is ``src``'s knot ``j + shift``; returns the new
@@ -65,11 +92,8 @@ def shift_iterate(src, x, lam_x, lam_g, dst, shift: int):
             f"the source NLP ({src.nx} variables, {src.ng} constraints)"
         )
     x_new, lx_new, lg_new = np.array(dst.x0, float), np.zeros(nx), np.zeros(ng)
-    for i_src, i_dst, a, b in _pairs(src.var_blocks, dst.var_blocks, shift):
-        s_src = a.scale[i_src - a.rows.start]
-        s_dst = b.scale[i_dst - b.rows.start]
-        x_new[i_dst] = x[i_src] * s_src / s_dst  # physical values agree
-        lx_new[i_dst] = lam_x[i_src] * s_dst / s_src
-    for i_src, i_dst, _, _ in _pairs(src.con_blocks, dst.con_blocks, shift):
-        lg_new[i_dst] = lam_g[i_src]
+    xs, xd, factor, gs, gd = _maps(src, dst, shift)
+    x_new[xd] = x[xs] * factor  # physical values agree
+    lx_new[xd] = lam_x[xs] / factor
+    lg_new[gd] = lam_g[gs]
     return x_new, lx_new, lg_new
