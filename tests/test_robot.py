@@ -95,3 +95,12 @@ def test_robot_conformance_catches_a_bad_nominal_posture(tmp_path):
     robot = UrdfRobot(urdf=HERE / "hyl.urdf", metadata=tmp_path / "bad.yaml")
     with pytest.raises(AssertionError, match="outside the limits"):
         check_robot(robot, n_samples=2)
+
+
+def test_frame_positions_of_many_configurations_match_one_at_a_time(hyl):
+    rng = np.random.default_rng(3)
+    qs = hyl.nominal_q + 0.3 * rng.standard_normal((5, hyl.model.nq))
+    many = hyl.frame_positions(qs, "foot")
+    assert many.shape == (5, 3)
+    for q, p in zip(qs, many):
+        np.testing.assert_array_equal(p, hyl.frame_position(q, "foot"))

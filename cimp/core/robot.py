@@ -367,6 +367,17 @@ class Robot(Component):
         pin.framesForwardKinematics(self.model, data, np.asarray(q, float))
         return np.array(data.oMf[self.model.getFrameId(frame)].translation)
 
+    def frame_positions(self, qs, frame: str) -> np.ndarray:
+        """World positions (M, 3) of ``frame`` at each configuration of ``qs`` (M, nq)."""
+        import pinocchio as pin
+
+        data, fid = self.model.createData(), self.model.getFrameId(frame)
+        out = []
+        for q in np.asarray(qs, float):
+            pin.framesForwardKinematics(self.model, data, q)
+            out.append(data.oMf[fid].translation.copy())
+        return np.array(out).reshape(-1, 3)
+
     def trunk_height(self, q) -> float:
         """Height of the trunk frame (the task feature ``w(q)``) in m."""
         return float(self.frame_position(q, self.meta.trunk_frame)[2])

@@ -175,7 +175,7 @@ def final_support(robot, plan, knots: int = SUPPORT_KNOTS) -> tuple[float, float
 
 def trunk_heights(robot, plan) -> np.ndarray:
     """World height (m) of the robot's trunk frame at every knot of ``plan``, (N+1,)."""
-    return np.array([robot.trunk_height(q) for q in np.asarray(plan.q, float)])
+    return robot.frame_positions(plan.q, robot.meta.trunk_frame)[:, 2]
 
 
 _STANCE: dict[tuple, float] = {}
