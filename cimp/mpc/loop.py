@@ -96,8 +96,12 @@ class Replan:
 #: IPOPT settings of the replans: an iteration cap bounds a replan's latency; a replan
 #: that reaches it fails and the previous plan stays. (A wall-time cap would make the
 #: outcome depend on the machine's load: at a few periods it abandons nearly every
-#: replan on a loaded 2-core machine.)
-REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100}}
+#: replan on a loaded 2-core machine.) The optimality tolerance is 1e-5, not the offline
+#: 1e-8: a replan is superseded one period later, and the last digits of optimality cost
+#: most of its iterations (8 -> 2-3 median on the flat scenarios, 22 -> 9 on a step;
+#: docs/mpc.md). Feasibility is not loosened: ``constr_viol_tol`` stays at the offline
+#: 1e-9, and every applied replan is re-checked independently.
+REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100, "tol": 1.0e-5}}
 
 
 def _with(data: dict, N: int, *, terrain: dict | None = None, solver=None) -> dict:
