@@ -27,17 +27,7 @@ def _trunk_frame(plan):
 
 def _fk_points(model, qs, frames):
     """World x-z of every joint origin (chain order) and of ``frames``, per configuration."""
-    import pinocchio as pin
-
-    data = model.createData()
-    fids = [model.getFrameId(f) for f in frames]
-    out = []
-    for q in qs:
-        pin.framesForwardKinematics(model, data, q)
-        pts = [data.oMi[j].translation for j in range(1, model.njoints)]
-        pts += [data.oMf[f].translation for f in fids]
-        out.append(np.array(pts)[:, [0, 2]])
-    return np.array(out)
+    return tree_points(model, qs, frames)[:, :, [0, 2]]
 
 
 def _trunk_heights(model, plan, qs):
