@@ -290,7 +290,7 @@ def closed_loop_figures() -> dict[str, str]:
     out["cl_pushoff_iterations"] = f"{min(its)}-{max(its)}"
     for name, row in by.items():
         key = name.replace("-", "_")
-        out[f"cl_{key}_iterations"] = str(row["iterations_median"])
+        out[f"cl_{key}_iterations"] = f"{row['iterations_median']:g}"
         if row.get("ideal_latency"):
             out[f"cl_{key}_ideal_latency"] = ms(row["ideal_latency"]["median"])
     return out
@@ -373,8 +373,48 @@ def graph_figures() -> dict[str, str]:
     return out
 
 
+def sim_hyq_figures() -> dict[str, str]:
+    """HyQ plans executed in MuJoCo (``sim_hyq.json``, ``benchmarks/sim_hyq.py``)."""
+    out = {}
+    for r in _read("sim_hyq.json")["rows"]:
+        key = "sq_" + r["preset"].replace("hyq-", "").replace("-", "_")
+        a = r["apex"]
+        phases = r["phases"]
+        out.update(
+            {
+                f"{key}_apex_plan": f"{a['planned']:.3f} m",
+                f"{key}_apex_sim": f"{a['simulated']:.3f} m",
+                f"{key}_apex_error": f"{100 * a['error']:+.1f} cm",
+                f"{key}_speed_sim": f"{r['speed_ratio_sim']['ratio']:.2f}",
+                f"{key}_speed_joint": r["speed_ratio_sim"]["joint"].replace("_joint", ""),
+                f"{key}_speed_plan": f"{r['speed_ratio_plan']['ratio']:.2f}",
+                f"{key}_support": "{:.2f}-{:.2f}".format(*r["final_support"]),
+                f"{key}_iterations": " + ".join(str(p["iterations"]) for p in phases),
+                f"{key}_build": " + ".join(f"{p['build_time']:.1f} s" for p in phases),
+                f"{key}_solve": " + ".join(f"{p['solve_time']:.1f} s" for p in phases),
+                f"{key}_rise": f"{r['apex_rise']:.3f} m",
+            }
+        )
+    return out
+
+
+def library_tol_figures() -> dict[str, str]:
+    """Library replans at two IPOPT tolerances (``library_tol.json``)."""
+    s = _read("library_tol.json")["summary"]
+    out = {"lt_n": str(s["1e-08"]["n"])}
+    for name, key in (("tight", "1e-08"), ("loose", "1e-05")):
+        v = s[key]
+        out[f"lt_{name}_iterations"] = f"{v['iterations_median']:g}"
+        out[f"lt_{name}_solve"] = f"{1e3 * v['solve_median']:.0f} ms"
+        out[f"lt_{name}_p90"] = f"{1e3 * v['solve_p90']:.0f} ms"
+        out[f"lt_{name}_apex"] = f"{100 * v['apex_error_max']:.1f} cm"
+    return out
+
+
 myst_substitutions = {
     **figures(),
+    **library_tol_figures(),
+    **sim_hyq_figures(),
     **closed_loop_figures(),
     **replan_warm_figures(),
     **graph_figures(),

@@ -98,7 +98,7 @@ class Replan:
 #: outcome depend on the machine's load: at a few periods it abandons nearly every
 #: replan on a loaded 2-core machine.) The optimality tolerance is 1e-5, not the offline
 #: 1e-8: a replan is superseded one period later, and the last digits of optimality cost
-#: most of its iterations (8 -> 2-3 median on the flat scenarios, 22 -> 9 on a step;
+#: most of its iterations (8 -> 2-3 median on the flat scenarios, 22 -> 8 on a step;
 #: docs/mpc.md). Feasibility is not loosened: ``constr_viol_tol`` stays at the offline
 #: 1e-9, and every applied replan is re-checked independently.
 REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100, "tol": 1.0e-5}}
