@@ -482,3 +482,67 @@ def test_a_measured_joint_past_its_stop_is_put_back_on_its_limit():
     assert v_adm[act[-1]] == -vmax[act[-1]]
     assert v_adm[act[0]] == v[act[0]]
     np.testing.assert_array_equal(v_adm[base], v[base])
+
+
+def _cl_result(rows, samples=8, seed=0):
+    from cimp.sweep.robustness import wilson
+
+    def rate(k, n=samples):
+        return {"successes": k, "n": n, "rate": k / n, "wilson95": list(wilson(k, n))}
+
+    return {
+        "samples": samples,
+        "seed": seed,
+        "rows": [
+            {
+                "scenario": name,
+                "magnitude_range": list(mag),
+                "preset": "hyl-jump",
+                "overrides": [],
+                "open_loop": rate(o),
+                "closed_loop": rate(c),
+                "latency": {"median": lat},
+            }
+            for name, mag, o, c, lat in rows
+        ],
+    }
+
+
+def test_compare_flags_moved_counts_and_says_which_are_beyond_the_intervals():
+    from cimp.mpc.bench import compare, compare_table
+
+    old = _cl_result(
+        [("a", (1, 2), 8, 8, 0.02), ("b", (1, 2), 2, 7, 0.1), ("gone", (0, 1), 1, 1, 0.1)]
+    )
+    new = _cl_result(
+        [("a", (1, 2), 8, 0, 0.01), ("b", (1, 3), 2, 6, 0.1), ("fresh", (0, 1), 1, 1, 0.1)]
+    )
+    d = compare(old, new)
+    moved = {(r["scenario"], r["column"]): r for r in d["rows"]}
+    assert set(moved) == {("a", "closed loop"), ("b", "closed loop")}  # unchanged counts left out
+    assert moved["a", "closed loop"]["significant"]  # 8/8 -> 0/8: the intervals part
+    assert not moved["b", "closed loop"]["significant"]  # 7/8 -> 6/8: within them
+    assert d["only_old"] == ["gone"] and d["only_new"] == ["fresh"]
+    assert any(n.startswith("b: magnitude_range") for n in d["notes"])
+    assert [r["ratio"] for r in d["latency"] if r["scenario"] == "a"] == [0.5]
+    text = compare_table(d)
+    assert "a real change" in text and "| a | closed loop | 8/8 | 0/8 |" in text
+    seeds = compare(old, _cl_result([], seed=1))
+    assert seeds["notes"] == ["seed differs: 0 -> 1"] and not seeds["rows"]
+    with pytest.raises(ValueError, match="not a closed-loop.json"):
+        compare(old, {"rows": []})
+
+
+def test_bench_compare_command_reads_files_or_folders_and_refuses_other_json(tmp_path):
+    import json
+
+    from cimp.cli import main
+
+    a, b = tmp_path / "a", tmp_path / "b.json"
+    a.mkdir()
+    (a / "closed-loop.json").write_text(json.dumps(_cl_result([("x", (1, 2), 8, 8, 0.02)])))
+    b.write_text(json.dumps(_cl_result([("x", (1, 2), 8, 1, 0.02)])))
+    assert main(["bench", "compare", str(a), str(b)]) == 0
+    (tmp_path / "other.json").write_text(json.dumps({"rows": []}))
+    assert main(["bench", "compare", str(a), str(tmp_path / "other.json")]) == 2
+    assert main(["bench", "compare", str(tmp_path / "missing"), str(b)]) == 2

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 
 def add_parsers(sub) -> None:
-    """Register the ``bench`` subcommand (``table1``, ``speed``, ``closed-loop``)."""
+    """Register the ``bench`` subcommand (``table1``, ``speed``, ``closed-loop``,
+    ``compare``)."""
     b = sub.add_parser("bench", help="run a benchmark")
     bsub = b.add_subparsers(dest="bench", required=True)
     t = bsub.add_parser("table1", help="the paper's Table I: hierarchical vs single over 8 goals")
@@ -52,7 +53,49 @@ def add_parsers(sub) -> None:
     cl.add_argument(
         "--ideal", action="store_true", help="also run every sample with zero replan latency"
     )
+    cl.add_argument(
+        "--compare",
+        metavar="OLD",
+        help="a stored closed-loop.json (or its folder) to compare the new run with; "
+        "writes compare.md",
+    )
     cl.set_defaults(fn=_cmd_closed_loop)
+    cmp = bsub.add_parser(
+        "compare", help="what changed between two closed-loop.json results (counts, latency)"
+    )
+    cmp.add_argument("old", help="the earlier closed-loop.json or its folder")
+    cmp.add_argument("new", help="the later closed-loop.json or its folder")
+    cmp.set_defaults(fn=_cmd_compare)
+
+
+def _read_closed_loop(path: str, what: str) -> dict:
+    """A ``closed-loop.json`` given as the file or its folder; a clear error otherwise."""
+    import json
+    from pathlib import Path
+
+    from cimp.core.errors import ConfigError
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "closed-loop.json"
+    if not p.is_file():
+        raise ConfigError(what, "no closed-loop.json there", value=str(path))
+    try:
+        data = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(what, f"cannot be read as JSON: {exc}", value=str(p)) from None
+    if not isinstance(data, dict) or "rows" not in data or "samples" not in data:
+        raise ConfigError(what, "is not a closed-loop.json (no 'rows'/'samples')", value=str(p))
+    return data
+
+
+def _cmd_compare(args) -> int:
+    from cimp.mpc.bench import compare, compare_table
+
+    old = _read_closed_loop(args.old, "OLD")
+    new = _read_closed_loop(args.new, "NEW")
+    print(compare_table(compare(old, new)), end="")
+    return 0
 
 
 def _cmd_speed(args) -> int:
@@ -86,8 +129,9 @@ def _cmd_closed_loop(args) -> int:
     for name in args.scenarios or []:
         get(name)
     require_mujoco()
+    old = _read_closed_loop(args.compare, "--compare") if args.compare else None
     check_out(args.out, replace=False)
-    main(
+    result = main(
         args.out,
         samples=args.samples,
         seed=args.seed,
@@ -95,6 +139,14 @@ def _cmd_closed_loop(args) -> int:
         ideal=args.ideal,
         log=lambda s: print(s, flush=True),
     )
+    if old is not None:
+        from pathlib import Path
+
+        from cimp.mpc.bench import compare, compare_table
+
+        text = compare_table(compare(old, result))
+        (Path(args.out) / "compare.md").write_text(text)
+        print(f"against {args.compare}:\n{text}", end="")
     return 0
 
 

@@ -213,3 +213,97 @@ def table(result: dict) -> str:
             f"| {r['iterations_median'] if r['iterations_median'] is not None else '-'} |"
         )
     return "\n".join(lines) + "\n"
+
+
+#: the success columns :func:`compare` reads, with their table names
+_RATES = (
+    ("open_loop", "open loop"),
+    ("closed_loop", "closed loop"),
+    ("ideal_closed_loop", "zero latency"),
+)
+
+
+def compare(old: dict, new: dict) -> dict:
+    """What changed between two ``closed-loop.json`` results (e.g. a stored run and a new
+    one): per scenario in both, every success column whose count moved, flagged
+    ``significant`` when the two 95 % Wilson intervals do not overlap, and the ratio of
+    the latency medians. Scenarios in only one of them are listed. Differing samples or
+    seeds, and a scenario whose magnitude range, preset or overrides changed, are reported
+    (the draws or the plans then differ, so its counts compare less directly).
+
+    Returns ``{"notes", "rows", "latency", "only_old", "only_new"}``; :func:`compare_table`
+    renders it."""
+    for name, r in (("old", old), ("new", new)):
+        if not isinstance(r, dict) or "rows" not in r or "samples" not in r:
+            raise ValueError(f"the {name} result is not a closed-loop.json (no 'rows'/'samples')")
+    notes = [
+        f"{key} differs: {old.get(key)} -> {new.get(key)}"
+        for key in ("samples", "seed")
+        if old.get(key) != new.get(key)
+    ]
+    a = {r["scenario"]: r for r in old["rows"]}
+    b = {r["scenario"]: r for r in new["rows"]}
+    rows, latency = [], []
+    for name in [s for s in b if s in a]:
+        for key in ("magnitude_range", "preset", "overrides"):
+            if a[name].get(key) != b[name].get(key):
+                notes.append(
+                    f"{name}: {key} {a[name].get(key)} -> {b[name].get(key)} (another "
+                    "disturbance or plan: its counts compare different things)"
+                )
+        for key, label in _RATES:
+            x, y = a[name].get(key), b[name].get(key)
+            if x is None or y is None or (x["successes"], x["n"]) == (y["successes"], y["n"]):
+                continue
+            (xl, xh), (yl, yh) = x["wilson95"], y["wilson95"]
+            rows.append(
+                {
+                    "scenario": name,
+                    "column": label,
+                    "old": f"{x['successes']}/{x['n']}",
+                    "new": f"{y['successes']}/{y['n']}",
+                    "significant": yh < xl or xh < yl,
+                }
+            )
+        mo, mn = a[name]["latency"]["median"], b[name]["latency"]["median"]
+        if mo and mn:
+            latency.append({"scenario": name, "old": mo, "new": mn, "ratio": mn / mo})
+    return {
+        "notes": notes,
+        "rows": rows,
+        "latency": latency,
+        "only_old": [s for s in a if s not in b],
+        "only_new": [s for s in b if s not in a],
+    }
+
+
+def compare_table(diff: dict) -> str:
+    """Markdown of :func:`compare`'s result."""
+    lines = [f"- {n}" for n in diff["notes"]]
+    for key, what in (("only_old", "only in the old result"), ("only_new", "only in the new")):
+        if diff[key]:
+            lines.append(f"- {what}: {', '.join(diff[key])}")
+    if diff["rows"]:
+        lines += [
+            "",
+            "| scenario | success | old | new | intervals overlap |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {r['scenario']} | {r['column']} | {r['old']} | {r['new']} "
+            f"| {'**no: a real change**' if r['significant'] else 'yes'} |"
+            for r in diff["rows"]
+        ]
+    else:
+        lines += ["", "No success count changed."]
+    if diff["latency"]:
+        lines += [
+            "",
+            "| scenario | latency median, old ms | new ms | new / old |",
+            "|---|---|---|---|",
+        ]
+        lines += [
+            f"| {r['scenario']} | {1e3 * r['old']:.0f} | {1e3 * r['new']:.0f} | {r['ratio']:.2f} |"
+            for r in diff["latency"]
+        ]
+    return "\n".join(lines).lstrip("\n") + "\n"
