@@ -196,8 +196,8 @@ def tree_segments(model, frames) -> list[tuple[int, int]]:
         pin.forwardKinematics(model, data, pin.neutral(model))
         pts = np.array([data.oMi[j].translation[:2] for j in children])
         order = np.argsort(np.arctan2(*(pts - pts.mean(0)).T[::-1]))
-        ring = [children[i] - 1 for i in order]
-        segs += list(zip(ring, ring[1:] + ring[:1]))
+        outline = [children[i] - 1 for i in order]
+        segs += list(zip(outline, outline[1:] + outline[:1]))
     return segs
 
 
