@@ -411,8 +411,26 @@ def library_tol_figures() -> dict[str, str]:
     return out
 
 
+def mapped_figures() -> dict[str, str]:
+    """The mapped per-knot NLP against the SX graph (``hyq_mapped.json``)."""
+    r = _read("hyq_mapped.json")
+    m, s = r["mapped"], r["sx"]
+    out = {
+        "hm_knots": " + ".join(str(n) for n in r["knot_functions"]),
+        "hm_x_error": f"{r['x_error']:.0e}",
+        "hm_iterations": str(m["iterations"]),
+    }
+    for name, row in (("mapped", m), ("sx", s)):
+        out[f"hm_{name}_build"] = f"{row['build']:.1f} s"
+        out[f"hm_{name}_solve"] = f"{row['solve']:.1f} s"
+        out[f"hm_{name}_jac"] = f"{row['evals']['nlp_jac_g']:.1f} s"
+        out[f"hm_{name}_hess"] = f"{row['evals']['nlp_hess_l']:.1f} s"
+    return out
+
+
 myst_substitutions = {
     **figures(),
+    **mapped_figures(),
     **library_tol_figures(),
     **sim_hyq_figures(),
     **closed_loop_figures(),
