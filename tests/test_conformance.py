@@ -85,6 +85,13 @@ def test_builtin_solvers(kind):
     assert out["warm_iterations"] <= out["rosenbrock_iterations"]
 
 
+def test_ipopt_with_knot_derivatives_passes_the_solver_suite():
+    """The suite's problems have rows without knots: one group over all of x."""
+    out = check_solver(build("solvers", {"kind": "ipopt", "params": {"derivatives": "knots"}}, "s"))
+    assert out["rosenbrock_error"] < 1e-6 and out["mpcc_error"] < 1e-6
+    assert out["warm_iterations"] <= out["rosenbrock_iterations"]
+
+
 # -- the checks catch broken plugins ------------------------------------------------------
 def test_check_relaxation_rejects_a_loose_set():
     from cimp.contacts.relaxations import Scholtes

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from cimp.core.solver import SCALAR, Status, WarmStart, refuse_unsafe
 from cimp.solvers.nlpsol import NlpsolSolver
@@ -124,6 +124,22 @@ class Ipopt(NlpsolSolver):
         options: dict[str, Any] = Field(default_factory=dict)
         """Further IPOPT options (e.g. ``{mu_strategy: adaptive}``), passed through if
         :data:`SAFE_IPOPT_OPTIONS` holds them."""
+        derivatives: Literal["graph", "knots"] = "graph"
+        """How the constraint Jacobian and the Lagrangian Hessian are built: ``graph``,
+        casadi differentiates the whole NLP graph; ``knots``, one SX Function per distinct
+        knot, differentiated once and mapped over its knots (:mod:`cimp.core.knots`): the
+        same derivatives, built in a fraction of the time for long horizons and many DoF
+        (HyQ: docs/quadruped.md). ``knots`` is not compiled (``compile`` must not be
+        true)."""
+
+        @model_validator(mode="after")
+        def _knots_are_not_compiled(self):
+            if self.derivatives == "knots" and self.compile:
+                raise ValueError(
+                    "derivatives 'knots' builds its own derivative Functions, which are not "
+                    "compiled: set compile to false (or null) or derivatives to 'graph'"
+                )
+            return self
 
         @field_validator("linear_solver")
         @classmethod
@@ -170,6 +186,22 @@ class Ipopt(NlpsolSolver):
     def options(self, warm: WarmStart) -> dict:
         """casadi's nlpsol options: :meth:`ipopt_options` under ``ipopt``."""
         return {"ipopt": self.ipopt_options(warm), "print_time": False}
+
+    @property
+    def own_derivatives(self) -> bool:
+        """True with ``derivatives: knots``."""
+        return self.config.derivatives == "knots"
+
+    def derivative_options(self, nlp) -> dict:
+        """With ``derivatives: knots``: IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag``
+        Functions built knot by knot (:func:`cimp.core.knots.knot_derivatives`), and no
+        parameter multipliers (``calc_lam_p``, which would differentiate the whole graph
+        again); else none."""
+        if not self.own_derivatives:
+            return {}
+        from cimp.core.knots import knot_derivatives
+
+        return {**knot_derivatives(nlp), "calc_lam_p": False}
 
     def status(self, raw, stats, result, nlp) -> Status:
         """IPOPT's return status mapped onto :class:`~cimp.core.solver.Status`."""

@@ -124,6 +124,12 @@ class NlpsolSolver(Solver):
     #: whether the plugin calls casadi's ``iteration_callback`` every iteration
     reports_progress: ClassVar[bool] = False
 
+    @property
+    def own_derivatives(self) -> bool:
+        """Whether this solver hands the backend its own derivative Functions
+        (:meth:`derivative_options`); default False."""
+        return False
+
     @classmethod
     def available(cls) -> tuple[bool, str]:
         """Whether casadi has the plugin."""
@@ -145,6 +151,14 @@ class NlpsolSolver(Solver):
         """cimp's status from the plugin's raw status, its statistics, the result (its
         ``x``, ``g``, ``f`` are set) and the NLP; default: casadi's ``success`` flag."""
         return Status.SUCCESS if stats.get("success") else Status.ERROR
+
+    def derivative_options(self, nlp) -> dict:
+        """Extra ``nlpsol`` options that hand the backend derivative Functions of ``nlp``
+        instead of letting casadi differentiate the whole NLP graph; ``{}`` (the default)
+        leaves the derivatives to casadi. When not empty, they are built with the solver
+        (counted in its build time) and the solver is not compiled
+        (:mod:`cimp.core.compiled`)."""
+        return {}
 
     def duals(self, nlp, lam_x0, lam_g0, warm: WarmStart):
         """The multipliers passed to the backend: those of a ``PRIMAL_DUAL`` warm start,
@@ -168,7 +182,11 @@ class NlpsolSolver(Solver):
         )
         prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
         name = nlp.name.replace("/", "_")
-        if compiled.enabled(self.config.compile):
+        if self.own_derivatives:
+            build_fn = lambda: ca.nlpsol(
+                name, self.plugin, prob, {**opts, **self.derivative_options(nlp)}
+            )
+        elif compiled.enabled(self.config.compile):
             build_fn = lambda: compiled.nlpsol(name, self.plugin, nlp, opts)
         else:
             build_fn = lambda: ca.nlpsol(name, self.plugin, prob, opts)

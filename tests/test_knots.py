@@ -1,0 +1,113 @@
+"""Derivatives built knot by knot (cimp.core.knots) equal casadi's derivatives of the whole
+NLP graph, and IPOPT with them (``derivatives: knots``) finds the same plan."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from cimp.core.config import load
+from cimp.core.errors import ConfigError
+from cimp.core.knots import _groups, knot_derivatives
+
+
+def _problem(preset, overrides, phase=0):
+    s = load(preset, overrides)
+    ph = s.pipeline.phases[phase]
+    task = ph.task_for(s.task)
+    prob = ph.transcription.transcribe(
+        s.robot, task, s.terrain, ph.dynamics, ph.contact, ph.relaxation
+    )
+    return prob, task
+
+
+def _compare(prob, task, seed=0):
+    nlp = prob.nlp
+    d = knot_derivatives(nlp)
+    x, p, g, f = nlp.x, nlp.p, nlp.g, nlp.f
+    rng = np.random.default_rng(seed)
+    pv = prob.params(task, eps=1e-3)
+    xv = np.asarray(nlp.x0).ravel() + 0.05 * rng.standard_normal(nlp.nx)
+    lam = rng.standard_normal(nlp.ng)
+    g_ref, jac_ref = ca.Function("ref", [x, p], [g, ca.jacobian(g, x)])(xv, pv)
+    g_new, jac_new = d["jac_g"](xv, pv)
+    np.testing.assert_array_equal(np.array(g_new), np.array(g_ref))
+    assert jac_new.sparsity() == jac_ref.sparsity()
+    np.testing.assert_allclose(np.array(jac_new), np.array(jac_ref), rtol=0, atol=1e-12)
+    s, lg = ca.SX.sym("s"), ca.SX.sym("l", nlp.ng)
+    hess = ca.Function("h", [x, p, s, lg], [ca.triu(ca.hessian(s * f + ca.dot(lg, g), x)[0])])
+    h_ref, h_new = hess(xv, pv, 0.7, lam), d["hess_lag"](xv, pv, 0.7, lam)
+    assert h_new.sparsity() == h_ref.sparsity()
+    np.testing.assert_allclose(np.array(h_new), np.array(h_ref), rtol=0, atol=1e-10)
+    f_new, grad_new = d["grad_f"](xv, pv)
+    np.testing.assert_allclose(float(f_new), float(ca.Function("f", [x, p], [f])(xv, pv)))
+    np.testing.assert_allclose(
+        np.array(grad_new), np.array(ca.Function("gf", [x, p], [ca.gradient(f, x)])(xv, pv))
+    )
+    return d
+
+
+@pytest.mark.parametrize(
+    "preset, overrides, phase",
+    [
+        ("hyl-jump", ["task.params.N=8"], 0),
+        ("hyl-jump", ["task.params.N=8", "recipe.kind=hierarchical"], 0),  # centroidal
+        ("hyl-step10-midpoint", ["task.params.N=8"], -1),  # clearance rows between knots
+    ],
+)
+def test_knot_derivatives_equal_casadis_of_the_whole_graph(preset, overrides, phase):
+    prob, task = _problem(preset, overrides, phase)
+    _compare(prob, task)
+    groups = _groups(prob.nlp)
+    knots = {k for b in prob.nlp.con_blocks.values() for k in (b.knots or [None])}
+    assert sum(len(members) for *_, members in groups) == len(knots)  # each knot once
+    assert len(groups) < len(knots) / 2  # the interior knots share one Function
+
+
+def test_knot_derivatives_are_built_once_per_nlp():
+    prob, _ = _problem("hyl-jump", ["task.params.N=6"])
+    assert knot_derivatives(prob.nlp) is knot_derivatives(prob.nlp)
+
+
+def test_ipopt_with_knot_derivatives_finds_the_same_plan(tmp_path):
+    from cimp.run import plan
+
+    base = ["task.params.N=20", "task.params.h=0.05", "task.params.goal_height=0.8"]
+    knots = base + [
+        "recipe.params.solver.kind=ipopt",
+        "recipe.params.solver.params.derivatives=knots",
+    ]
+    a = plan(load("hyl-jump", base), log=None, plot=False)
+    b = plan(load("hyl-jump", knots), log=None, plot=False)
+    assert a.ok and b.ok, (a.error, b.error)
+    assert b.summary["check"]["passed"]
+    np.testing.assert_allclose(b.plan.q, a.plan.q, atol=1e-6)
+    np.testing.assert_allclose(b.plan.tau, a.plan.tau, atol=1e-4)
+    assert abs(b.summary["iterations"] - a.summary["iterations"]) <= 5
+
+
+def test_knot_derivatives_refuse_a_compiled_solver():
+    with pytest.raises(ConfigError, match="compile"):
+        load(
+            "hyl-jump",
+            [
+                "recipe.params.solver.kind=ipopt",
+                "recipe.params.solver.params.derivatives=knots",
+                "recipe.params.solver.params.compile=true",
+            ],
+        )
+    with pytest.raises(ConfigError, match="graph"):
+        load(
+            "hyl-jump",
+            ["recipe.params.solver.kind=ipopt", "recipe.params.solver.params.derivatives=all"],
+        )
+
+
+def test_hyq_knot_derivatives_equal_casadis():
+    from cimp.robots.hyq import hyq_available
+
+    if not hyq_available():
+        pytest.skip("example-robot-data is not installed (pip install 'cimp[robots]')")
+    prob, task = _problem("hyq-jump", ["task.params.N=4", "task.params.h=0.05"])
+    _compare(prob, task)
