@@ -51,6 +51,7 @@ def main(argv=None) -> dict:
     robot, task, terrain = setup.robot, setup.task, setup.terrain
     _ = robot.model, robot.nominal_q
     out = {"preset": args.preset, "overrides": args.set, "hessian": args.hessian}
+    out["derivatives"] = getattr(setup.pipeline.phases[0].solver.config, "derivatives", "graph")
     out["machine"] = _machine()
     out["robot_load"] = time.perf_counter() - t0
     phase = setup.pipeline.phases[0]
@@ -70,6 +71,9 @@ def main(argv=None) -> dict:
     if args.hessian != "exact":
         opts["ipopt"]["hessian_approximation"] = args.hessian
     t0 = time.perf_counter()
+    # the preset's derivatives (``derivatives: knots`` builds them knot by knot), counted
+    # in the solver build
+    opts.update(phase.solver.derivative_options(nlp))
     fn = ca.nlpsol("hyq", "ipopt", {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}, opts)
     out["solver_build"] = time.perf_counter() - t0
     x0 = prob.initial_guess(standing_plan(robot, ptask, terrain.geometry()))

@@ -411,6 +411,23 @@ def library_tol_figures() -> dict[str, str]:
     return out
 
 
+def knots_figures() -> dict[str, str]:
+    """HyQ's time split with ``derivatives: knots`` (``hyq-jump-knots.json``)."""
+    r = _read("hyq-jump-knots.json")
+    runs = r["runs"]
+    med = lambda key: statistics.median(x[key] for x in runs)  # noqa: E731
+    return {
+        "hk_nlp_build": f"{r['nlp_build']:.1f} s",
+        "hk_symbolic": f"{r['symbolic_robot']:.1f} s",
+        "hk_solver_build": f"{r['solver_build']:.1f} s",
+        "hk_build_total": f"{r['nlp_build'] + r['solver_build']:.1f} s",
+        "hk_solve_median": f"{r['solve_median']:.1f} s",
+        "hk_iterations": "/".join(sorted({str(x["iterations"]) for x in runs})),
+        "hk_hessian": f"{med('nlp_hess_l'):.1f} s",
+        "hk_jacobian": f"{med('nlp_jac_g'):.1f} s",
+    }
+
+
 def mapped_figures() -> dict[str, str]:
     """The mapped per-knot NLP against the SX graph (``hyq_mapped.json``)."""
     r = _read("hyq_mapped.json")
@@ -431,6 +448,7 @@ def mapped_figures() -> dict[str, str]:
 myst_substitutions = {
     **figures(),
     **mapped_figures(),
+    **knots_figures(),
     **library_tol_figures(),
     **sim_hyq_figures(),
     **closed_loop_figures(),

@@ -9,4 +9,5 @@ task:
   # trunk 1.0 m forward: the hind feet (x = -0.37 at the start) end 0.11 m past the edge
   params: {rise: 0.10, forward: 1.0, forward_weight: 10.0, terminal_forward_weight: 100.0,
            N: 30, h: 0.04}
-recipe: {kind: discovery}
+# derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
+recipe: {kind: discovery, params: {solver: {kind: ipopt, params: {derivatives: knots}}}}

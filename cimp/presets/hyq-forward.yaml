@@ -4,4 +4,5 @@ terrain: {kind: flat}
 task:
   kind: trunk
   params: {forward: 0.6, forward_weight: 10.0, terminal_forward_weight: 100.0, N: 30, h: 0.04}
-recipe: {kind: single}
+# derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
+recipe: {kind: single, params: {solver: {kind: ipopt, params: {derivatives: knots}}}}

@@ -4,4 +4,5 @@ terrain: {kind: flat}
 task:
   kind: trunk
   params: {rise: 0.25, N: 30, h: 0.03}
-recipe: {kind: single}
+# derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
+recipe: {kind: single, params: {solver: {kind: ipopt, params: {derivatives: knots}}}}
