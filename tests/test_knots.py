@@ -111,3 +111,35 @@ def test_hyq_knot_derivatives_equal_casadis():
         pytest.skip("example-robot-data is not installed (pip install 'cimp[robots]')")
     prob, task = _problem("hyq-jump", ["task.params.N=4", "task.params.h=0.05"])
     _compare(prob, task)
+
+
+def test_rows_of_parameters_alone_and_rows_without_a_knot_are_differentiated_too():
+    """A knot whose rows depend on no variable (parameters only) and rows without a knot
+    (one group over the variables they use) are covered like any other."""
+    from cimp.core.nlp import NLPBuilder
+
+    b = NLPBuilder("t")
+    x = b.variable("x", 2)
+    ys = b.variable("y", 1, knots=[0, 1, 2])
+    y = [ys[:, k] for k in range(3)]
+    p = b.parameter("p", 1, value=0.3)
+    for k in range(3):
+        b.constraint("c", ca.sin(y[k]) * p + y[k] ** 2 * x[1], knot=k)
+    b.constraint("only_p", p**2, knot=3)
+    b.constraint("free", x[0] * x[1] + ca.exp(x[0]), lb=-1, ub=1)
+    b.cost("f", ca.sumsqr(x) + sum(yk**4 for yk in y))
+    nlp = b.build()
+    d = knot_derivatives(nlp)
+    rng = np.random.default_rng(2)
+    xv, pv, lam = rng.standard_normal(nlp.nx), rng.standard_normal(1), rng.standard_normal(nlp.ng)
+    X, P, g, f = nlp.x, nlp.p, nlp.g, nlp.f
+    np.testing.assert_allclose(
+        np.array(d["jac_g"](xv, pv)[1]),
+        np.array(ca.Function("j", [X, P], [ca.jacobian(g, X)])(xv, pv)),
+        atol=1e-14,
+    )
+    s, lg = ca.SX.sym("s"), ca.SX.sym("l", nlp.ng)
+    h = ca.Function("h", [X, P, s, lg], [ca.triu(ca.hessian(s * f + ca.dot(lg, g), X)[0])])
+    np.testing.assert_allclose(
+        np.array(d["hess_lag"](xv, pv, 0.5, lam)), np.array(h(xv, pv, 0.5, lam)), atol=1e-14
+    )

@@ -73,6 +73,11 @@ def _groups(nlp) -> list[tuple]:
     return list(groups.values())
 
 
+def _nonzeros(m):
+    """The structural nonzeros of MX ``m`` as a column, in its (column-major) order."""
+    return ca.vec(m.nz[:])
+
+
 def _scatter(nrow: int, ncol: int, rows, cols, values):
     """The sparse ``nrow x ncol`` MX whose entry ``(rows[i], cols[i])`` is the sum of the
     ``values`` entries ``i`` mapped there (``values``: an MX column, one per triplet)."""
@@ -101,9 +106,9 @@ def knot_derivatives(nlp) -> dict:
     j_rows, j_cols, j_vals = [], [], []
     h_rows, h_cols, h_vals = [], [], []
     for fn, jac, hess, members in _groups(nlp):
-        n = len(members)
-        C = np.array([c for _, c in members], dtype=np.int64).reshape(n, -1).T
-        R = np.array([r for r, _ in members], dtype=np.int64).reshape(n, -1).T
+        n, (rows0, cols0) = len(members), members[0]
+        C = np.array([c for _, c in members], dtype=np.int64).reshape(n, len(cols0)).T
+        R = np.array([r for r, _ in members], dtype=np.int64).reshape(n, len(rows0)).T
         xk = ca.reshape(X[C.flatten(order="F").tolist()], C.shape[0], n)
         lk = ca.reshape(lam_g[R.flatten(order="F").tolist()], R.shape[0], n)
         pk = ca.repmat(P, 1, n)
@@ -111,18 +116,18 @@ def knot_derivatives(nlp) -> dict:
         g_rows += R.flatten(order="F").tolist()
         a, b = (np.asarray(t, np.int64) for t in jac.sparsity_out(0).get_triplet())
         if len(a):
-            j_vals.append(jac.map(n)(xk, pk).nz[:])
+            j_vals.append(_nonzeros(jac.map(n)(xk, pk)))
             j_rows += R[a].flatten(order="F").tolist()
             j_cols += C[b].flatten(order="F").tolist()
         a, b = (np.asarray(t, np.int64) for t in hess.sparsity_out(0).get_triplet())
         if len(a):
-            h_vals.append(hess.map(n)(xk, pk, lk).nz[:])
+            h_vals.append(_nonzeros(hess.map(n)(xk, pk, lk)))
             h_rows += C[a].flatten(order="F").tolist()
             h_cols += C[b].flatten(order="F").tolist()
     hf = ca.Function("obj_hess", [x, p], [ca.triu(ca.hessian(f, x)[0])])
     a, b = hf.sparsity_out(0).get_triplet()
     if len(a):
-        h_vals.append(lam_f * hf(X, P).nz[:])
+        h_vals.append(lam_f * _nonzeros(hf(X, P)))
         h_rows += list(a)
         h_cols += list(b)
     g = ca.vertcat(*g_parts)[np.argsort(g_rows, kind="stable").tolist()] if ng else ca.MX(0, 1)
