@@ -546,3 +546,24 @@ def test_bench_compare_command_reads_files_or_folders_and_refuses_other_json(tmp
     (tmp_path / "other.json").write_text(json.dumps({"rows": []}))
     assert main(["bench", "compare", str(a), str(tmp_path / "other.json")]) == 2
     assert main(["bench", "compare", str(tmp_path / "missing"), str(b)]) == 2
+
+
+def test_bench_table_reports_the_independent_check_of_the_applied_replans():
+    from cimp.mpc.bench import table
+
+    result = _cl_result([("a", (1, 2), 8, 8, 0.02), ("b", (1, 2), 2, 7, 0.1)])
+    result["ideal"] = False
+    for r, (checked, passed) in zip(result["rows"], ((10, 10), (5, 4))):
+        r.update(
+            unit="N",
+            undisturbed_open_loop=True,
+            replans=checked,
+            failed_replans=0,
+            iterations_median=2,
+            replan_check={"checked": checked, "passed": passed},
+        )
+        r["latency"]["p90"] = 0.05
+    assert "the exact terrain they were planned on): 14/15." in table(result).replace("\n", " ")
+    for r in result["rows"]:  # a result stored before the check was recorded
+        del r["replan_check"]
+    assert "independent check" not in table(result)

@@ -5,7 +5,10 @@ For every scenario of :data:`cimp.mpc.scenarios.SCENARIOS` (or a chosen subset) 
 start uniform in its range; ``numpy.random.default_rng([seed, i])`` for the ``i``-th
 scenario), runs each open loop and closed loop (:func:`cimp.mpc.run.run_scenario`) and
 reports the success rates with 95 % Wilson intervals and the distribution of the replan
-latencies measured in the loop (median, p90, over every replan of every sample).
+latencies measured in the loop (median, p90, over every replan of every sample). After
+each run every applied replan is re-checked independently
+(:meth:`~cimp.mpc.loop.MPCResult.check_applied`, not part of any latency); the counts are
+in ``replan_check``.
 
 With ``ideal`` every sample is also run closed loop with ``latency_scale = 0``: each
 replan applied the moment its state was measured, as if the solver took no time. This
@@ -79,9 +82,11 @@ def main(
         rng = np.random.default_rng([seed, i])
         draws = [sc.draw(rng) for _ in range(samples)]
         done = []
+        model_path = planners_for(scenario_config(sc)).nominal_planner().model_path()
         for j, d in enumerate(draws):
             run = run_scenario(sc, magnitude=d["magnitude"], start=d["start"])
             solves = run.closed.solves()
+            check = run.closed.check_applied(model_path)  # after the run: not in any latency
             rec = {
                 "scenario": sc.name,
                 "sample": j,
@@ -92,6 +97,7 @@ def main(
                 "iterations": [r.iterations for r in solves],
                 "replans": len(solves),
                 "failed_replans": sum(1 for r in solves if not r.applied),
+                "replan_check": {"checked": check["checked"], "passed": check["passed"]},
                 "closed_final_surface": run.closed.sim.metrics["final_foothold"],
                 "open_final_surface": run.open_loop.metrics["final_foothold"],
             }
@@ -130,6 +136,7 @@ def main(
                 )
                 + f"; {rec['replans']} replans, median latency "
                 + (f"{1e3 * np.median(rec['latencies']):.0f} ms" if rec["latencies"] else "-")
+                + f"; applied replans passing the check {check['passed']}/{check['checked']}"
             )
         hp = planners_for(scenario_config(sc))
         from cimp.sim.simulate import simulate
@@ -149,6 +156,9 @@ def main(
             "iterations_median": _median([x for s in done for x in s["iterations"] if x >= 0]),
             "failed_replans": int(sum(s["failed_replans"] for s in done)),
             "replans": int(sum(s["replans"] for s in done)),
+            "replan_check": {
+                k: int(sum(s["replan_check"][k] for s in done)) for k in ("checked", "passed")
+            },
             "build_time": float(sum(hp.build_time.values())),
         }
         if ideal:
@@ -212,6 +222,14 @@ def table(result: dict) -> str:
             f"| {_ms(r['latency']['median'])} / {_ms(r['latency']['p90'])} "
             f"| {r['iterations_median'] if r['iterations_median'] is not None else '-'} |"
         )
+    checks = [r["replan_check"] for r in result["rows"] if "replan_check" in r]
+    if checks:  # results written before the check was recorded have none
+        passed, checked = (sum(c[k] for c in checks) for k in ("passed", "checked"))
+        lines += [
+            "",
+            f"Applied replans passing the independent check (pinocchio on their knots, the "
+            f"exact terrain they were planned on): {passed}/{checked}.",
+        ]
     return "\n".join(lines) + "\n"
 
 
