@@ -1,13 +1,12 @@
 """The NLP as mapped per-knot casadi Functions (MX) against the SX graph: build and solve.
 
 cimp's NLP is one SX graph over all knots, and ``nlpsol`` differentiates all of it: the
-build scales with the horizon. This benchmark factors that graph by knot, without
-changing the transcription: the constraint rows of each knot (``Block.knots``) become one
-SX Function of the variables they depend on (the Jacobian's sparsity) and the
-parameters; knots whose Functions are identical (the same rows of the same variables,
-e.g. every interior knot) share one, called through ``Function.map`` in an MX graph that
-puts the rows back in the NLP's order. It checks that the mapped constraints equal the
-SX ones at a random point, then builds IPOPT's ``nlpsol`` of each form and solves both
+build scales with the horizon. This benchmark factors that graph by knot as
+``derivatives: knots`` does (:func:`cimp.core.knots.knot_groups`: one SX Function per
+distinct knot, of the variables its rows depend on), but calls the shared Functions
+through ``Function.map`` in an MX graph that puts the rows back in the NLP's order and
+leaves the derivatives of that graph to casadi. It checks that the mapped constraints
+equal the SX ones at a random point, then builds IPOPT's ``nlpsol`` of each form and solves both
 from the standing guess, reporting build time, solve time, iterations, IPOPT's evaluation
 times and the distance between the two solutions.
 
@@ -18,12 +17,12 @@ times and the distance between the two solutions.
 import argparse
 import json
 import time
-from collections import defaultdict
 
 import casadi as ca
 import numpy as np
 
 from cimp.core.config import load
+from cimp.core.knots import knot_groups
 from cimp.core.solver import WarmStart
 from cimp.warmstarts.builtin import standing_plan
 
@@ -41,53 +40,22 @@ x, p, g, f = nlp.x, nlp.p, nlp.g, nlp.f
 print("nx", nlp.nx, "ng", nlp.ng, flush=True)
 
 t0 = time.perf_counter()
-knot_of_row = [None] * nlp.ng
-for b in nlp.con_blocks.values():
-    nk, dim = b.shape
-    if b.knots is None:
-        continue
-    for j, k in enumerate(b.knots):
-        for r in range(b.rows.start + j * dim, b.rows.start + (j + 1) * dim):
-            knot_of_row[r] = k
-rows_by_knot = defaultdict(list)
-for r, k in enumerate(knot_of_row):
-    rows_by_knot[k].append(r)
-sp = ca.jacobian_sparsity(g, x)
-rr, cc = sp.get_triplet()
-cols_of_row = defaultdict(set)
-for r_, c_ in zip(rr, cc):
-    cols_of_row[r_].add(c_)
-groups = {}  # serialized function -> (F, [(rows, cols)])
-leftover = list(rows_by_knot.pop(None, []))
-for _, rows in sorted(rows_by_knot.items()):
-    cols = sorted(set().union(*(cols_of_row[r] for r in rows)))
-    z = ca.SX.sym("z", len(cols))
-    F = ca.Function("knot", [z, p], [ca.substitute(g[rows], x[cols], z)])
-    key = F.serialize()
-    groups.setdefault(key, (F, []))[1].append((rows, cols))
+groups = knot_groups(nlp)  # the factoring of derivatives: knots (its derivatives unused here)
 t_factor = time.perf_counter() - t0
-sizes = sorted(len(v[1]) for v in groups.values())
-print(
-    f"factored in {t_factor:.2f} s: {len(groups)} knot Functions shared by {sizes} knots, "
-    f"{len(leftover)} rows without a knot",
-    flush=True,
-)
+sizes = sorted(len(members) for *_, members in groups)
+print(f"factored in {t_factor:.2f} s: {len(groups)} knot Functions shared by {sizes} knots")
 
 X = ca.MX.sym("x", nlp.nx)
 P = ca.MX.sym("p", nlp.p.shape[0])
 pieces, order = [], []
-for F, members in groups.values():
+for F, _, _, members in groups:
     n = len(members)
-    C = np.array([c for _, c in members]).T  # (m, n)
+    C = np.array([c for _, c in members], dtype=np.int64).reshape(n, -1).T  # (m, n)
     xg = ca.reshape(X[C.flatten(order="F").tolist()], C.shape[0], n)
     out = F.map(n)(xg, ca.repmat(P, 1, n))
     pieces.append(ca.vec(out))
     for rows, _ in members:
         order += rows
-if leftover:
-    FL = ca.Function("rest", [x, p], [g[leftover]])
-    pieces.append(FL(X, P))
-    order += leftover
 g_all = ca.vertcat(*pieces)
 perm = np.argsort(order)
 g_mx = g_all[perm.tolist()]

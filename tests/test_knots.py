@@ -9,7 +9,7 @@ import pytest
 
 from cimp.core.config import load
 from cimp.core.errors import ConfigError
-from cimp.core.knots import _groups, knot_derivatives
+from cimp.core.knots import knot_derivatives, knot_groups
 
 
 def _problem(preset, overrides, phase=0):
@@ -59,7 +59,7 @@ def _compare(prob, task, seed=0):
 def test_knot_derivatives_equal_casadis_of_the_whole_graph(preset, overrides, phase):
     prob, task = _problem(preset, overrides, phase)
     _compare(prob, task)
-    groups = _groups(prob.nlp)
+    groups = knot_groups(prob.nlp)
     knots = {k for b in prob.nlp.con_blocks.values() for k in (b.knots or [None])}
     assert sum(len(members) for *_, members in groups) == len(knots)  # each knot once
     assert len(groups) < len(knots) / 2  # the interior knots share one Function

@@ -38,16 +38,18 @@ def _knot_rows(nlp) -> dict:
     without a knot."""
     out = defaultdict(list)
     for b in nlp.con_blocks.values():
-        nk, dim = b.shape
-        knots = b.knots if b.knots is not None else [None] * nk
-        for j, k in enumerate(knots):
-            out[k].extend(range(b.rows.start + j * dim, b.rows.start + (j + 1) * dim))
+        for k, entries in b.knot_entries().items():
+            out[k].extend(entries.tolist())
     return {k: sorted(v) for k, v in out.items()}
 
 
-def _groups(nlp) -> list[tuple]:
-    """``[(F, J, H, [(rows, cols), ...]), ...]``: the shared knot Functions, their
-    Jacobian and Hessian Functions and the (rows, columns) of each knot that uses them."""
+def knot_groups(nlp) -> list[tuple]:
+    """The NLP's constraints factored by knot: ``[(F, J, H, members), ...]``, one entry per
+    distinct knot Function. ``F(z, p)`` is the rows of one knot as a function of the
+    variables ``z`` they depend on and the parameters, ``J(z, p)`` its Jacobian in ``z``,
+    ``H(z, p, lam)`` the upper triangle of the Hessian of ``lam . F``; ``members`` lists,
+    per knot that shares ``F``, its constraint rows and the variable indices ``z`` stands
+    for (``(rows, cols)``, ascending). Rows without a knot form one entry of their own."""
     x, p, g = nlp.x, nlp.p, nlp.g
     sp = ca.jacobian_sparsity(g, x)
     rr, cc = (np.asarray(a, int) for a in sp.get_triplet())
@@ -105,7 +107,7 @@ def knot_derivatives(nlp) -> dict:
     g_parts, g_rows = [], []
     j_rows, j_cols, j_vals = [], [], []
     h_rows, h_cols, h_vals = [], [], []
-    for fn, jac, hess, members in _groups(nlp):
+    for fn, jac, hess, members in knot_groups(nlp):
         n, (rows0, cols0) = len(members), members[0]
         C = np.array([c for _, c in members], dtype=np.int64).reshape(n, len(cols0)).T
         R = np.array([r for r, _ in members], dtype=np.int64).reshape(n, len(rows0)).T

@@ -40,6 +40,18 @@ class Block:
         """Number of entries of the block in the NLP vector."""
         return self.rows.stop - self.rows.start
 
+    def knot_entries(self) -> dict[int | None, np.ndarray]:
+        """``knot -> indices into the NLP vector`` of every row of this block, in order
+        (``None`` for a block without knots); a block may hold several rows per knot
+        (e.g. one per segment between two knots)."""
+        nk, dim = self.shape
+        knots = self.knots if self.knots is not None else [None] * nk
+        out: dict[int | None, list[np.ndarray]] = {}
+        for j, k in enumerate(knots):
+            start = self.rows.start + j * dim
+            out.setdefault(k, []).append(np.arange(start, start + dim))
+        return {k: np.concatenate(v) for k, v in out.items()}
+
     def locate(self, i: int) -> str:
         """Human name of entry ``i`` of this block, e.g. ``dynamics[23].slider``."""
         n_k, dim = self.shape

@@ -82,7 +82,9 @@ def main(
         rng = np.random.default_rng([seed, i])
         draws = [sc.draw(rng) for _ in range(samples)]
         done = []
-        model_path = planners_for(scenario_config(sc)).nominal_planner().model_path()
+        data = scenario_config(sc)
+        hp = planners_for(data)
+        model_path = hp.nominal_planner().model_path()
         for j, d in enumerate(draws):
             run = run_scenario(sc, magnitude=d["magnitude"], start=d["start"])
             solves = run.closed.solves()
@@ -102,15 +104,13 @@ def main(
                 "open_final_surface": run.open_loop.metrics["final_foothold"],
             }
             if ideal:
-                data = scenario_config(sc)
-                hp = planners_for(data)
                 spec = sc.terrain_spec(data["terrain"], run.magnitude)
                 world = sc.world(
                     run.closed.nominal.terrain, magnitude=run.magnitude, start=run.start
                 )
                 res = run_mpc(
                     data,
-                    hp.nominal_planner().model_path(),
+                    model_path,
                     world=world,
                     options=MPCOptions(latency_scale=0.0),
                     nominal=run.closed.nominal,
@@ -119,7 +119,7 @@ def main(
                 from dataclasses import replace
 
                 judged = replace(run.closed.nominal, terrain=run.terrain)
-                model = pin.buildModelFromUrdf(str(hp.nominal_planner().model_path()))
+                model = pin.buildModelFromUrdf(str(model_path))
                 m = evaluate(judged, model, res.sim, run.open_loop.metrics["options"]["gains"])
                 rec["ideal_closed_loop"] = bool(m["standing"])
                 rec["ideal_latencies"] = res.latencies().tolist()
@@ -138,10 +138,9 @@ def main(
                 + (f"{1e3 * np.median(rec['latencies']):.0f} ms" if rec["latencies"] else "-")
                 + f"; applied replans passing the check {check['passed']}/{check['checked']}"
             )
-        hp = planners_for(scenario_config(sc))
         from cimp.sim.simulate import simulate
 
-        undisturbed = simulate(hp.nominal(), hp.nominal_planner().model_path())
+        undisturbed = simulate(hp.nominal(), model_path)
         row = {
             "scenario": sc.name,
             "description": sc.description,

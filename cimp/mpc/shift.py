@@ -18,26 +18,13 @@ from __future__ import annotations
 import numpy as np
 
 
-def _rows(block) -> dict[int | None, np.ndarray]:
-    """``knot -> entry indices`` (into the NLP vector) of every row of ``block``, in order;
-    a block may hold several rows per knot (e.g. one per segment between two knots)."""
-    nk, dim = block.shape
-    knots = block.knots if block.knots is not None else [None] * nk
-    out: dict[int | None, list[np.ndarray]] = {}
-    for j, k in enumerate(knots):
-        out.setdefault(k, []).append(
-            np.arange(block.rows.start + j * dim, block.rows.start + (j + 1) * dim)
-        )
-    return {k: np.concatenate(v) for k, v in out.items()}
-
-
 def _pairs(src_blocks, dst_blocks, shift: int):
     """``(src indices, dst indices, src block, dst block)`` of every row with a counterpart."""
     for name, b in dst_blocks.items():
         a = src_blocks.get(name)
         if a is None or a.shape[1] != b.shape[1]:
             continue
-        src, dst = _rows(a), _rows(b)
+        src, dst = a.knot_entries(), b.knot_entries()
         knotted = a.knots is not None and b.knots is not None
         if not knotted and a.shape != b.shape:
             continue

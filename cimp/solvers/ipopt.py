@@ -187,17 +187,12 @@ class Ipopt(NlpsolSolver):
         """casadi's nlpsol options: :meth:`ipopt_options` under ``ipopt``."""
         return {"ipopt": self.ipopt_options(warm), "print_time": False}
 
-    @property
-    def own_derivatives(self) -> bool:
-        """True with ``derivatives: knots``."""
-        return self.config.derivatives == "knots"
-
     def derivative_options(self, nlp) -> dict:
         """With ``derivatives: knots``: IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag``
         Functions built knot by knot (:func:`cimp.core.knots.knot_derivatives`), and no
         parameter multipliers (``calc_lam_p``, which would differentiate the whole graph
         again); else none."""
-        if not self.own_derivatives:
+        if self.config.derivatives != "knots":
             return {}
         from cimp.core.knots import knot_derivatives
 

@@ -124,12 +124,6 @@ class NlpsolSolver(Solver):
     #: whether the plugin calls casadi's ``iteration_callback`` every iteration
     reports_progress: ClassVar[bool] = False
 
-    @property
-    def own_derivatives(self) -> bool:
-        """Whether this solver hands the backend its own derivative Functions
-        (:meth:`derivative_options`); default False."""
-        return False
-
     @classmethod
     def available(cls) -> tuple[bool, str]:
         """Whether casadi has the plugin."""
@@ -182,14 +176,15 @@ class NlpsolSolver(Solver):
         )
         prob = {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
         name = nlp.name.replace("/", "_")
-        if self.own_derivatives:
-            build_fn = lambda: ca.nlpsol(
-                name, self.plugin, prob, {**opts, **self.derivative_options(nlp)}
-            )
-        elif compiled.enabled(self.config.compile):
-            build_fn = lambda: compiled.nlpsol(name, self.plugin, nlp, opts)
-        else:
-            build_fn = lambda: ca.nlpsol(name, self.plugin, prob, opts)
+
+        def build_fn():
+            own = self.derivative_options(nlp)
+            if own:
+                return ca.nlpsol(name, self.plugin, prob, {**opts, **own})
+            if compiled.enabled(self.config.compile):
+                return compiled.nlpsol(name, self.plugin, nlp, opts)
+            return ca.nlpsol(name, self.plugin, prob, opts)
+
         fn, build = data.get(key, build_fn)
         lam_x0, lam_g0 = self.duals(nlp, lam_x0, lam_g0, warm)
         try:
