@@ -164,11 +164,15 @@ def _cmd_plan(args) -> int:
     with allow_unsafe_solver_options(args.allow_unsafe_solver_options):
         setup = parse(apply_overrides(data, list(args.set or [])), source=str(args.config))
     log = None if args.quiet else (lambda s: print(s, flush=True))
-    if args.out and not args.no_plot:
-        from cimp.analysis.plotting import prefetch
+    from cimp.analysis import plotting
 
-        prefetch()  # matplotlib's import overlaps the solve
-    outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
+    if args.out and not args.no_plot:
+        # a process that imports matplotlib (and the plan's modules) while this one solves
+        plotting.prefetch([type(c).__module__ for c in (setup.robot, setup.task, setup.terrain)])
+    try:
+        outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
+    finally:
+        plotting.discard_worker()
     s = outcome.summary
     cost = f"{s['cost']:.6g}" if s["cost"] is not None else "none"
     print(

@@ -144,7 +144,6 @@ def plan(
 
 
 def _plan(s: PlanSetup, folder, *, log, plot, check, data) -> RunResult:
-    from cimp.analysis.check import check_plan
     from cimp.analysis.sequence import contact_sequence
 
     robot, terrain, task = s.robot, s.terrain, s.task
@@ -159,6 +158,27 @@ def _plan(s: PlanSetup, folder, *, log, plot, check, data) -> RunResult:
     final = plans[-1]
     final.terrain = terrain.geometry()
     final.contact_sequence = contact_sequence(final, force_tol=0.01 * robot.weight)
+    job = None
+    if folder is not None and plot:
+        from cimp.analysis.plotting import plot_async
+
+        # drawn by `cimp plan`'s plot worker while the check runs (else when waited for)
+        job = plot_async(final, folder.tmp / "plot.png", task=task, robot=robot)
+    try:
+        return _finish(s, folder, result, error, wall, check=check, job=job)
+    finally:
+        if job is not None:
+            job.cancel()  # nothing to do once waited for
+
+
+def _finish(s: PlanSetup, folder, result, error, wall, *, check, job) -> RunResult:
+    """Check the final plan, summarize the run and write its files (the plot from
+    ``job``)."""
+    from cimp.analysis.check import check_plan
+
+    robot, task = s.robot, s.task
+    plans = result.plans
+    final = plans[-1]
     report = None
     if folder is not None:
         folder.add("model.urdf", lambda p: write_model(robot, p))
@@ -185,10 +205,8 @@ def _plan(s: PlanSetup, folder, *, log, plot, check, data) -> RunResult:
         for i, p in enumerate(plans[:-1]):
             name = f"phase{i}_{p.solver[0]['phase'] if p.solver else i}.json"
             folder.add(name, lambda path, p=p: path.write_text(plan_json(p)))
-        if plot:
-            from cimp.analysis.plotting import plot_plan
-
-            folder.add("plot.png", lambda p: plot_plan(final, p, task=task, robot=robot))
+        if job is not None:
+            folder.add("plot.png", lambda p: job.wait())
         summary["files"] = dict(folder.files)
         folder.add(
             "summary.json",

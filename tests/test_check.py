@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import pathlib
 
 import numpy as np
@@ -451,16 +452,67 @@ def test_plot_plan_writes_png(model, hyl, tmp_path):
     assert plt.imread(gait).shape[0] == plt.imread(out).shape[0] + 180
 
 
-def test_prefetch_imports_matplotlib_in_the_background():
-    """`cimp plan` starts matplotlib's import before the solve (it overlaps the solve)."""
-    import sys
+def _pixels(path):
+    import matplotlib.pyplot as plt
 
-    from cimp.analysis.plotting import prefetch
+    return plt.imread(path)
 
-    thread = prefetch()
-    thread.join(timeout=60)
-    assert not thread.is_alive() and thread.daemon
-    assert "matplotlib.figure" in sys.modules and "matplotlib.backends.backend_agg" in sys.modules
+
+def test_plot_worker_draws_the_same_figure_in_another_process(model, hyl, tmp_path):
+    """`cimp plan`'s plot worker (a second process, started before the build) draws the
+    plan it is handed; the figure is the one plot_plan draws here, pixel for pixel."""
+    from cimp.analysis import plotting
+    from cimp.tasks.jump import JumpTask
+
+    plan, task = jump_plan(model), JumpTask(goal_height=0.7)
+    worker = plotting.prefetch(["cimp.robots.hyl", "cimp.tasks.jump"])
+    assert worker.proc.pid != os.getpid()
+    job = plotting.plot_async(plan, tmp_path / "w.png", task=task, robot=hyl)
+    assert job.wait() == tmp_path / "w.png" and job.by_worker
+    assert worker.proc.returncode == 0
+    here = plot_plan(plan, tmp_path / "here.png", task=task, robot=hyl)
+    np.testing.assert_array_equal(_pixels(tmp_path / "w.png"), _pixels(here))
+    # one plot per worker: the next plot_async has none and draws in this process
+    job = plotting.plot_async(plan, tmp_path / "again.png", task=task, robot=hyl)
+    assert job.wait().is_file() and not job.by_worker
+
+
+@pytest.mark.parametrize("how", ["killed", "fails"])
+def test_plot_worker_failure_draws_the_plot_here(model, hyl, tmp_path, capsys, how):
+    """A worker that died before the plot, or fails in it (here: a module it cannot
+    import), loses nothing: the plot is drawn in this process, with one line saying why."""
+    from cimp.analysis import plotting
+
+    modules = ["cimp.no_such_module"] if how == "fails" else []
+    worker = plotting.prefetch(modules)
+    if how == "killed":
+        worker.proc.kill()
+        worker.proc.wait()
+    job = plotting.plot_async(jump_plan(model), tmp_path / "p.png")
+    assert job.wait().is_file() and not job.by_worker
+    err = capsys.readouterr().err
+    assert "drawing the plot here" in err
+    if how == "fails":
+        assert "no_such_module" in err
+
+
+def test_plot_worker_leaves_no_process(model, tmp_path):
+    """An unused worker is stopped by discard_worker; a cancelled job's worker is killed;
+    a worker whose result folder is gone writes nothing (it would recreate the folder)."""
+    from cimp.analysis import plotting
+
+    worker = plotting.prefetch()
+    plotting.discard_worker()
+    assert worker.proc.returncode == 0  # it exits at the end of its (empty) input
+    worker = plotting.prefetch()
+    job = plotting.plot_async(jump_plan(model), tmp_path / "p.png")
+    job.cancel()
+    assert worker.proc.returncode is not None
+    worker = plotting.prefetch()
+    job = plotting.plot_async(jump_plan(model), tmp_path / "gone" / "p.png")
+    worker.proc.wait(timeout=120)
+    assert worker.proc.returncode != 0 and not (tmp_path / "gone").exists()
+    job.cancel()
 
 
 def test_declared_surface_sets_the_normal_but_not_the_gap():
