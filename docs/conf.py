@@ -412,20 +412,34 @@ def library_tol_figures() -> dict[str, str]:
 
 
 def knots_figures() -> dict[str, str]:
-    """HyQ's time split with ``derivatives: knots`` (``hyq-jump-knots.json``)."""
-    r = _read("hyq-jump-knots.json")
-    runs = r["runs"]
-    med = lambda key: statistics.median(x[key] for x in runs)  # noqa: E731
-    return {
-        "hk_nlp_build": f"{r['nlp_build']:.1f} s",
-        "hk_symbolic": f"{r['symbolic_robot']:.1f} s",
-        "hk_solver_build": f"{r['solver_build']:.1f} s",
-        "hk_build_total": f"{r['nlp_build'] + r['solver_build']:.1f} s",
-        "hk_solve_median": f"{r['solve_median']:.1f} s",
-        "hk_iterations": "/".join(sorted({str(x["iterations"]) for x in runs})),
-        "hk_hessian": f"{med('nlp_hess_l'):.1f} s",
-        "hk_jacobian": f"{med('nlp_jac_g'):.1f} s",
-    }
+    """HyQ's time split with ``derivatives: knots``: the preset (``hyq-jump-knots.json``,
+    ``hk_``), the preset with MUMPS's MC64 permutation back on (``hyq-jump-knots-mc64.json``,
+    ``hp_``), with compiled knot Functions from a warm cache (``hyq-jump-compiled.json``,
+    ``hc_``) and on an empty cache, compiling them (``hyq-jump-compile-first.json``, ``hf_``)."""
+    out = {}
+    for prefix, name in (
+        ("hk", "hyq-jump-knots.json"),
+        ("hp", "hyq-jump-knots-mc64.json"),
+        ("hc", "hyq-jump-compiled.json"),
+        ("hf", "hyq-jump-compile-first.json"),
+    ):
+        r = _read(name)
+        runs = r["runs"]
+        med = lambda key, runs=runs: statistics.median(x[key] for x in runs)  # noqa: E731
+        out.update(
+            {
+                f"{prefix}_nlp_build": f"{r['nlp_build']:.1f} s",
+                f"{prefix}_symbolic": f"{r['symbolic_robot']:.1f} s",
+                f"{prefix}_solver_build": f"{r['solver_build']:.1f} s",
+                f"{prefix}_build_total": f"{r['nlp_build'] + r['solver_build']:.1f} s",
+                f"{prefix}_solve_median": f"{r['solve_median']:.1f} s",
+                f"{prefix}_iterations": "/".join(sorted({str(x["iterations"]) for x in runs})),
+                f"{prefix}_hessian": f"{med('nlp_hess_l'):.2f} s",
+                f"{prefix}_jacobian": f"{med('nlp_jac_g'):.2f} s",
+                f"{prefix}_other": f"{med('other'):.1f} s",
+            }
+        )
+    return out
 
 
 def mapped_figures() -> dict[str, str]:

@@ -68,6 +68,30 @@ def test_knot_derivatives_equal_casadis_of_the_whole_graph(preset, overrides, ph
 def test_knot_derivatives_are_built_once_per_nlp():
     prob, _ = _problem("hyl-jump", ["task.params.N=6"])
     assert knot_derivatives(prob.nlp) is knot_derivatives(prob.nlp)
+    assert knot_derivatives(prob.nlp, 2) is knot_derivatives(prob.nlp, 2)
+    assert knot_derivatives(prob.nlp, 2) is not knot_derivatives(prob.nlp)
+    with pytest.raises(ValueError, match="at least 1"):
+        knot_derivatives(prob.nlp, 0)
+
+
+def _same_derivatives(prob, task, a, b, *, seed=3, atol=0.0):
+    """Knot derivative sets ``a`` and ``b`` of ``prob`` evaluate the same Jacobian (with the
+    constraints) and Hessian, sparsity included, at a random point."""
+    nlp = prob.nlp
+    rng = np.random.default_rng(seed)
+    xv = np.asarray(nlp.x0).ravel() + 0.05 * rng.standard_normal(nlp.nx)
+    pv, lam = prob.params(task, eps=1e-3), rng.standard_normal(nlp.ng)
+    for name, args in (("jac_g", (xv, pv)), ("hess_lag", (xv, pv, 0.3, lam))):
+        u, v = a[name](*args), b[name](*args)
+        for x, y in zip(u if isinstance(u, tuple) else [u], v if isinstance(v, tuple) else [v]):
+            assert x.sparsity() == y.sparsity()
+            np.testing.assert_allclose(np.array(y), np.array(x), rtol=0, atol=atol)
+
+
+def test_threaded_knot_derivatives_equal_the_serial_ones():
+    """casadi's thread map over the knots (``threads: 2``) evaluates the same values."""
+    prob, task = _problem("hyl-jump", ["task.params.N=12"])
+    _same_derivatives(prob, task, knot_derivatives(prob.nlp), knot_derivatives(prob.nlp, 2))
 
 
 def test_ipopt_with_knot_derivatives_finds_the_same_plan(tmp_path):
@@ -87,20 +111,51 @@ def test_ipopt_with_knot_derivatives_finds_the_same_plan(tmp_path):
     assert abs(b.summary["iterations"] - a.summary["iterations"]) <= 5
 
 
-def test_knot_derivatives_refuse_a_compiled_solver():
-    with pytest.raises(ConfigError, match="compile"):
-        load(
-            "hyl-jump",
-            [
-                "recipe.params.solver.kind=ipopt",
-                "recipe.params.solver.params.derivatives=knots",
-                "recipe.params.solver.params.compile=true",
-            ],
-        )
+def test_compiled_knot_derivatives_equal_the_uncompiled_and_are_cached(tmp_path, monkeypatch):
+    """``compile`` with ``derivatives: knots`` compiles the few distinct knot Functions
+    (whatever the horizon): the same values as the SX ones; a second NLP of the same
+    knots, at another horizon, loads them from the cache (hits, no compile); IPOPT with
+    them finds the plan of the uncompiled derivatives."""
+    from cimp.core import compiled
+    from cimp.run import plan
+
+    monkeypatch.setenv("CIMP_CACHE_DIR", str(tmp_path / "cache"))
+    prob, task = _problem("hyl-jump", ["task.params.N=8"])
+    nlp = prob.nlp
+    before = dict(compiled.STATS)
+    plain, built = knot_derivatives(nlp), knot_derivatives(nlp, compile=True)
+    n_fns = 3 * len(knot_groups(nlp))
+    assert compiled.STATS["compiles"] - before["compiles"] == n_fns
+    assert len(compiled.entries()) == n_fns
+    _same_derivatives(prob, task, plain, built, atol=1e-13)
+    longer, _ = _problem("hyl-jump", ["task.params.N=10"])
+    before = dict(compiled.STATS)
+    knot_derivatives(longer.nlp, compile=True)
+    assert compiled.STATS["compiles"] == before["compiles"]
+    assert compiled.STATS["hits"] - before["hits"] == n_fns
+    base = ["task.params.N=20", "task.params.h=0.05", "task.params.goal_height=0.8"]
+    solver = ["recipe.params.solver.kind=ipopt", "recipe.params.solver.params.derivatives=knots"]
+    a = plan(load("hyl-jump", base + solver), log=None, plot=False)
+    b = plan(
+        load("hyl-jump", [*base, *solver, "recipe.params.solver.params.compile=true"]),
+        log=None,
+        plot=False,
+    )
+    assert a.ok and b.ok, (a.error, b.error)
+    np.testing.assert_allclose(b.plan.q, a.plan.q, atol=1e-8)
+    assert b.summary["iterations"] == a.summary["iterations"]
+
+
+def test_knot_solver_options_are_checked():
     with pytest.raises(ConfigError, match="graph"):
         load(
             "hyl-jump",
             ["recipe.params.solver.kind=ipopt", "recipe.params.solver.params.derivatives=all"],
+        )
+    with pytest.raises(ConfigError, match="derivatives 'knots' only"):
+        load(
+            "hyl-jump",
+            ["recipe.params.solver.kind=ipopt", "recipe.params.solver.params.threads=2"],
         )
 
 
@@ -143,3 +198,26 @@ def test_rows_of_parameters_alone_and_rows_without_a_knot_are_differentiated_too
     np.testing.assert_allclose(
         np.array(d["hess_lag"](xv, pv, 0.5, lam)), np.array(h(xv, pv, 0.5, lam)), atol=1e-14
     )
+
+
+def test_compiled_knot_derivatives_without_a_compiler(tmp_path, monkeypatch):
+    """No C compiler: one warning and the SX knot Functions, the same derivatives; a
+    compiler that fails: a warning naming it, the SX Functions, nothing half-written left
+    in the cache."""
+    from cimp.core import compiled
+
+    monkeypatch.setenv("CIMP_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", "no-such-compiler-cimp")
+    monkeypatch.setattr(compiled, "_WARNED", False)
+    prob, task = _problem("hyl-jump", ["task.params.N=6"])
+    with pytest.warns(RuntimeWarning, match="no C compiler"):
+        d = knot_derivatives(prob.nlp, compile=True)
+    _same_derivatives(prob, task, knot_derivatives(prob.nlp), d)
+    assert compiled.entries() == []
+    monkeypatch.setenv("CC", "false")  # a compiler that always fails
+    other, task = _problem("hyl-jump", ["task.params.N=7"])
+    with pytest.warns(RuntimeWarning, match="failed .exit 1.; using the uncompiled"):
+        d = knot_derivatives(other.nlp, compile=True)
+    _same_derivatives(other, task, knot_derivatives(other.nlp), d)
+    assert compiled.entries() == []
+    assert not list((tmp_path / "cache" / "nlp").glob(".build-*"))

@@ -101,19 +101,10 @@ def nlpsol(name: str, plugin: str, nlp, opts: dict, *, prob: dict | None = None)
     from the cache (compiled on a miss); the uncompiled nlpsol without a compiler."""
     import casadi as ca
 
-    global _WARNED
     prob = prob or {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g}
     cc = compiler()
     if cc is None:
-        with _LOCK:
-            STATS["fallbacks"] += 1
-            if not _WARNED:
-                _WARNED = True
-                warnings.warn(
-                    "no C compiler found ($CC, cc, gcc, clang): NLP functions are not compiled",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
+        _warn_no_compiler()
         return ca.nlpsol(name, plugin, prob, opts)
     key = nlp_key(_Prob(prob), plugin)
     path = library_path(key)
@@ -148,6 +139,110 @@ def _compile(name, plugin, prob, opts, path: Path, cc: str) -> None:
         out = Path(tmp) / path.name
         subprocess.run([cc, *FLAGS, str(source), "-o", str(out)], check=True, capture_output=True)
         os.replace(out, path)  # other processes see a whole library or none
+
+
+def function_key(what) -> str:
+    """The cache key of compiled code (hex SHA-256): of ``what`` (a casadi Function, by its
+    serialized expression graph, or a tuple of strings that determines the Function), the
+    compiler flags and the casadi and cimp versions."""
+    import casadi as ca
+
+    parts = (what.serialize(),) if isinstance(what, ca.Function) else tuple(what)
+    h = hashlib.sha256(b"function")
+    for part in (*parts, " ".join(FLAGS), ca.__version__, _cimp_version()):
+        h.update(b"\0" + str(part).encode())
+    return h.hexdigest()
+
+
+def functions(wanted: list) -> list:
+    """Compiled casadi SX Functions from the cache, compiled on a miss (the misses in
+    parallel on the machine's cores); each is loaded with ``casadi.external`` and
+    evaluates the same outputs as its source. ``wanted`` holds Functions or ``(what,
+    build)`` pairs, ``what`` the key's description (:func:`function_key`) and ``build()``
+    the Function, called on a miss only. Without a compiler, the source Functions (one
+    warning per process)."""
+    import casadi as ca
+
+    pairs = [(w, (lambda w=w: w)) if isinstance(w, ca.Function) else w for w in wanted]
+    cc = compiler()
+    if cc is None:
+        _warn_no_compiler()
+        return [build() for _, build in pairs]
+    keys = [function_key(what) for what, _ in pairs]
+    names = [f"cimp_{k[:24]}" for k in keys]
+    with _LOCK:
+        todo, built = {}, {}
+        for (_, build), k, n in zip(pairs, keys, names):
+            if library_path(k).is_file():
+                STATS["hits"] += 1
+            elif k not in todo:
+                built[k] = build()
+                todo[k] = (built[k], n)
+        if todo:
+            try:
+                _compile_functions(todo, cc)
+            except subprocess.CalledProcessError as exc:
+                tail = (exc.stderr or b"").decode(errors="replace").strip().splitlines()
+                STATS["fallbacks"] += 1
+                warnings.warn(
+                    f"compiling {len(todo)} function(s) with {cc} failed (exit "
+                    f"{exc.returncode}{': ' + tail[-1] if tail else ''}); using the "
+                    "uncompiled functions",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+                return [built[k] if k in built else build() for (_, build), k in zip(pairs, keys)]
+            STATS["compiles"] += len(todo)
+    return [ca.external(n, str(library_path(k))) for k, n in zip(keys, names)]
+
+
+def _compile_functions(todo: dict, cc: str) -> None:
+    """Generate and compile ``{key: (function, C name)}`` into the cache, up to one
+    compiler per core at a time; each library appears whole or not at all."""
+    import casadi as ca
+
+    folder = cache_dir() / "nlp"
+    folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=folder, prefix=".build-") as tmp:
+        jobs = []
+        for key, (fn, name) in todo.items():
+            ins = fn.sx_in()
+            src = Path(tmp) / f"{name}.c"
+            cg = ca.CodeGenerator(src.name, {"with_header": False})
+            cg.add(ca.Function(name, ins, fn.call(ins)))
+            cg.generate(f"{tmp}{os.sep}")
+            jobs.append((key, src, Path(tmp) / f"{key}.so"))
+        running = []
+        width = max(1, os.cpu_count() or 1)
+        for key, src, out in jobs:
+            while len(running) >= width:
+                _finish_compile(running.pop(0))
+            cmd = [cc, *FLAGS, str(src), "-o", str(out)]
+            proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            running.append((proc, cmd, out, library_path(key)))
+        while running:
+            _finish_compile(running.pop(0))
+
+
+def _finish_compile(job) -> None:
+    proc, cmd, out, path = job
+    _, err = proc.communicate()
+    if proc.returncode != 0:
+        raise subprocess.CalledProcessError(proc.returncode, cmd, stderr=err)
+    os.replace(out, path)  # other processes see a whole library or none
+
+
+def _warn_no_compiler() -> None:
+    global _WARNED
+    with _LOCK:
+        STATS["fallbacks"] += 1
+        if not _WARNED:
+            _WARNED = True
+            warnings.warn(
+                "no C compiler found ($CC, cc, gcc, clang): NLP functions are not compiled",
+                RuntimeWarning,
+                stacklevel=3,
+            )
 
 
 def entries() -> list[dict]:

@@ -43,13 +43,12 @@ def _knot_rows(nlp) -> dict:
     return {k: sorted(v) for k, v in out.items()}
 
 
-def knot_groups(nlp) -> list[tuple]:
-    """The NLP's constraints factored by knot: ``[(F, J, H, members), ...]``, one entry per
+def knot_functions(nlp) -> list[tuple]:
+    """The NLP's constraints factored by knot: ``[(F, members), ...]``, one entry per
     distinct knot Function. ``F(z, p)`` is the rows of one knot as a function of the
-    variables ``z`` they depend on and the parameters, ``J(z, p)`` its Jacobian in ``z``,
-    ``H(z, p, lam)`` the upper triangle of the Hessian of ``lam . F``; ``members`` lists,
-    per knot that shares ``F``, its constraint rows and the variable indices ``z`` stands
-    for (``(rows, cols)``, ascending). Rows without a knot form one entry of their own."""
+    variables ``z`` they depend on and the parameters; ``members`` lists, per knot that
+    shares ``F``, its constraint rows and the variable indices ``z`` stands for
+    (``(rows, cols)``, ascending). Rows without a knot form one entry of their own."""
     x, p, g = nlp.x, nlp.p, nlp.g
     sp = ca.jacobian_sparsity(g, x)
     rr, cc = (np.asarray(a, int) for a in sp.get_triplet())
@@ -66,13 +65,28 @@ def knot_groups(nlp) -> list[tuple]:
         expr = ca.substitute(g[rows], x[cols], z) if cols else g[rows]
         fn = ca.Function("knot", [z, p], [expr])
         key = ("rest",) if k is None else fn.serialize()
-        if key not in groups:
-            lam = ca.SX.sym("lam", len(rows))
-            jac = ca.Function("knot_jac", [z, p], [ca.jacobian(expr, z)])
-            hess = ca.hessian(ca.dot(lam, expr), z)[0]
-            groups[key] = (fn, jac, ca.Function("knot_hess", [z, p, lam], [ca.triu(hess)]), [])
-        groups[key][3].append((rows, cols))
+        groups.setdefault(key, (fn, []))[1].append((rows, cols))
     return list(groups.values())
+
+
+def knot_jacobian(fn):
+    """``J(z, p)``: the Jacobian in ``z`` of a knot Function ``F(z, p)``."""
+    z, p = fn.sx_in()
+    return ca.Function("knot_jac", [z, p], [ca.jacobian(fn(z, p), z)])
+
+
+def knot_hessian(fn):
+    """``H(z, p, lam)``: the upper triangle of the Hessian in ``z`` of ``lam . F(z, p)``."""
+    z, p = fn.sx_in()
+    lam = ca.SX.sym("lam", fn.size1_out(0))
+    hess = ca.hessian(ca.dot(lam, fn(z, p)), z)[0]
+    return ca.Function("knot_hess", [z, p, lam], [ca.triu(hess)])
+
+
+def knot_groups(nlp) -> list[tuple]:
+    """:func:`knot_functions` with each Function's derivatives: ``[(F, J, H, members),
+    ...]``, ``J`` from :func:`knot_jacobian`, ``H`` from :func:`knot_hessian`."""
+    return [(fn, knot_jacobian(fn), knot_hessian(fn), m) for fn, m in knot_functions(nlp)]
 
 
 def _nonzeros(m):
@@ -92,14 +106,43 @@ def _scatter(nrow: int, ncol: int, rows, cols, values):
     return ca.MX(sp, ca.mtimes(ca.DM(gather, 1.0), values))
 
 
-def knot_derivatives(nlp) -> dict:
+def knot_derivatives(nlp, threads: int = 1, compile: bool = False) -> dict:
     """``{"grad_f", "jac_g", "hess_lag"}``: casadi Functions of the NLP's objective gradient,
     constraint Jacobian and Lagrangian Hessian (upper triangle), built knot by knot (see the
     module docstring), with the input and output names IPOPT's casadi interface expects.
-    Computed once and kept on ``nlp``."""
-    cached = nlp.__dict__.get("_knot_derivatives")
-    if cached is not None:
-        return cached
+    With ``threads > 1`` each map evaluates its knots on that many threads (casadi's
+    ``thread`` map). With ``compile``, the distinct knot Functions and their derivatives
+    (a handful of small Functions, whatever the horizon) are compiled to C and cached on
+    disk (:func:`cimp.core.compiled.functions`); the maps call the compiled code. Computed
+    once per ``(threads, compile)`` and kept on ``nlp``."""
+    threads = int(threads)
+    if threads < 1:
+        raise ValueError(f"threads must be at least 1, got {threads}")
+    memo = nlp.__dict__.setdefault("_knot_derivatives", {})
+    if (threads, bool(compile)) in memo:
+        return memo[threads, bool(compile)]
+    if compile:
+        # keyed by each knot Function and what is derived from it: on a cache hit its
+        # derivatives are not built in SX at all
+        from cimp.core import compiled
+
+        parts = knot_functions(nlp)
+        wanted = []
+        for fn, _ in parts:
+            key = fn.serialize()
+            wanted += [
+                (("value", key), lambda fn=fn: fn),
+                (("jacobian", key), lambda fn=fn: knot_jacobian(fn)),
+                (("hessian", key), lambda fn=fn: knot_hessian(fn)),
+            ]
+        flat = compiled.functions(wanted)
+        groups = [(*flat[3 * i : 3 * i + 3], m) for i, (_, m) in enumerate(parts)]
+    else:
+        groups = knot_groups(nlp)
+
+    def mapped(fn, n):
+        return fn.map(n, "thread", threads) if threads > 1 and n > 1 else fn.map(n)
+
     x, p, f = nlp.x, nlp.p, nlp.f
     nx, ng = nlp.nx, nlp.ng
     X, P = ca.MX.sym("x", nx), ca.MX.sym("p", p.shape[0])
@@ -107,23 +150,23 @@ def knot_derivatives(nlp) -> dict:
     g_parts, g_rows = [], []
     j_rows, j_cols, j_vals = [], [], []
     h_rows, h_cols, h_vals = [], [], []
-    for fn, jac, hess, members in knot_groups(nlp):
+    for fn, jac, hess, members in groups:
         n, (rows0, cols0) = len(members), members[0]
         C = np.array([c for _, c in members], dtype=np.int64).reshape(n, len(cols0)).T
         R = np.array([r for r, _ in members], dtype=np.int64).reshape(n, len(rows0)).T
         xk = ca.reshape(X[C.flatten(order="F").tolist()], C.shape[0], n)
         lk = ca.reshape(lam_g[R.flatten(order="F").tolist()], R.shape[0], n)
         pk = ca.repmat(P, 1, n)
-        g_parts.append(ca.vec(fn.map(n)(xk, pk)))
+        g_parts.append(ca.vec(mapped(fn, n)(xk, pk)))
         g_rows += R.flatten(order="F").tolist()
         a, b = (np.asarray(t, np.int64) for t in jac.sparsity_out(0).get_triplet())
         if len(a):
-            j_vals.append(_nonzeros(jac.map(n)(xk, pk)))
+            j_vals.append(_nonzeros(mapped(jac, n)(xk, pk)))
             j_rows += R[a].flatten(order="F").tolist()
             j_cols += C[b].flatten(order="F").tolist()
         a, b = (np.asarray(t, np.int64) for t in hess.sparsity_out(0).get_triplet())
         if len(a):
-            h_vals.append(_nonzeros(hess.map(n)(xk, pk, lk)))
+            h_vals.append(_nonzeros(mapped(hess, n)(xk, pk, lk)))
             h_rows += C[a].flatten(order="F").tolist()
             h_cols += C[b].flatten(order="F").tolist()
     hf = ca.Function("obj_hess", [x, p], [ca.triu(ca.hessian(f, x)[0])])
@@ -148,5 +191,5 @@ def knot_derivatives(nlp) -> dict:
             ["hess_gamma_x_x"],
         ),
     }
-    nlp.__dict__["_knot_derivatives"] = out
+    memo[threads, bool(compile)] = out
     return out

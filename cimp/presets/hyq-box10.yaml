@@ -10,4 +10,6 @@ task:
   params: {rise: 0.10, forward: 1.0, forward_weight: 10.0, terminal_forward_weight: 100.0,
            N: 30, h: 0.04}
 # derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
-recipe: {kind: discovery, params: {solver: {kind: ipopt, params: {derivatives: knots}}}}
+# mumps_permuting_scaling 0: MUMPS factors the KKT matrix without its MC64 permutation and
+# scaling step: the same iterations to the same plan, a shorter solve (docs/quadruped.md)
+recipe: {kind: discovery, params: {solver: {kind: ipopt, params: {derivatives: knots, options: {mumps_permuting_scaling: 0}}}}}

@@ -13,11 +13,12 @@ pipeline:
   - name: euler
     relaxation: {kind: scholtes, params: {eps: 1.0e-4}}
     warmstart: {kind: standing}
-    # IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
-    solver: {kind: ipopt, params: {derivatives: knots}}
+    # IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots); MUMPS
+    # without its MC64 permutation (as hyq-jump)
+    solver: {kind: ipopt, params: {derivatives: knots, options: {mumps_permuting_scaling: 0}}}
   # 2. The same grid and task with the midpoint scheme, from the backward-Euler knots.
   - name: midpoint
     transcription: {kind: midpoint}
     relaxation: {kind: scholtes, params: {eps: 1.0e-4}}
     warmstart: {kind: resample}
-    solver: {kind: ipopt, params: {derivatives: knots}}
+    solver: {kind: ipopt, params: {derivatives: knots, options: {mumps_permuting_scaling: 0}}}

@@ -5,4 +5,6 @@ task:
   kind: trunk
   params: {rise: 0.25, N: 30, h: 0.03}
 # derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
-recipe: {kind: single, params: {solver: {kind: ipopt, params: {derivatives: knots}}}}
+# mumps_permuting_scaling 0: MUMPS factors the KKT matrix without its MC64 permutation and
+# scaling step: the same iterations to the same plan, a shorter solve (docs/quadruped.md)
+recipe: {kind: single, params: {solver: {kind: ipopt, params: {derivatives: knots, options: {mumps_permuting_scaling: 0}}}}}

@@ -129,15 +129,20 @@ class Ipopt(NlpsolSolver):
         casadi differentiates the whole NLP graph; ``knots``, one SX Function per distinct
         knot, differentiated once and mapped over its knots (:mod:`cimp.core.knots`): the
         same derivatives, built in a fraction of the time for long horizons and many DoF
-        (HyQ: docs/quadruped.md). ``knots`` is not compiled (``compile`` must not be
-        true)."""
+        (HyQ: docs/quadruped.md). With ``compile`` (or ``$CIMP_COMPILE``) the distinct knot
+        Functions and their derivatives are compiled to C and cached
+        (:mod:`cimp.core.compiled`), not the whole NLP."""
+        threads: int = Field(default=1, ge=1, le=64)
+        """Threads that evaluate the knot-by-knot derivatives (``derivatives: knots`` only;
+        casadi's ``thread`` map over each group of identical knots). More than the machine's
+        free cores only adds switching; a sweep's workers each use this many."""
 
         @model_validator(mode="after")
-        def _knots_are_not_compiled(self):
-            if self.derivatives == "knots" and self.compile:
+        def _threads_need_knots(self):
+            if self.threads > 1 and self.derivatives != "knots":
                 raise ValueError(
-                    "derivatives 'knots' builds its own derivative Functions, which are not "
-                    "compiled: set compile to false (or null) or derivatives to 'graph'"
+                    f"threads {self.threads} applies to derivatives 'knots' only: set "
+                    "derivatives to 'knots' or threads to 1"
                 )
             return self
 
@@ -194,9 +199,12 @@ class Ipopt(NlpsolSolver):
         again); else none."""
         if self.config.derivatives != "knots":
             return {}
+        from cimp.core import compiled
         from cimp.core.knots import knot_derivatives
 
-        return {**knot_derivatives(nlp), "calc_lam_p": False}
+        c = self.config
+        d = knot_derivatives(nlp, c.threads, compile=compiled.enabled(c.compile))
+        return {**d, "calc_lam_p": False}
 
     def status(self, raw, stats, result, nlp) -> Status:
         """IPOPT's return status mapped onto :class:`~cimp.core.solver.Status`."""

@@ -150,8 +150,8 @@ class NlpsolSolver(Solver):
         """Extra ``nlpsol`` options that hand the backend derivative Functions of ``nlp``
         instead of letting casadi differentiate the whole NLP graph; ``{}`` (the default)
         leaves the derivatives to casadi. When not empty, they are built with the solver
-        (counted in its build time) and the solver is not compiled
-        (:mod:`cimp.core.compiled`)."""
+        (counted in its build time) and the whole-NLP compile of :mod:`cimp.core.compiled`
+        is not used (the hook compiles what it hands over, if it does)."""
         return {}
 
     def duals(self, nlp, lam_x0, lam_g0, warm: WarmStart):
