@@ -15,7 +15,8 @@ to ``casadi.nlpsol`` with the same options (what cimp's solver and planner layer
 A motion library (N = 50, goals 0.80-0.90 every 0.01 m) is built and every entry's goal
 is replanned leave-one-out (from the nearest other entry, 0.01 m away), each plan
 checked and its apex compared with the cold plan's. The wall time of
-``cimp plan hyl-jump`` is measured in a subprocess on a warm cache (``CIMP_COMPILE=1``).
+``cimp plan hyl-jump`` is measured in a subprocess on warm caches (``CIMP_COMPILE=1``, and
+Python bytecode written).
 Results: ``speed.json`` (every time, machine and versions), ``speed.md`` and
 ``speed.png`` (solve time against N).
 """
@@ -231,8 +232,12 @@ def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None):
 
 
 def bench_wall(repeats=3, log=None):
-    """Wall time of ``cimp plan hyl-jump`` in a subprocess with a warm compile cache."""
-    env = {**os.environ, "CIMP_COMPILE": "1"}
+    """Wall time of ``cimp plan hyl-jump`` in a subprocess on warm caches: cimp's compiled
+    functions and Python's bytecode (``PYTHONDONTWRITEBYTECODE`` is dropped from the
+    subprocesses' environment, so the first, unrecorded run writes the ``.pyc`` files an
+    ordinary installation has)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["CIMP_COMPILE"] = "1"
     cmd = [sys.executable, "-m", "cimp.cli", "plan", "hyl-jump", "--quiet"]
     times = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -246,7 +251,11 @@ def bench_wall(repeats=3, log=None):
                 return {"error": r.stderr[-500:], "times": times}
     if log:
         log(f"cimp plan hyl-jump (warm cache): median {statistics.median(times):.2f} s wall")
-    return {"command": " ".join(cmd[1:]), "times": times}
+    return {
+        "command": " ".join(cmd[1:]),
+        "times": times,
+        "bytecode": "written" if "PYTHONDONTWRITEBYTECODE" in os.environ else "default",
+    }
 
 
 def summarize(results) -> dict:
@@ -332,7 +341,7 @@ def markdown(results) -> str:
     if "wall" in s:
         lines += [
             "",
-            f"`cimp plan hyl-jump` on a warm cache (CIMP_COMPILE=1): median "
+            f"`cimp plan hyl-jump` on warm caches (CIMP_COMPILE=1, bytecode written): median "
             f"{s['wall']['median']:.2f} s wall over {s['wall']['n']} runs.",
         ]
     return "\n".join(lines) + "\n"
