@@ -26,6 +26,7 @@ def info() -> dict:
         "libraries": len(entries),
         "bytes": sum(e["size"] for e in entries),
         "entries": entries,
+        "pending": compiled.pending(),
     }
 
 
@@ -41,6 +42,8 @@ def _cmd_info(args) -> int:
     print(f"{s['libraries']} compiled NLP libraries, {s['bytes'] / 1e6:.1f} MB")
     for e in s["entries"]:
         print(f"  {e['path']}  {e['size'] / 1e6:.1f} MB")
+    if s["pending"]:
+        print(f"{s['pending']} being compiled in the background")
     return 0
 
 

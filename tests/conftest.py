@@ -2,8 +2,15 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+
+# the HyQ presets compile their knot Functions in the background (compile: background):
+# not during the test suite, whose processes would share the two cores with those
+# compilers; tests of the compile cache set their own CIMP_COMPILE and cache folder
+os.environ.setdefault("CIMP_COMPILE", "0")
 
 
 @pytest.fixture

@@ -128,6 +128,8 @@ def test_compiled_knot_derivatives_equal_the_uncompiled_and_are_cached(tmp_path,
     assert compiled.STATS["compiles"] - before["compiles"] == n_fns
     assert len(compiled.entries()) == n_fns
     _same_derivatives(prob, task, plain, built, atol=1e-13)
+    # casadi's thread map over the compiled Functions too
+    _same_derivatives(prob, task, plain, knot_derivatives(nlp, 2, compile=True), atol=1e-13)
     longer, _ = _problem("hyl-jump", ["task.params.N=10"])
     before = dict(compiled.STATS)
     knot_derivatives(longer.nlp, compile=True)
@@ -221,3 +223,56 @@ def test_compiled_knot_derivatives_without_a_compiler(tmp_path, monkeypatch):
     _same_derivatives(other, task, knot_derivatives(other.nlp), d)
     assert compiled.entries() == []
     assert not list((tmp_path / "cache" / "nlp").glob(".build-*"))
+
+
+def test_background_compile_serves_later_builds(tmp_path, monkeypatch):
+    """``compile="background"``: this build runs uncompiled while one detached process
+    compiles what the cache lacks; a second build meanwhile starts no other compile (the
+    pending markers); once it is done, builds load the libraries (hits), and the values
+    are those of the SX Functions."""
+    from cimp.core import compiled
+
+    monkeypatch.setenv("CIMP_CACHE_DIR", str(tmp_path / "cache"))
+    prob, task = _problem("hyl-jump", ["task.params.N=6"])
+    n_fns = 3 * len(knot_groups(prob.nlp))
+    started = len(compiled.BACKGROUND)
+    first = knot_derivatives(prob.nlp, compile="background")
+    again, _ = _problem("hyl-jump", ["task.params.N=7"])
+    knot_derivatives(again.nlp, compile="background")
+    assert len(compiled.BACKGROUND) == started + 1
+    proc = compiled.BACKGROUND[-1]
+    assert proc.wait(timeout=600) == 0
+    assert len(compiled.entries()) == n_fns and compiled.pending() == 0
+    assert not list((tmp_path / "cache" / "nlp").glob(".job-*"))
+    later, task = _problem("hyl-jump", ["task.params.N=8"])
+    before = dict(compiled.STATS)
+    loaded = knot_derivatives(later.nlp, compile="background")
+    assert compiled.STATS["hits"] - before["hits"] == n_fns
+    assert len(compiled.BACKGROUND) == started + 1
+    _same_derivatives(later, task, knot_derivatives(later.nlp), loaded, atol=1e-13)
+    _same_derivatives(
+        prob, _problem("hyl-jump", ["task.params.N=6"])[1], knot_derivatives(prob.nlp), first
+    )
+
+
+@pytest.mark.parametrize(
+    "flag, env, expect",
+    [
+        (None, "", "off"),
+        (None, "1", "on"),
+        (None, "background", "background"),
+        (True, "0", "on"),
+        (False, "1", "off"),
+        ("background", "", "background"),
+        ("background", "1", "background"),
+        ("background", "0", "off"),
+    ],
+)
+def test_compile_mode(flag, env, expect, monkeypatch):
+    """A solver's ``compile`` decides when true or false; ``None`` follows $CIMP_COMPILE;
+    ``background`` is a preference that CIMP_COMPILE=0 turns off."""
+    from cimp.core import compiled
+
+    monkeypatch.setenv("CIMP_COMPILE", env)
+    assert compiled.mode(flag) == expect
+    assert compiled.enabled(flag) == (expect == "on")

@@ -63,11 +63,27 @@ def compiler() -> str | None:
     return None
 
 
-def enabled(flag: bool | None) -> bool:
-    """Whether to compile: ``flag`` if given, else ``$CIMP_COMPILE`` (``1``/``yes``/``true``)."""
+_ON, _OFF = ("1", "yes", "true", "on"), ("0", "no", "false", "off")
+
+
+def mode(flag) -> str:
+    """How to compile: ``"on"``, ``"off"`` or ``"background"``. ``flag`` (a solver's
+    ``compile``) decides if it is ``True``/``False``; ``None`` follows ``$CIMP_COMPILE``
+    (``1``/``yes``/``true``/``on``, ``background``, else off); ``"background"`` is a
+    preference that ``$CIMP_COMPILE`` set to ``0``/``no``/``false``/``off`` turns off."""
+    env = os.environ.get("CIMP_COMPILE", "").strip().lower()
+    if flag == "background":
+        return "off" if env in _OFF else "background"
     if flag is not None:
-        return bool(flag)
-    return os.environ.get("CIMP_COMPILE", "").strip().lower() in ("1", "yes", "true", "on")
+        return "on" if flag else "off"
+    if env in _ON:
+        return "on"
+    return "background" if env == "background" else "off"
+
+
+def enabled(flag) -> bool:
+    """Whether to compile in the foreground (:func:`mode` is ``"on"``)."""
+    return mode(flag) == "on"
 
 
 def nlp_key(nlp, plugin: str) -> str:
@@ -154,13 +170,17 @@ def function_key(what) -> str:
     return h.hexdigest()
 
 
-def functions(wanted: list) -> list:
+def functions(wanted: list, *, background: bool = False) -> list:
     """Compiled casadi SX Functions from the cache, compiled on a miss (the misses in
     parallel on the machine's cores); each is loaded with ``casadi.external`` and
     evaluates the same outputs as its source. ``wanted`` holds Functions or ``(what,
     build)`` pairs, ``what`` the key's description (:func:`function_key`) and ``build()``
     the Function, called on a miss only. Without a compiler, the source Functions (one
-    warning per process)."""
+    warning per process).
+
+    With ``background``, misses are not waited for: their source Functions are returned
+    and a detached process (:func:`compile_in_background`) compiles them into the cache
+    for later builds; cached ones are loaded as usual."""
     import casadi as ca
 
     pairs = [(w, (lambda w=w: w)) if isinstance(w, ca.Function) else w for w in wanted]
@@ -178,6 +198,12 @@ def functions(wanted: list) -> list:
             elif k not in todo:
                 built[k] = build()
                 todo[k] = (built[k], n)
+        if todo and background:
+            compile_in_background(todo)
+            return [
+                built[k] if k in built else ca.external(n, str(library_path(k)))
+                for k, n in zip(keys, names)
+            ]
         if todo:
             try:
                 _compile_functions(todo, cc)
@@ -196,9 +222,100 @@ def functions(wanted: list) -> list:
     return [ca.external(n, str(library_path(k))) for k, n in zip(keys, names)]
 
 
-def _compile_functions(todo: dict, cc: str) -> None:
-    """Generate and compile ``{key: (function, C name)}`` into the cache, up to one
-    compiler per core at a time; each library appears whole or not at all."""
+#: the background compile processes this process started (kept so that they are not
+#: reported as leaked; they outlive it)
+BACKGROUND: list = []
+
+#: a pending marker older than this (s) is taken as left by a compile that died
+PENDING_STALE = 3600.0
+
+
+def compile_in_background(todo: dict) -> None:
+    """Start a detached process that compiles ``{key: (function, C name)}`` into the cache.
+
+    Each key gets a marker file ``.pending-KEY`` first (created exclusively): a key another
+    process is already compiling (a marker younger than :data:`PENDING_STALE`) is left to
+    it. The Functions travel as casadi serializations in a file of the cache folder; the
+    process (``python -m cimp.core.compiled FILE``) compiles them one at a time at the
+    lowest CPU priority (:func:`_compile_functions`), removes the file and the markers,
+    and exits. It writes nothing outside the cache folder, and runs on after this process
+    ends.
+    """
+    import json
+    import subprocess
+    import sys
+    import time
+
+    folder = cache_dir() / "nlp"
+    folder.mkdir(parents=True, exist_ok=True)
+    mine = []
+    for key, (fn, name) in todo.items():
+        marker = folder / f".pending-{key}"
+        try:
+            if time.time() - marker.stat().st_mtime > PENDING_STALE:
+                marker.unlink(missing_ok=True)
+        except FileNotFoundError:
+            pass
+        try:
+            os.close(os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            continue
+        mine.append({"key": key, "name": name, "function": fn.serialize()})
+    if not mine:
+        return
+    fd, job = tempfile.mkstemp(dir=folder, prefix=".job-", suffix=".json")
+    with os.fdopen(fd, "w") as f:
+        json.dump(mine, f)
+    root = str(Path(__file__).resolve().parents[2])
+    env = dict(os.environ, CIMP_CACHE_DIR=str(cache_dir()))
+    env["PYTHONPATH"] = os.pathsep.join(x for x in (root, env.get("PYTHONPATH")) if x)
+    BACKGROUND.append(
+        subprocess.Popen(
+            [sys.executable, "-m", "cimp.core.compiled", job],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+            start_new_session=True,
+        )
+    )
+
+
+def _background_main(job: str) -> int:
+    """The process of :func:`compile_in_background`."""
+    import json
+
+    import casadi as ca
+
+    path = Path(job)
+    items = json.loads(path.read_text())
+    path.unlink(missing_ok=True)
+    folder = cache_dir() / "nlp"
+    try:
+        cc = compiler()
+        todo = {
+            it["key"]: (ca.Function.deserialize(it["function"]), it["name"])
+            for it in items
+            if not library_path(it["key"]).is_file()
+        }
+        if cc is None:
+            return 1
+        if todo:
+            # one compiler at the lowest priority: the core left to the run that asked
+            os.nice(19)
+            _compile_functions(todo, cc, width=1)
+        return 0
+    except subprocess.CalledProcessError:
+        return 1
+    finally:
+        for it in items:
+            (folder / f".pending-{it['key']}").unlink(missing_ok=True)
+
+
+def _compile_functions(todo: dict, cc: str, width: int | None = None) -> None:
+    """Generate and compile ``{key: (function, C name)}`` into the cache, ``width``
+    compilers at a time (default: one per core); each library appears whole or not at
+    all."""
     import casadi as ca
 
     folder = cache_dir() / "nlp"
@@ -213,7 +330,7 @@ def _compile_functions(todo: dict, cc: str) -> None:
             cg.generate(f"{tmp}{os.sep}")
             jobs.append((key, src, Path(tmp) / f"{key}.so"))
         running = []
-        width = max(1, os.cpu_count() or 1)
+        width = width or max(1, os.cpu_count() or 1)
         for key, src, out in jobs:
             while len(running) >= width:
                 _finish_compile(running.pop(0))
@@ -254,9 +371,15 @@ def entries() -> list[dict]:
     return [{"path": str(p), "size": p.stat().st_size} for p in files]
 
 
+def pending() -> int:
+    """How many libraries background compiles are working on (their markers)."""
+    folder = cache_dir() / "nlp"
+    return len(list(folder.glob(".pending-*"))) if folder.is_dir() else 0
+
+
 def clear() -> int:
-    """Remove every cached library (and build folders left by interrupted compiles);
-    return how many libraries were removed."""
+    """Remove every cached library (and what interrupted compiles left: build folders,
+    background jobs and their markers); return how many libraries were removed."""
     n = 0
     for e in entries():
         Path(e["path"]).unlink(missing_ok=True)
@@ -265,4 +388,12 @@ def clear() -> int:
     if folder.is_dir():
         for stale in folder.glob(".build-*"):
             shutil.rmtree(stale, ignore_errors=True)
+        for stale in [*folder.glob(".pending-*"), *folder.glob(".job-*")]:
+            stale.unlink(missing_ok=True)
     return n
+
+
+if __name__ == "__main__":
+    import sys
+
+    raise SystemExit(_background_main(sys.argv[1]))

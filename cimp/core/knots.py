@@ -106,21 +106,24 @@ def _scatter(nrow: int, ncol: int, rows, cols, values):
     return ca.MX(sp, ca.mtimes(ca.DM(gather, 1.0), values))
 
 
-def knot_derivatives(nlp, threads: int = 1, compile: bool = False) -> dict:
+def knot_derivatives(nlp, threads: int = 1, compile: bool | str = False) -> dict:
     """``{"grad_f", "jac_g", "hess_lag"}``: casadi Functions of the NLP's objective gradient,
     constraint Jacobian and Lagrangian Hessian (upper triangle), built knot by knot (see the
     module docstring), with the input and output names IPOPT's casadi interface expects.
     With ``threads > 1`` each map evaluates its knots on that many threads (casadi's
     ``thread`` map). With ``compile``, the distinct knot Functions and their derivatives
     (a handful of small Functions, whatever the horizon) are compiled to C and cached on
-    disk (:func:`cimp.core.compiled.functions`); the maps call the compiled code. Computed
-    once per ``(threads, compile)`` and kept on ``nlp``."""
+    disk (:func:`cimp.core.compiled.functions`); the maps call the compiled code. With
+    ``compile="background"`` the Functions the cache lacks are compiled by a detached
+    process for later builds and this one uses them uncompiled. Computed once per
+    ``(threads, compile)`` and kept on ``nlp``."""
     threads = int(threads)
     if threads < 1:
         raise ValueError(f"threads must be at least 1, got {threads}")
     memo = nlp.__dict__.setdefault("_knot_derivatives", {})
-    if (threads, bool(compile)) in memo:
-        return memo[threads, bool(compile)]
+    compile = "background" if compile == "background" else bool(compile)
+    if (threads, compile) in memo:
+        return memo[threads, compile]
     if compile:
         # keyed by each knot Function and what is derived from it: on a cache hit its
         # derivatives are not built in SX at all
@@ -135,7 +138,7 @@ def knot_derivatives(nlp, threads: int = 1, compile: bool = False) -> dict:
                 (("jacobian", key), lambda fn=fn: knot_jacobian(fn)),
                 (("hessian", key), lambda fn=fn: knot_hessian(fn)),
             ]
-        flat = compiled.functions(wanted)
+        flat = compiled.functions(wanted, background=compile == "background")
         groups = [(*flat[3 * i : 3 * i + 3], m) for i, (_, m) in enumerate(parts)]
     else:
         groups = knot_groups(nlp)
@@ -191,5 +194,5 @@ def knot_derivatives(nlp, threads: int = 1, compile: bool = False) -> dict:
             ["hess_gamma_x_x"],
         ),
     }
-    memo[threads, bool(compile)] = out
+    memo[threads, compile] = out
     return out

@@ -14,11 +14,11 @@ pipeline:
     relaxation: {kind: scholtes, params: {eps: 1.0e-4}}
     warmstart: {kind: standing}
     # IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots); MUMPS
-    # without its MC64 permutation (as hyq-jump)
-    solver: {kind: ipopt, params: {derivatives: knots, options: {mumps_permuting_scaling: 0}}}
+    # without its MC64 permutation, compiled in the background for later runs (as hyq-jump)
+    solver: {kind: ipopt, params: {derivatives: knots, compile: background, options: {mumps_permuting_scaling: 0}}}
   # 2. The same grid and task with the midpoint scheme, from the backward-Euler knots.
   - name: midpoint
     transcription: {kind: midpoint}
     relaxation: {kind: scholtes, params: {eps: 1.0e-4}}
     warmstart: {kind: resample}
-    solver: {kind: ipopt, params: {derivatives: knots, options: {mumps_permuting_scaling: 0}}}
+    solver: {kind: ipopt, params: {derivatives: knots, compile: background, options: {mumps_permuting_scaling: 0}}}

@@ -203,7 +203,8 @@ class Ipopt(NlpsolSolver):
         from cimp.core.knots import knot_derivatives
 
         c = self.config
-        d = knot_derivatives(nlp, c.threads, compile=compiled.enabled(c.compile))
+        how = compiled.mode(c.compile)
+        d = knot_derivatives(nlp, c.threads, compile=how if how == "background" else how == "on")
         return {**d, "calc_lam_p": False}
 
     def status(self, raw, stats, result, nlp) -> Status:

@@ -28,7 +28,7 @@ the backend options known not to compile code, load a library or write a file.
 from __future__ import annotations
 
 from abc import abstractmethod
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import casadi as ca
 import numpy as np
@@ -115,9 +115,12 @@ class NlpsolSolver(Solver):
     """
 
     class Config(Solver.Config):
-        compile: bool | None = None
+        compile: bool | Literal["background"] | None = None
         """Use compiled NLP functions from the on-disk cache (:mod:`cimp.core.compiled`);
-        ``None`` follows ``$CIMP_COMPILE``."""
+        ``None`` follows ``$CIMP_COMPILE``. ``background`` (solvers that hand over their
+        own derivatives, e.g. ``ipopt`` with ``derivatives: knots``): what the cache lacks
+        is compiled by a detached process for later builds while this one runs
+        uncompiled; ``$CIMP_COMPILE=0`` turns it off. Elsewhere it means no compile."""
 
     #: the casadi nlpsol plugin name (``ipopt``, ``sqpmethod``, ``uno``, ...)
     plugin: ClassVar[str] = ""
