@@ -35,17 +35,14 @@ class PlotWorker:
 
     def __init__(self, modules=()):
         import subprocess
-        import sys
 
-        root = str(Path(__file__).resolve().parents[2])
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
+        from cimp.core.processes import python_command
+
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "cimp.analysis.plotting", *modules],
+            python_command("cimp.analysis.plotting", "_worker_main", *modules),
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
-            env=env,
         )
         self.used = False
 

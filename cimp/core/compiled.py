@@ -243,7 +243,6 @@ def compile_in_background(todo: dict) -> None:
     """
     import json
     import subprocess
-    import sys
     import time
 
     folder = cache_dir() / "nlp"
@@ -266,12 +265,12 @@ def compile_in_background(todo: dict) -> None:
     fd, job = tempfile.mkstemp(dir=folder, prefix=".job-", suffix=".json")
     with os.fdopen(fd, "w") as f:
         json.dump(mine, f)
-    root = str(Path(__file__).resolve().parents[2])
+    from cimp.core.processes import python_command
+
     env = dict(os.environ, CIMP_CACHE_DIR=str(cache_dir()))
-    env["PYTHONPATH"] = os.pathsep.join(x for x in (root, env.get("PYTHONPATH")) if x)
     BACKGROUND.append(
         subprocess.Popen(
-            [sys.executable, "-m", "cimp.core.compiled", job],
+            python_command("cimp.core.compiled", "_background_main", job),
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
@@ -281,13 +280,15 @@ def compile_in_background(todo: dict) -> None:
     )
 
 
-def _background_main(job: str) -> int:
-    """The process of :func:`compile_in_background`."""
+def _background_main(job: str | None = None) -> int:
+    """The process of :func:`compile_in_background` (``job``: its file, else
+    ``sys.argv[1]``)."""
     import json
+    import sys
 
     import casadi as ca
 
-    path = Path(job)
+    path = Path(job or sys.argv[1])
     items = json.loads(path.read_text())
     path.unlink(missing_ok=True)
     folder = cache_dir() / "nlp"
