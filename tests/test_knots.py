@@ -3,6 +3,9 @@ NLP graph, and IPOPT with them (``derivatives: knots``) finds the same plan."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -276,3 +279,39 @@ def test_compile_mode(flag, env, expect, monkeypatch):
     monkeypatch.setenv("CIMP_COMPILE", env)
     assert compiled.mode(flag) == expect
     assert compiled.enabled(flag) == (expect == "on")
+
+
+_LOAD_BROKEN = """
+import sys, warnings
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from test_knots import _problem, _same_derivatives
+from cimp.core.knots import knot_derivatives
+prob, task = _problem("hyl-jump", ["task.params.N=7"])
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    d = knot_derivatives(prob.nlp, compile=True)
+_same_derivatives(prob, task, knot_derivatives(prob.nlp), d, atol=1e-13)
+print("|".join(str(w.message) for w in caught))
+"""
+
+
+def test_a_cached_library_that_cannot_be_loaded_gives_the_uncompiled_function(tmp_path):
+    """A library in the cache that a process cannot load (here: replaced by garbage, in a
+    process that had not loaded it yet) is reported in a warning naming it, and its SX
+    Function is used: the same derivatives."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "CIMP_CACHE_DIR": str(tmp_path / "cache")}
+    script = [sys.executable, "-c", _LOAD_BROKEN, str(Path(__file__).parent)]
+    first = subprocess.run(script, env=env, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    libs = sorted((tmp_path / "cache" / "nlp").glob("*.so"))
+    assert len(libs) == 3 * len(knot_groups(_problem("hyl-jump", ["task.params.N=7"])[0].nlp))
+    (tmp_path / "garbage.so").write_bytes(b"not a shared library")
+    os.replace(tmp_path / "garbage.so", libs[0])
+    second = subprocess.run(script, env=env, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stderr
+    assert f"cannot load the cached library {libs[0]}" in second.stdout
+    assert "cannot load" not in first.stdout

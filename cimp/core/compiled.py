@@ -201,8 +201,8 @@ def functions(wanted: list, *, background: bool = False) -> list:
         if todo and background:
             compile_in_background(todo)
             return [
-                built[k] if k in built else ca.external(n, str(library_path(k)))
-                for k, n in zip(keys, names)
+                built[k] if k in built else _load(n, k, b)
+                for (_, b), k, n in zip(pairs, keys, names)
             ]
         if todo:
             try:
@@ -219,7 +219,25 @@ def functions(wanted: list, *, background: bool = False) -> list:
                 )
                 return [built[k] if k in built else build() for (_, build), k in zip(pairs, keys)]
             STATS["compiles"] += len(todo)
-    return [ca.external(n, str(library_path(k))) for k, n in zip(keys, names)]
+    return [_load(n, k, b) for (_, b), k, n in zip(pairs, keys, names)]
+
+
+def _load(name: str, key: str, build):
+    """The cached library of ``key`` as a casadi Function; one this process cannot load
+    (a warning says which) gives ``build()``, the uncompiled Function."""
+    import casadi as ca
+
+    path = library_path(key)
+    try:
+        return ca.external(name, str(path))
+    except RuntimeError as exc:
+        warnings.warn(
+            f"cannot load the cached library {path} ({str(exc).strip()[-160:]}); using the "
+            "uncompiled function (`cimp cache clear` empties the cache)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return build()
 
 
 #: the background compile processes this process started (kept so that they are not
@@ -236,10 +254,9 @@ def compile_in_background(todo: dict) -> None:
     Each key gets a marker file ``.pending-KEY`` first (created exclusively): a key another
     process is already compiling (a marker younger than :data:`PENDING_STALE`) is left to
     it. The Functions travel as casadi serializations in a file of the cache folder; the
-    process (``python -m cimp.core.compiled FILE``) compiles them one at a time at the
-    lowest CPU priority (:func:`_compile_functions`), removes the file and the markers,
-    and exits. It writes nothing outside the cache folder, and runs on after this process
-    ends.
+    process (:func:`_background_main`) compiles them one at a time at the lowest CPU
+    priority (:func:`_compile_functions`), removes the file and the markers, and exits.
+    It writes nothing outside the cache folder, and runs on after this process ends.
     """
     import json
     import subprocess
