@@ -496,6 +496,20 @@ def test_plot_worker_failure_draws_the_plot_here(model, hyl, tmp_path, capsys, h
         assert "no_such_module" in err
 
 
+def test_plot_worker_that_cannot_start(model, tmp_path, monkeypatch, capsys):
+    """No process can start (here: no Python at sys.executable): one line on stderr, and
+    the plot is drawn in this process."""
+    import sys
+
+    from cimp.analysis import plotting
+
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "no-such-python"))
+    assert plotting.prefetch() is None
+    assert "cannot start the plot worker" in capsys.readouterr().err
+    job = plotting.plot_async(jump_plan(model), tmp_path / "p.png")
+    assert job.wait().is_file() and not job.by_worker
+
+
 def test_plot_worker_leaves_no_process(model, tmp_path):
     """An unused worker is stopped by discard_worker; a cancelled job's worker is killed;
     a worker whose result folder is gone writes nothing (it would recreate the folder)."""

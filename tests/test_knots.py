@@ -258,6 +258,23 @@ def test_background_compile_serves_later_builds(tmp_path, monkeypatch):
     )
 
 
+def test_a_background_compile_that_cannot_start(tmp_path, monkeypatch):
+    """No process can start: a warning, the SX Functions, no marker or job left behind
+    (a later run tries again)."""
+    import sys
+
+    from cimp.core import compiled
+
+    monkeypatch.setenv("CIMP_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "no-such-python"))
+    prob, task = _problem("hyl-jump", ["task.params.N=6"])
+    with pytest.warns(RuntimeWarning, match="cannot start the background compile"):
+        d = knot_derivatives(prob.nlp, compile="background")
+    _same_derivatives(prob, task, knot_derivatives(prob.nlp), d)
+    folder = tmp_path / "cache" / "nlp"
+    assert compiled.pending() == 0 and not list(folder.glob(".job-*"))
+
+
 @pytest.mark.parametrize(
     "flag, env, expect",
     [

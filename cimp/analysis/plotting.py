@@ -135,15 +135,21 @@ class PlotJob:
 _WORKER: PlotWorker | None = None
 
 
-def prefetch(modules=()) -> PlotWorker:
+def prefetch(modules=()) -> PlotWorker | None:
     """Start the :class:`PlotWorker` that the next :func:`plot_async` of this process
     uses (closing one left unused). ``cimp plan`` calls it before the build, with the
     modules of its robot, task and terrain, which the worker imports while it waits (the
-    plan's pickle needs them)."""
+    plan's pickle needs them). ``None`` (one line on stderr) if no process can start."""
     global _WORKER
+    import sys
+
     if _WORKER is not None:
         _WORKER.close()
-    _WORKER = PlotWorker(modules)
+    try:
+        _WORKER = PlotWorker(modules)
+    except OSError as exc:  # no process could start: the plot is drawn after the solve
+        _WORKER = None
+        print(f"cimp: cannot start the plot worker ({exc}); drawing the plot here", file=sys.stderr)
     return _WORKER
 
 

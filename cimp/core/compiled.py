@@ -285,8 +285,8 @@ def compile_in_background(todo: dict) -> None:
     from cimp.core.processes import python_command
 
     env = dict(os.environ, CIMP_CACHE_DIR=str(cache_dir()))
-    BACKGROUND.append(
-        subprocess.Popen(
+    try:
+        proc = subprocess.Popen(
             python_command("cimp.core.compiled", "_background_main", job),
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
@@ -294,7 +294,17 @@ def compile_in_background(todo: dict) -> None:
             env=env,
             start_new_session=True,
         )
-    )
+    except OSError as exc:  # nothing compiles; this run is uncompiled anyway
+        Path(job).unlink(missing_ok=True)
+        for it in mine:
+            (folder / f".pending-{it['key']}").unlink(missing_ok=True)
+        warnings.warn(
+            f"cannot start the background compile ({exc}); the functions stay uncompiled",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return
+    BACKGROUND.append(proc)
 
 
 def _background_main(job: str | None = None) -> int:
