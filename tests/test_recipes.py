@@ -135,3 +135,29 @@ def test_discovery_widens_the_ramp_with_the_distance_to_a_far_edge():
     assert ramp.anchor_x == pytest.approx(foot_x)
     off = load("hyl-step10", ["terrain.params.edge_x=0.2", "recipe.params.stages=[{widen: 0}]"])
     assert off.pipeline.phases[0].terrain.config.smoothing == pytest.approx(0.1)
+
+
+def test_discovery_continuation_adds_a_relaxed_and_an_exact_full_pass():
+    """``continuation``: after the full phase, the full plan re-solved on its own ramp
+    (the terrain's relaxed variant, not anchored) and then on the exact terrain, both
+    from the plan before them and with the continuation's task parameters; a refined
+    phase comes after them. A terrain without a relaxed variant is refused by name."""
+    from cimp.core.errors import ConfigError
+
+    cont = "recipe.params.continuation={smoothing: 0.06, task_params: {goal_weight: 50.0}}"
+    s = load("hyl-step10", [cont, "recipe.params.refine_h=0.005"])
+    names = [ph.name for ph in s.pipeline.phases]
+    assert names == ["centroidal", "full", "full_relaxed", "full_exact", "refined"]
+    relaxed, exact = s.pipeline.phases[2], s.pipeline.phases[3]
+    assert relaxed.terrain.relaxed and relaxed.terrain.config.smoothing == pytest.approx(0.06)
+    assert (
+        relaxed.terrain.config.profile == "smoothstep" and relaxed.terrain.config.anchor_x is None
+    )
+    assert exact.terrain is None and type(relaxed.dynamics).__name__ == "FullDynamics"
+    for ph in (relaxed, exact):
+        assert ph.grid == {"goal_weight": 50.0} and type(ph.warmstart).__name__ == "Resample"
+        assert ph.task_for(s.task).config.goal_weight == 50.0
+    with pytest.raises(ConfigError, match="relaxed variant"):
+        load("hyl-jump", ["recipe.kind=discovery", cont])
+    with pytest.raises(ConfigError, match="smoothing"):
+        load("hyl-step10", ["recipe.params.continuation={smoothing: -1}"])

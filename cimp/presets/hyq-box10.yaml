@@ -7,9 +7,17 @@ terrain:
 task:
   kind: trunk
   # trunk 1.0 m forward: the hind feet (x = -0.37 at the start) end 0.11 m past the edge
+  # N = 40, h = 0.05 s (2.0 s): on 1.2 s the full phase stalled short of the box
   params: {rise: 0.10, forward: 1.0, forward_weight: 10.0, terminal_forward_weight: 100.0,
-           N: 30, h: 0.04}
+           N: 40, h: 0.05}
 # derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
 # compile: background: the first run builds and solves uncompiled while a detached process
 # compiles the knot Functions into the cache; later runs load them (CIMP_COMPILE=0: off)
-recipe: {kind: discovery, params: {solver: {kind: ipopt, params: {derivatives: knots, compile: background}}}}
+# continuation: the full plan ends with the hind feet on the ground against the box's front
+# face; re-solved on a 8 cm ramp with the terminal posture pulling the feet under the hips,
+# then on the exact box again, it ends with all four feet on the top (docs/quadruped.md)
+recipe:
+  kind: discovery
+  params:
+    solver: {kind: ipopt, params: {derivatives: knots, compile: background}}
+    continuation: {smoothing: 0.08, task_params: {terminal_weight: 10.0}}

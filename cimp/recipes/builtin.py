@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -129,6 +129,29 @@ class ExplorationStage(BaseModel):
     off."""
 
 
+class FullContinuation(BaseModel):
+    """A second pass of the full phase through a relaxed terrain (:class:`Discovery`'s
+    ``continuation``): the full-dynamics plan is re-solved on the terrain's relaxed variant
+    (a ``smooth_step`` ramp of its own), then on the exact terrain again, both warm-started
+    from the plan before them (``resample``) and with their own task parameters.
+
+    On a box, the full phase can end with feet pressed against the box's front face: on
+    the exact terrain a foot there has no gradient upwards. On the ramp, moving forward
+    also moves up, so a task term that pulls the feet forward (e.g. the trunk task's
+    terminal posture, ``task_params: {terminal_weight: 10}``) carries them onto the
+    top; the exact pass then settles them on it."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    smoothing: Positive = 0.08
+    """Ramp width of the relaxed terrain (m)."""
+    shift: Finite = -0.02
+    """Ramp centre relative to the edge (m)."""
+    profile: Literal["smoothstep", "logistic"] = "smoothstep"
+    """Ramp profile (see :class:`~cimp.contacts.terrains.SmoothStepTerrain`)."""
+    task_params: dict[str, Any] = Field(default_factory=dict)
+    """Task parameters of both passes (checked against the task's config when they run)."""
+
+
 class Discovery(Recipe):
     """Foothold discovery: a sequence of centroidal phases on relaxed terrains, then the
     full phase on the exact terrain.
@@ -173,6 +196,9 @@ class Discovery(Recipe):
         transcription: ComponentSpec = Field(default_factory=lambda: _transcription())
         """Transcription of the full phases (e.g. ``{kind: midpoint, params:
         {clearance_samples: 1}}``); the centroidal exploration stays backward Euler."""
+        continuation: FullContinuation | None = None
+        """If set, after the full phase: the full plan re-solved on a relaxed terrain, then
+        on the exact one (:class:`FullContinuation`)."""
         refine_h: Positive | None = None
         """If set, a last full phase on a fine grid of this step (s) over the same horizon,
         warm-started by ``resample``: contact constraints then hold every ``refine_h``, so
@@ -229,6 +255,8 @@ class Discovery(Recipe):
                 transcription=c.transcription,
             )
         )
+        if c.continuation is not None:
+            out += _continuation(c, terrain)
         if c.refine_h is not None:
             horizon = context.horizon
             if horizon is None:
@@ -251,3 +279,28 @@ class Discovery(Recipe):
                 )
             )
         return out
+
+
+def _continuation(c, terrain) -> list:
+    """The two phases of :class:`FullContinuation` (Discovery config ``c``)."""
+    k = c.continuation
+    relaxed = terrain.exploration(k.smoothing)
+    if not relaxed:
+        raise ValueError(
+            "continuation needs a terrain with a relaxed variant (e.g. kind: step); "
+            "this terrain has none: remove continuation"
+        )
+    ramp = ComponentSpec(
+        kind=relaxed["kind"], params={**relaxed["params"], "shift": k.shift, "profile": k.profile}
+    )
+    common = {
+        "relaxation": ComponentSpec(kind="scholtes", params=_eps(c.full_eps)),
+        "solver": c.solver,
+        "warmstart": ComponentSpec(kind="resample"),
+        "transcription": c.transcription,
+        "task_params": dict(k.task_params),
+    }
+    return [
+        PhaseSpec(name="full_relaxed", terrain=ramp, **common),
+        PhaseSpec(name="full_exact", **common),
+    ]
