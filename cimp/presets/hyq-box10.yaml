@@ -13,6 +13,8 @@ task:
 # derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
 # compile: background: the first run builds and solves uncompiled while a detached process
 # compiles the knot Functions into the cache; later runs load them (CIMP_COMPILE=0: off)
+# stages: the centroidal exploration solves with eps 1e-2, then 1e-3, then 1e-4, each solve
+# from the one before (an eps schedule: 265 iterations; at eps = 1e-4 alone it took 660)
 # continuation: the full plan ends with the hind feet on the ground against the box's front
 # face; re-solved on a 8 cm ramp with the terminal posture pulling the feet under the hips,
 # then on the exact box again, it ends with all four feet on the top (docs/quadruped.md)
@@ -20,4 +22,5 @@ recipe:
   kind: discovery
   params:
     solver: {kind: ipopt, params: {derivatives: knots, compile: background}}
+    stages: [{eps: [1.0e-2, 1.0e-3, 1.0e-4]}]
     continuation: {smoothing: 0.08, task_params: {terminal_weight: 10.0}}
