@@ -378,6 +378,8 @@ def sim_hyq_figures() -> dict[str, str]:
     out = {}
     for r in _read("sim_hyq.json")["rows"]:
         key = "sq_" + r["preset"].replace("hyq-", "").replace("-", "_")
+        if r.get("reference", "trapezoid") != "trapezoid":
+            key += "_" + r["reference"]
         a = r["apex"]
         phases = r["phases"]
         out.update(
@@ -393,6 +395,7 @@ def sim_hyq_figures() -> dict[str, str]:
                 f"{key}_build": " + ".join(f"{p['build_time']:.1f} s" for p in phases),
                 f"{key}_solve": " + ".join(f"{p['solve_time']:.1f} s" for p in phases),
                 f"{key}_rise": f"{r['apex_rise']:.3f} m",
+                f"{key}_standing": "stands" if r["standing"] else "falls",
             }
         )
     return out
@@ -459,8 +462,20 @@ def mapped_figures() -> dict[str, str]:
     return out
 
 
+def endings_figures() -> dict[str, str]:
+    """Every preset's final support (``endings.json``, ``benchmarks/endings.py``)."""
+    rows = _read("endings.json")["rows"]
+    return {
+        "endings_n": str(len(rows)),
+        "endings_steady": str(sum(bool(r.get("steady")) for r in rows)),
+        "endings_min": f"{min(r['final_support_min'] for r in rows):.2f}",
+        "endings_max": f"{max(r['final_support_max'] for r in rows):.2f}",
+    }
+
+
 myst_substitutions = {
     **figures(),
+    **endings_figures(),
     **mapped_figures(),
     **knots_figures(),
     **library_tol_figures(),
