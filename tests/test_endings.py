@@ -12,8 +12,10 @@ from cimp.tasks.jump import SUPPORT_KNOTS, final_support
 #: the band the total vertical contact force must stay in over the last knots (body weights)
 BAND = (0.9, 1.1)
 
-# The HyQ presets take minutes each: benchmarks/endings.py covers them (and these).
 HYL_PRESETS = [p for p in presets() if p.startswith("hyl-")]
+#: the HyQ presets that plan in well under a minute; hyq-forward (about a minute) and
+#: hyq-box10 (a few minutes) are covered by benchmarks/endings.py (which covers all)
+HYQ_PRESETS = ["hyq-jump", "hyq-jump-midpoint"]
 
 
 def _planned(preset, overrides=()):
@@ -24,8 +26,17 @@ def _planned(preset, overrides=()):
     return result.plan, final_support(s.robot, result.plan)
 
 
-@pytest.mark.parametrize("preset", HYL_PRESETS)
-def test_every_hyl_preset_ends_carrying_its_weight_steadily(preset):
+def _hyq(preset):
+    from cimp.robots.hyq import hyq_available
+
+    reason = "example-robot-data is not installed (pip install 'cimp[robots]')"
+    return pytest.param(
+        preset, marks=pytest.mark.skipif(not hyq_available(), reason=reason), id=preset
+    )
+
+
+@pytest.mark.parametrize("preset", HYL_PRESETS + [_hyq(p) for p in HYQ_PRESETS])
+def test_the_presets_end_carrying_their_weight_steadily(preset):
     p, (lo, hi) = _planned(preset)
     assert BAND[0] <= lo and hi <= BAND[1], (
         f"{preset}: vertical force over the last {SUPPORT_KNOTS} knots spans "
