@@ -39,6 +39,23 @@ def standing(tmp_path_factory):
     return plan, out
 
 
+def test_the_package_re_exports_resolve_in_a_fresh_interpreter():
+    """``from cimp.sim import SimOptions`` (and the other lazy names) work before any
+    submodule is imported; an unknown name is an AttributeError naming it."""
+    import subprocess
+    import sys
+
+    code = (
+        "from cimp.sim import SimOptions, Executor, World, SimResult, build_mjcf\n"
+        "import cimp.sim, cimp.sim.simulate as m\n"
+        "assert SimOptions is m.SimOptions and callable(m.simulate)\n"
+        "try:\n    cimp.sim.nope\nexcept AttributeError as e:\n    assert 'nope' in str(e)\n"
+        "else:\n    raise SystemExit('no AttributeError')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+
+
 def test_missing_mujoco_names_the_extra(monkeypatch):
     from cimp.sim import SimulatorMissing, require_mujoco
 

@@ -26,13 +26,22 @@ def require_mujoco():
     return mujoco
 
 
+#: names this package re-exports from its submodules, imported on first use (MuJoCo and
+#: pinocchio load only when a simulation runs). ``simulate`` is not among them: it is the
+#: submodule :mod:`cimp.sim.simulate`, whose function of that name runs a plan.
+_LAZY = {
+    "SimOptions": "cimp.sim.simulate",
+    "SimResult": "cimp.sim.simulate",
+    "Executor": "cimp.sim.simulate",
+    "World": "cimp.sim.simulate",
+    "build_mjcf": "cimp.sim.mjcf",
+}
+
+
 def __getattr__(name):
-    if name in ("simulate", "SimOptions", "SimResult", "Executor", "World"):
-        from cimp.sim import simulate as _s
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'cimp.sim' has no attribute {name!r}")
+    import importlib
 
-        return getattr(_s, name)
-    if name in ("build_mjcf",):
-        from cimp.sim import mjcf as _m
-
-        return getattr(_m, name)
-    raise AttributeError(name)
+    return getattr(importlib.import_module(module), name)
