@@ -271,6 +271,48 @@ def test_a_free_flyer_plan_runs_in_mujoco_and_stands(small_plan):
     np.testing.assert_allclose(np.linalg.norm(res.q[:, 3:7], axis=1), 1.0, atol=1e-9)
 
 
+def test_trunk_feedback_holds_the_free_flying_trunk_against_a_lateral_push(small_plan):
+    """Joint PD alone lets an unmodelled sideways push carry the trunk away from the plan;
+    the trunk feedback (HyQ's metadata gains) keeps it several times closer."""
+    pytest.importorskip("mujoco", reason="the simulator needs the 'sim' extra")
+    from cimp.core.plan import Plan
+    from cimp.sim.simulate import SimOptions, World, simulate
+
+    _, out = small_plan
+    plan = Plan.load(out)
+    push = World(pushes=[(0.0, 0.3, (0.0, 80.0, 0.0))])
+    drift = {}
+    for scale in (0.0, 1.0):
+        res = simulate(
+            plan, out / "model.urdf", SimOptions(settle=0.3, trunk_gain_scale=scale), push
+        )
+        drift[scale] = float(np.max(np.abs(res.q[:, 1] - plan.q[0, 1])))
+        assert res.metrics["options"]["trunk_gain_scale"] == scale
+    assert drift[0.0] > 0.02, drift
+    assert drift[1.0] < 0.3 * drift[0.0], drift
+
+
+def test_trunk_gains_come_from_the_robot_and_are_checked(small_plan):
+    from dataclasses import replace
+
+    from cimp.core.plan import Plan
+    from cimp.sim.simulate import SimOptions, resolve_trunk_gains
+
+    _, out = small_plan
+    plan = Plan.load(out)
+    np.testing.assert_allclose(resolve_trunk_gains(plan, SimOptions()), [100, 20, 100, 20])
+    half = resolve_trunk_gains(plan, SimOptions(trunk_gain_scale=0.5))
+    np.testing.assert_allclose(half, [50, 10, 50, 10])
+    assert resolve_trunk_gains(plan, SimOptions(trunk_gain_scale=0.0)) is None
+    # a robot on its own base joints (HyL's rail) has no trunk feedback
+    assert resolve_trunk_gains(replace(plan, root_joint=None), SimOptions()) is None
+    for bad in ((1.0, 2.0), (1.0, -1.0, 1.0, 1.0), (float("nan"),) * 4):
+        with pytest.raises(ValueError, match="four non-negative"):
+            resolve_trunk_gains(plan, SimOptions(trunk_gains=bad))
+    with pytest.raises(ValueError, match="trunk_gain_scale"):
+        resolve_trunk_gains(plan, SimOptions(trunk_gain_scale=-1.0))
+
+
 def test_the_floating_base_animation_draws_the_tree_and_every_frame(small_plan, tmp_path):
     pytest.importorskip("mujoco", reason="the simulator needs the 'sim' extra")
     import pinocchio as pin

@@ -53,6 +53,9 @@ class RobotMetadata(BaseModel):
         Radius of the foot sphere in m (the contact point is its centre).
     pd_gains : dict
         Joint name -> [P, D] gains used when executing plans.
+    trunk_gains : list of 4 floats or None
+        ``[Kp, Kd, Kp_R, Kd_R]`` of the simulator's trunk feedback for a free-flying base
+        (:mod:`cimp.sim.simulate`); None: joint PD only.
     root_joint : str or None
         ``free_flyer`` when the URDF's root link is a free-flying base (pinocchio adds a
         ``JointModelFreeFlyer`` named ``root_joint``: ``q`` then starts with the base
@@ -76,6 +79,7 @@ class RobotMetadata(BaseModel):
     friction: Positive = 0.8
     foot_radius: NonNegative = 0.0
     pd_gains: dict[str, tuple[NonNegative, NonNegative]] = Field(default_factory=dict)
+    trunk_gains: tuple[NonNegative, NonNegative, NonNegative, NonNegative] | None = None
     root_joint: Literal["free_flyer"] | None = None
 
 

@@ -60,6 +60,7 @@ def _cmd_simulate(args) -> int:
         reference=args.reference,
         ff_scale=args.ff_scale,
         gain_scale=args.gain_scale,
+        trunk_gain_scale=args.trunk_gain_scale,
         settle=args.settle,
         foot_radius=args.foot_radius,
     )
@@ -138,6 +139,13 @@ def add_parsers(subparsers) -> None:
     )
     s.add_argument("--gain-scale", type=float, default=1.0, help="factor on all PD gains")
     s.add_argument("--ff-scale", type=float, default=1.0, help="factor on the feed-forward torques")
+    s.add_argument(
+        "--trunk-gain-scale",
+        type=float,
+        default=1.0,
+        help="factor on the trunk feedback gains of a free-flying robot (robot metadata "
+        "trunk_gains; 0 switches it off: joint PD + feed-forward only)",
+    )
     s.add_argument("--timestep", type=float, default=1e-3, help="MuJoCo step in s (default 1e-3)")
     s.add_argument(
         "--control-period", type=float, default=4e-3, help="controller period in s (default 4e-3)"

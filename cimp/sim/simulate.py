@@ -10,6 +10,24 @@ clipped to the effort limits and held until the next tick, on the actuated joint
 torque is piecewise constant on ``(t[k-1], t[k]]`` and is read at the middle of the
 control period it will act over. After the plan's last knot the reference holds the
 final configuration (zero velocity) and torque for ``settle`` seconds.
+
+A free-flying robot's trunk has no motor: joint PD alone leaves its position and
+orientation to drift from the plan's. With trunk gains ``(Kp, Kd, Kp_R, Kd_R)`` (from
+:class:`SimOptions` or the robot metadata's ``trunk_gains``) the controller adds, on every
+tick, the joint torques ``-sum_i J_i^T f_i`` of the feet in contact (measured force above
+1 % of the weight; ``J_i`` the translational Jacobian of foot ``i`` in the world frame,
+actuated columns), where the forces ``f_i`` are the least-norm distribution (damped least
+squares) of the trunk wrench
+
+    F = m (Kp (p_ref - p) + Kd (pdot_ref - pdot)),
+    M = I_G (Kp_R log(R_ref R^T) + Kd_R (w_ref - w)),
+
+``p``, ``R`` the base position and rotation, ``w`` its world angular velocity, ``m`` the
+robot's mass, ``I_G`` its centroidal rotational inertia and the moments taken about the
+centre of mass. The trunk reference is the plan's base through its knots: the position
+linear, the rotation geodesic between knots, the velocities those of that path. (A virtual
+model of the trunk, as on HyQ's own controllers; the distribution ignores the friction
+cone.)
 """
 
 from __future__ import annotations
@@ -44,6 +62,12 @@ class SimOptions:
     foot_radius: float = 1e-3
     """Radius of the simulated foot sphere (m); the terrain is eroded by it (see
     :mod:`cimp.sim.mjcf`)."""
+    trunk_gains: tuple | None = None
+    """Free-flying robots: ``(Kp, Kd, Kp_R, Kd_R)`` (1/s^2, 1/s, 1/s^2, 1/s) of the trunk
+    feedback (module docstring); default the robot metadata's ``trunk_gains`` (HyQ: 100,
+    20, 100, 20), none for a robot without them. Ignored for a robot on its own base joints."""
+    trunk_gain_scale: float = 1.0
+    """Factor on the trunk gains (0 switches the trunk feedback off)."""
     friction: float | None = None
     """Coulomb friction; default the plan's (HyL 0.8)."""
     solref: tuple = (0.004, 1.0)
@@ -102,6 +126,28 @@ def resolve_gains(plan, options: SimOptions) -> dict:
         j: (float(gains[j][0]) * options.gain_scale, float(gains[j][1]) * options.gain_scale)
         for j in plan.actuated_joints
     }
+
+
+def resolve_trunk_gains(plan, options: SimOptions) -> np.ndarray | None:
+    """``(Kp, Kd, Kp_R, Kd_R)`` of the trunk feedback for ``plan``, scaled by
+    ``options.trunk_gain_scale``, or None when it is off (not a free-flying robot, no gains,
+    or a zero scale)."""
+    if plan.root_joint != "free_flyer" or options.trunk_gain_scale == 0:
+        return None
+    gains = options.trunk_gains
+    if gains is None:
+        meta = _robot_meta(plan)
+        gains = getattr(meta, "trunk_gains", None) if meta is not None else None
+    if gains is None:
+        return None
+    g = np.asarray(gains, float).reshape(-1)
+    if g.shape != (4,) or not np.all(np.isfinite(g)) or np.any(g < 0):
+        raise ValueError(
+            f"trunk gains must be four non-negative numbers (Kp, Kd, Kp_R, Kd_R), got {gains!r}"
+        )
+    if not np.isfinite(options.trunk_gain_scale) or options.trunk_gain_scale < 0:
+        raise ValueError(f"trunk_gain_scale must be >= 0, got {options.trunk_gain_scale!r}")
+    return g * float(options.trunk_gain_scale)
 
 
 @dataclass
@@ -183,6 +229,13 @@ class Executor:
         ]
         self._kp = np.array([gains[j][0] for j in plan.actuated_joints])
         self._kd = np.array([gains[j][1] for j in plan.actuated_joints])
+        #: (Kp, Kd, Kp_R, Kd_R) of the trunk feedback, or None (see the module docstring)
+        self.trunk_gains = resolve_trunk_gains(plan, opt) if free else None
+        if self.trunk_gains is not None:
+            self._pdata = model.createData()
+            self._foot_ids = [model.getFrameId(f) for f in frames]
+            self._mass = float(sum(i.mass for i in model.inertias))
+            self._stance_tol = 0.01 * self._mass * float(np.linalg.norm(model.gravity.linear))
         #: (n_actuated, 2) torque bounds of the simulated actuators (scaled by the world)
         self.effort_limits = self.world.effort_scale * np.array(
             [m.actuator_ctrlrange[a] for a in self._act_id]
@@ -259,8 +312,68 @@ class Executor:
             + self._kp * (qr[self._ref_q] - q[self._act_q])
             + self._kd * (vr[self._ref_v] - v[self._act_v])
         )
+        if self.trunk_gains is not None:
+            ctrl = ctrl + self._trunk_torques(tc)
         self._ctrl = np.clip(ctrl, self.effort_limits[:, 0], self.effort_limits[:, 1])
         d.ctrl[self._act_id] = self._ctrl
+
+    def _base_reference(self, tc: float):
+        """The reference plan's base at plan time ``tc``: world position, rotation, linear
+        and angular velocity (world frame) of the path through its knots (module
+        docstring); held at the ends."""
+        import pinocchio as pin
+
+        plan = self.reference
+        t = np.asarray(plan.t, float)
+        q = np.asarray(plan.q, float)
+        if tc <= t[0] or tc >= t[-1]:
+            k = 0 if tc <= t[0] else len(t) - 1
+            return q[k, :3], _base_rotation(q[k]), np.zeros(3), np.zeros(3)
+        k = int(np.clip(np.searchsorted(t, tc), 1, len(t) - 1))
+        h = t[k] - t[k - 1]
+        a = (tc - t[k - 1]) / h
+        R0, R1 = _base_rotation(q[k - 1]), _base_rotation(q[k])
+        w_body = pin.log3(R0.T @ R1)
+        return (
+            (1 - a) * q[k - 1, :3] + a * q[k, :3],
+            R0 @ pin.exp3(a * w_body),
+            (q[k, :3] - q[k - 1, :3]) / h,
+            R0 @ w_body / h,
+        )
+
+    def _trunk_torques(self, tc: float) -> np.ndarray:
+        """Joint torques of the trunk feedback at plan time ``tc`` (module docstring)."""
+        import pinocchio as pin
+
+        kp, kd, kr, kw = self.trunk_gains
+        model, data = self.model, self._pdata
+        q, v = self.state()
+        forces = self._contact_forces()
+        stance = [i for i, f in enumerate(self.frames) if forces[f][2] > self._stance_tol]
+        if not stance:
+            return np.zeros(len(self._act_v))
+        p_ref, R_ref, pd_ref, w_ref = self._base_reference(tc)
+        R = _base_rotation(q)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        pin.ccrba(model, data, q, v)  # data.Ig about the centre of mass data.com[0]
+        com = data.com[0]
+        force = self._mass * (kp * (p_ref - q[:3]) + kd * (pd_ref - R @ v[:3]))
+        moment = data.Ig.inertia @ (kr * pin.log3(R_ref @ R.T) + kw * (w_ref - R @ v[3:6]))
+        G = np.zeros((6, 3 * len(stance)))
+        jacobians = []
+        for j, i in enumerate(stance):
+            fid = self._foot_ids[i]
+            G[:3, 3 * j : 3 * j + 3] = np.eye(3)
+            G[3:, 3 * j : 3 * j + 3] = pin.skew(data.oMf[fid].translation - com)
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            jacobians.append(J[:, self._act_v])
+        wrench = np.concatenate([force, moment])
+        f = G.T @ np.linalg.solve(G @ G.T + 1e-3 * np.eye(6), wrench)
+        tau = np.zeros(len(self._act_v))
+        for j, J in enumerate(jacobians):
+            tau -= J.T @ f[3 * j : 3 * j + 3]
+        return tau
 
     def _contact_forces(self) -> dict:
         mujoco, m, d = self._mujoco, self.m, self.d
@@ -348,6 +461,9 @@ def simulate(plan, model_path, options: SimOptions | None = None, world=None) ->
 
         judged = replace(plan, terrain=ex.world.terrain)
     res.metrics = evaluate(judged, ex.model, res, ex.gains)
+    res.metrics["options"]["trunk_gains_used"] = (
+        None if ex.trunk_gains is None else ex.trunk_gains.tolist()
+    )
     return res
 
 

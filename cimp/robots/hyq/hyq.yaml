@@ -26,3 +26,6 @@ pd_gains:
   rh_haa_joint: [300.0, 10.0]
   rh_hfe_joint: [300.0, 10.0]
   rh_kfe_joint: [200.0, 6.0]
+# trunk feedback of `cimp simulate` (Kp, Kd in 1/s^2, 1/s for the base position, then for its
+# orientation): the free-flying trunk has no motor; see cimp/sim/simulate.py
+trunk_gains: [100.0, 20.0, 100.0, 20.0]
