@@ -3,15 +3,16 @@
 For each preset (default ``hyq-jump``, ``hyq-jump-midpoint`` and ``hyq-box10``) it plans
 with :func:`cimp.run.plan` (the independent check included), then runs ``cimp simulate``'s
 executor with its default settings (free joint, PD + feed-forward on the 12 joints at
-250 Hz) once per PD reference of ``--references`` (default ``trapezoid``, the default of
-``cimp simulate``, and ``hermite``, through the knots) and records the apex of the trunk
+250 Hz, the trunk feedback of HyQ's metadata) in three variants: the default ``trapezoid``
+PD reference, ``hermite`` (through the knots), and ``trapezoid`` without the trunk
+feedback (``--trunk-gain-scale 0``). It records the apex of the trunk
 in the plan and in the simulation, whether the robot stands at the end with every foot
 on its planned surface, the largest joint speed over its limit (simulated and planned),
 the final support (total vertical force over the last 5 knots, body weights), the gait
 and the solver's iterations and times.
 
     PYTHONPATH=. python benchmarks/sim_hyq.py [--presets hyq-jump ...] [--work DIR]
-        [--references trapezoid hermite] [--out benchmarks/results/sim_hyq.json]
+        [--out benchmarks/results/sim_hyq.json]
 
 Plans already in ``--work`` (``<preset>/plan.json`` with its ``summary.json``) are reused.
 """
@@ -40,15 +41,22 @@ def plan_dir(preset: str, work: Path) -> tuple[Path, float | None]:
     return out, seconds
 
 
-def row(preset: str, work: Path, reference: str = "trapezoid") -> dict:
-    """Plan (or reuse) and simulate ``preset`` with the PD ``reference``; its measurements."""
+#: (PD reference, factor on the trunk feedback gains) of each simulation
+VARIANTS = (("trapezoid", 1.0), ("hermite", 1.0), ("trapezoid", 0.0))
+
+
+def row(preset: str, work: Path, reference: str = "trapezoid", trunk: float = 1.0) -> dict:
+    """Plan (or reuse) and simulate ``preset`` with the PD ``reference`` and the trunk
+    feedback gains scaled by ``trunk``; its measurements."""
     from cimp.core.plan import Plan
     from cimp.sim.simulate import SimOptions, simulate
 
     out, seconds = plan_dir(preset, work)
     summary = json.loads((out / "summary.json").read_text())
     plan = Plan.load(out)
-    res = simulate(plan, out / "model.urdf", SimOptions(reference=reference))
+    res = simulate(
+        plan, out / "model.urdf", SimOptions(reference=reference, trunk_gain_scale=trunk)
+    )
     m = res.metrics
     speeds = m["velocity"]
     worst = max(speeds, key=lambda j: speeds[j]["ratio"])
@@ -57,6 +65,7 @@ def row(preset: str, work: Path, reference: str = "trapezoid") -> dict:
     return {
         "preset": preset,
         "reference": reference,
+        "trunk_gain_scale": trunk,
         "transcription": plan.transcription,
         "N": plan.N,
         "h": plan.h,
@@ -97,19 +106,18 @@ def main(argv=None) -> dict:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--presets", nargs="*", default=["hyq-jump", "hyq-jump-midpoint", "hyq-box10"])
-    ap.add_argument("--references", nargs="*", default=["trapezoid", "hermite"])
     ap.add_argument("--work", type=Path, default=Path("sim_hyq_work"))
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
     import mujoco
 
     rows = []
-    for preset, reference in ((p, r) for p in args.presets for r in args.references):
-        r = row(preset, args.work, reference)
+    for preset, (reference, trunk) in ((p, v) for p in args.presets for v in VARIANTS):
+        r = row(preset, args.work, reference, trunk)
         rows.append(r)
         a = r["apex"]
         print(
-            f"{preset} ({reference}): apex plan {a['planned']:.3f} m, "
+            f"{preset} ({reference}, trunk feedback x{trunk:g}): apex plan {a['planned']:.3f} m, "
             f"simulation {a['simulated']:.3f} m "
             f"({100 * a['error']:+.1f} cm); {'standing' if r['standing'] else 'NOT standing'}, "
             f"on the planned surfaces: {r['on_planned_surfaces']}; peak joint speed "

@@ -380,6 +380,8 @@ def sim_hyq_figures() -> dict[str, str]:
         key = "sq_" + r["preset"].replace("hyq-", "").replace("-", "_")
         if r.get("reference", "trapezoid") != "trapezoid":
             key += "_" + r["reference"]
+        if r.get("trunk_gain_scale", 1.0) == 0:
+            key += "_nofb"
         a = r["apex"]
         phases = r["phases"]
         out.update(
