@@ -13,6 +13,8 @@ task:
 # derivatives: knots: IPOPT's Jacobian and Hessian built once per distinct knot (cimp.core.knots)
 # compile: background: the first run builds and solves uncompiled while a detached process
 # compiles the knot Functions into the cache; later runs load them (CIMP_COMPILE=0: off)
+# max_iter 3000: a 12 cm box 0.20 m ahead (terrain only) needs 2 146 iterations in the first
+# exploration solve; this box's phases all end within 1 000, so its plan is unchanged
 # stages: the centroidal exploration solves with eps 1e-2, then 1e-3, then 1e-4, each solve
 # from the one before (an eps schedule: 265 iterations; at eps = 1e-4 alone it took 660)
 # continuation: the full plan ends with the hind feet on the ground against the box's front
@@ -21,6 +23,6 @@ task:
 recipe:
   kind: discovery
   params:
-    solver: {kind: ipopt, params: {derivatives: knots, compile: background}}
+    solver: {kind: ipopt, params: {derivatives: knots, compile: background, max_iter: 3000}}
     stages: [{eps: [1.0e-2, 1.0e-3, 1.0e-4]}]
     continuation: {smoothing: 0.08, task_params: {terminal_weight: 10.0}}
