@@ -56,6 +56,29 @@ def test_the_package_re_exports_resolve_in_a_fresh_interpreter():
     assert out.returncode == 0, out.stderr[-2000:]
 
 
+@pytest.mark.parametrize(
+    "flag, value, needle",
+    [
+        ("--timestep", "-1", "--timestep: must be a number > 0.0"),
+        ("--control-period", "0.0001", "--control-period: must be at least the timestep"),
+        ("--gain-scale", "nan", "--gain-scale: must be a number >= 0.0"),
+        ("--trunk-gain-scale", "-1", "--trunk-gain-scale: must be a number >= 0.0"),
+        ("--settle", "-0.5", "--settle: must be a number >= 0.0"),
+    ],
+)
+def test_simulate_refuses_bad_settings_with_exit_2(
+    mujoco, standing, flag, value, needle, capsys, tmp_path
+):
+    """A bad numeric option is refused by name before anything is simulated or written."""
+    from cimp.cli import main
+
+    _, out = standing
+    argv = ["simulate", str(out), "--out", str(tmp_path / "sim"), "--no-gif", flag, value]
+    assert main(argv) == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "sim").exists()
+
+
 def test_missing_mujoco_names_the_extra(monkeypatch):
     from cimp.sim import SimulatorMissing, require_mujoco
 

@@ -51,19 +51,25 @@ def _cmd_simulate(args) -> int:
             file=sys.stderr,
         )
     require_mujoco()
+    from cimp.core.errors import ConfigError
     from cimp.sim.report import write_all
     from cimp.sim.simulate import SimOptions, resolve_gains, simulate
 
-    opts = SimOptions(
-        timestep=args.timestep,
-        control_period=args.control_period,
-        reference=args.reference,
-        ff_scale=args.ff_scale,
-        gain_scale=args.gain_scale,
-        trunk_gain_scale=args.trunk_gain_scale,
-        settle=args.settle,
-        foot_radius=args.foot_radius,
-    )
+    try:
+        opts = SimOptions(
+            timestep=args.timestep,
+            control_period=args.control_period,
+            reference=args.reference,
+            ff_scale=args.ff_scale,
+            gain_scale=args.gain_scale,
+            trunk_gain_scale=args.trunk_gain_scale,
+            settle=args.settle,
+            foot_radius=args.foot_radius,
+        )
+    except ConfigError as exc:  # name the flag, not the field
+        flag = "--" + exc.location.replace("_", "-")
+        print(f"cimp simulate: {flag}{str(exc)[len(exc.location) :]}", file=sys.stderr)
+        return 2
     gains = _gains(args.gain)
     if gains:
         opts.gains = {**resolve_gains(plan, SimOptions()), **gains}

@@ -83,6 +83,39 @@ class SimOptions:
     """Stance or flight runs shorter than this (s) are contact chatter, not liftoffs or
     touchdowns."""
 
+    def __post_init__(self):
+        from cimp.core.errors import ConfigError
+
+        def number(name, low, strict):
+            value = getattr(self, name)
+            try:
+                x = float(value)
+            except (TypeError, ValueError):
+                x = float("nan")
+            if not np.isfinite(x) or (x <= low if strict else x < low):
+                raise ConfigError(
+                    name, f"must be a number {'>' if strict else '>='} {low}", value=value
+                )
+
+        for name in ("timestep", "control_period"):
+            number(name, 0.0, True)
+        for name in ("gain_scale", "ff_scale", "trunk_gain_scale", "settle", "foot_radius"):
+            number(name, 0.0, False)
+        if self.control_period < self.timestep:
+            raise ConfigError(
+                "control_period",
+                f"must be at least the timestep ({self.timestep} s)",
+                value=self.control_period,
+            )
+        if self.trunk_gains is not None:
+            g = np.asarray(self.trunk_gains, float).reshape(-1)
+            if g.shape != (4,) or not np.all(np.isfinite(g)) or np.any(g < 0):
+                raise ConfigError(
+                    "trunk_gains",
+                    "must be four non-negative numbers (Kp, Kd, Kp_R, Kd_R)",
+                    value=self.trunk_gains,
+                )
+
 
 @dataclass
 class SimResult:
@@ -142,11 +175,11 @@ def resolve_trunk_gains(plan, options: SimOptions) -> np.ndarray | None:
         return None
     g = np.asarray(gains, float).reshape(-1)
     if g.shape != (4,) or not np.all(np.isfinite(g)) or np.any(g < 0):
-        raise ValueError(
-            f"trunk gains must be four non-negative numbers (Kp, Kd, Kp_R, Kd_R), got {gains!r}"
+        from cimp.core.errors import ConfigError
+
+        raise ConfigError(
+            "trunk_gains", "must be four non-negative numbers (Kp, Kd, Kp_R, Kd_R)", value=gains
         )
-    if not np.isfinite(options.trunk_gain_scale) or options.trunk_gain_scale < 0:
-        raise ValueError(f"trunk_gain_scale must be >= 0, got {options.trunk_gain_scale!r}")
     return g * float(options.trunk_gain_scale)
 
 
