@@ -13,9 +13,9 @@ from cimp.tasks.jump import SUPPORT_KNOTS, final_support
 BAND = (0.9, 1.1)
 
 HYL_PRESETS = [p for p in presets() if p.startswith("hyl-")]
-#: the HyQ presets that plan in well under a minute; hyq-forward (about a minute) and
-#: hyq-box10 (a few minutes) are covered by benchmarks/endings.py (which covers all)
-HYQ_PRESETS = ["hyq-jump", "hyq-jump-midpoint"]
+#: the HyQ presets that plan in well under a minute; hyq-box10 (a few minutes) is covered
+#: by benchmarks/endings.py (which covers every preset)
+HYQ_PRESETS = ["hyq-jump", "hyq-jump-midpoint", "hyq-forward"]
 
 
 def _planned(preset, overrides=()):
