@@ -321,13 +321,13 @@ def _background_main(job: str | None = None) -> int:
     folder = cache_dir() / "nlp"
     try:
         cc = compiler()
+        if cc is None:
+            return 1
         todo = {
             it["key"]: (ca.Function.deserialize(it["function"]), it["name"])
             for it in items
             if not library_path(it["key"]).is_file()
         }
-        if cc is None:
-            return 1
         if todo:
             # one compiler at the lowest priority: the core left to the run that asked
             os.nice(19)
@@ -419,9 +419,3 @@ def clear() -> int:
         for stale in [*folder.glob(".pending-*"), *folder.glob(".job-*")]:
             stale.unlink(missing_ok=True)
     return n
-
-
-if __name__ == "__main__":
-    import sys
-
-    raise SystemExit(_background_main(sys.argv[1]))

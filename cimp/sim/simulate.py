@@ -108,13 +108,7 @@ class SimOptions:
                 value=self.control_period,
             )
         if self.trunk_gains is not None:
-            g = np.asarray(self.trunk_gains, float).reshape(-1)
-            if g.shape != (4,) or not np.all(np.isfinite(g)) or np.any(g < 0):
-                raise ConfigError(
-                    "trunk_gains",
-                    "must be four non-negative numbers (Kp, Kd, Kp_R, Kd_R)",
-                    value=self.trunk_gains,
-                )
+            _trunk_gain_vector(self.trunk_gains)
 
 
 @dataclass
@@ -173,14 +167,23 @@ def resolve_trunk_gains(plan, options: SimOptions) -> np.ndarray | None:
         gains = getattr(meta, "trunk_gains", None) if meta is not None else None
     if gains is None:
         return None
-    g = np.asarray(gains, float).reshape(-1)
-    if g.shape != (4,) or not np.all(np.isfinite(g)) or np.any(g < 0):
-        from cimp.core.errors import ConfigError
+    return _trunk_gain_vector(gains) * float(options.trunk_gain_scale)
 
+
+def _trunk_gain_vector(gains) -> np.ndarray:
+    """``gains`` as a (4,) array, or a :class:`~cimp.core.errors.ConfigError` unless they
+    are four non-negative numbers."""
+    from cimp.core.errors import ConfigError
+
+    try:
+        g = np.asarray(gains, float).reshape(-1)
+    except (TypeError, ValueError):
+        g = np.full(1, np.nan)
+    if g.shape != (4,) or not np.all(np.isfinite(g)) or np.any(g < 0):
         raise ConfigError(
             "trunk_gains", "must be four non-negative numbers (Kp, Kd, Kp_R, Kd_R)", value=gains
         )
-    return g * float(options.trunk_gain_scale)
+    return g
 
 
 @dataclass
@@ -330,7 +333,9 @@ class Executor:
             return _from_mujoco_q(d.qpos), _from_mujoco_v(d.qpos, d.qvel)
         return d.qpos.copy(), d.qvel.copy()
 
-    def _control(self) -> None:
+    def _control(self, forces: dict) -> None:
+        """Set the actuators for the next control period; ``forces``: the measured contact
+        forces now (:meth:`_contact_forces`), which the trunk feedback needs."""
         from cimp.core.interpolate import _piecewise_index, _positions
 
         d, opt, plan = self.d, self.options, self.reference
@@ -346,7 +351,7 @@ class Executor:
             + self._kd * (vr[self._ref_v] - v[self._act_v])
         )
         if self.trunk_gains is not None:
-            ctrl = ctrl + self._trunk_torques(tc)
+            ctrl = ctrl + self._trunk_torques(tc, forces)
         self._ctrl = np.clip(ctrl, self.effort_limits[:, 0], self.effort_limits[:, 1])
         d.ctrl[self._act_id] = self._ctrl
 
@@ -374,14 +379,14 @@ class Executor:
             R0 @ w_body / h,
         )
 
-    def _trunk_torques(self, tc: float) -> np.ndarray:
-        """Joint torques of the trunk feedback at plan time ``tc`` (module docstring)."""
+    def _trunk_torques(self, tc: float, forces: dict) -> np.ndarray:
+        """Joint torques of the trunk feedback at plan time ``tc`` with the measured contact
+        ``forces`` (module docstring)."""
         import pinocchio as pin
 
         kp, kd, kr, kw = self.trunk_gains
         model, data = self.model, self._pdata
         q, v = self.state()
-        forces = self._contact_forces()
         stance = [i for i, f in enumerate(self.frames) if forces[f][2] > self._stance_tol]
         if not stance:
             return np.zeros(len(self._act_v))
@@ -425,10 +430,10 @@ class Executor:
         """Control (on a control tick) and record the current step, once per step."""
         if self._recorded_step == self.steps:
             return
-        if self.steps % self._n_ctrl == 0:
-            self._control()
-        q, v = self.state()
         forces = self._contact_forces()
+        if self.steps % self._n_ctrl == 0:
+            self._control(forces)
+        q, v = self.state()
         self._rec.append(
             (
                 float(self.d.time),
