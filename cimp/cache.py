@@ -1,5 +1,5 @@
 """``cimp cache info|clear``: the on-disk cache of compiled NLP functions
-(:mod:`cimp.core.compiled`)."""
+(:mod:`cimp.core.compiled`) and of cimp's LDLᵀ library for IPOPT (:mod:`cimp.solvers.ldl`)."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ def add_parsers(sub) -> None:
 def info() -> dict:
     """The cache folder, the compiler found, and the cached libraries with their sizes."""
     from cimp.core import compiled
+    from cimp.solvers import ldl
 
     entries = compiled.entries()
     return {
@@ -27,6 +28,7 @@ def info() -> dict:
         "bytes": sum(e["size"] for e in entries),
         "entries": entries,
         "pending": compiled.pending(),
+        "ldl": ldl.entries(),
     }
 
 
@@ -44,12 +46,16 @@ def _cmd_info(args) -> int:
         print(f"  {e['path']}  {e['size'] / 1e6:.1f} MB")
     if s["pending"]:
         print(f"{s['pending']} being compiled in the background")
+    for e in s["ldl"]:
+        print(f"linear_solver ldl: {e['path']}  {e['size'] / 1e3:.0f} kB")
     return 0
 
 
 def _cmd_clear(args) -> int:
     from cimp.core import compiled
+    from cimp.solvers import ldl
 
     n = compiled.clear()
-    print(f"removed {n} compiled NLP libraries from {compiled.cache_dir()}")
+    m = ldl.clear()
+    print(f"removed {n} compiled NLP libraries and {m} LDL libraries from {compiled.cache_dir()}")
     return 0

@@ -1,0 +1,250 @@
+"""cimp's sparse LDLᵀ behind MA27's interface (cimp.solvers.ldl): the factorization itself
+(called as IPOPT calls it), IPOPT with it, its cache and its fallback."""
+
+from __future__ import annotations
+
+import ctypes
+import warnings
+
+import numpy as np
+import pytest
+
+from cimp.core.config import build
+from cimp.core.solver import WarmStart
+from cimp.solvers import ldl
+from cimp.testing import check_solver
+
+pytestmark = pytest.mark.skipif(
+    __import__("cimp.core.compiled", fromlist=["compiler"]).compiler() is None,
+    reason="no C compiler: linear_solver ldl falls back to MUMPS (tested below)",
+)
+
+
+@pytest.fixture
+def fresh(monkeypatch, tmp_path):
+    """An empty cache folder and no library remembered by this process."""
+    monkeypatch.setenv("CIMP_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(ldl, "_PATH", None)
+    monkeypatch.setattr(ldl, "_FAILED", False)
+    return tmp_path / "cache"
+
+
+class MA27:
+    """The library's four entry points, called with IPOPT's arguments."""
+
+    def __init__(self, path):
+        self.lib = ctypes.CDLL(str(path))
+        self.icntl = (ctypes.c_int * 30)()
+        self.cntl = (ctypes.c_double * 5)()
+        self.lib.ma27id_(self.icntl, self.cntl)
+
+    def factor(self, A: np.ndarray, triangle="lower", duplicate=False):
+        """Analyse and factorize the symmetric ``A`` given by one triangle (optionally with
+        one entry split into two duplicates, which MA27 sums); return (INFO, state)."""
+        n = A.shape[0]
+        rows, cols, vals = [], [], []
+        for i in range(n):
+            for j in range(n):
+                keep = i >= j if triangle == "lower" else i <= j
+                if keep and (A[i, j] != 0 or i == j):
+                    rows.append(i + 1)
+                    cols.append(j + 1)
+                    vals.append(A[i, j])
+        if duplicate:
+            vals[0] /= 2
+            rows.append(rows[0])
+            cols.append(cols[0])
+            vals.append(vals[0])
+        nz = len(vals)
+        Int = ctypes.c_int
+        irn, icn = (Int * nz)(*rows), (Int * nz)(*cols)
+        liw = 2 * (2 * nz + 3 * n + 1)
+        iw, ikeep, iw1 = (Int * liw)(), (Int * (3 * n))(), (Int * (2 * n))()
+        nsteps, iflag, info = Int(0), Int(0), (Int * 20)()
+        ops = ctypes.c_double(0)
+        N, NZ, LIW = Int(n), Int(nz), Int(liw)
+        self.lib.ma27ad_(
+            ctypes.byref(N),
+            ctypes.byref(NZ),
+            irn,
+            icn,
+            iw,
+            ctypes.byref(LIW),
+            ikeep,
+            iw1,
+            ctypes.byref(nsteps),
+            ctypes.byref(iflag),
+            self.icntl,
+            self.cntl,
+            info,
+            ctypes.byref(ops),
+        )
+        assert info[0] == 0
+        la = max(nz, info[4]) * 5
+        a = (ctypes.c_double * la)(*vals)
+        LA, maxfrt = Int(la), Int(0)
+        info = (Int * 20)()
+        self.lib.ma27bd_(
+            ctypes.byref(N),
+            ctypes.byref(NZ),
+            irn,
+            icn,
+            a,
+            ctypes.byref(LA),
+            iw,
+            ctypes.byref(LIW),
+            ikeep,
+            ctypes.byref(nsteps),
+            ctypes.byref(maxfrt),
+            iw1,
+            self.icntl,
+            self.cntl,
+            info,
+        )
+        return list(info), (N, a, LA, iw, LIW, maxfrt, nsteps)
+
+    def solve(self, state, b):
+        N, a, LA, iw, LIW, maxfrt, nsteps = state
+        n = N.value
+        rhs = (ctypes.c_double * n)(*b)
+        w = (ctypes.c_double * max(1, maxfrt.value))()
+        iw1 = (ctypes.c_int * max(1, nsteps.value))()
+        info = (ctypes.c_int * 20)()
+        self.lib.ma27cd_(
+            ctypes.byref(N),
+            a,
+            ctypes.byref(LA),
+            iw,
+            ctypes.byref(LIW),
+            w,
+            ctypes.byref(maxfrt),
+            rhs,
+            iw1,
+            ctypes.byref(nsteps),
+            self.icntl,
+            info,
+        )
+        assert info[0] == 0
+        return np.array(rhs[:])
+
+
+def _kkt(rng, n=12, m=5):
+    """A random sparse KKT matrix [[H, J'], [J, 0]] with H positive definite on J's null
+    space, its constraint rows interleaved with the variables (zero diagonals in between)."""
+    H = np.diag(rng.uniform(0.5, 2.0, n))
+    for _ in range(n):
+        i, j = rng.integers(0, n, 2)
+        if i != j:
+            H[i, j] = H[j, i] = rng.uniform(-0.2, 0.2)
+    H[0, 0] = -0.3  # indefinite H, still fine on the null space of J below
+    J = np.zeros((m, n))
+    for r in range(m):
+        cols = rng.choice(n, 3, replace=False)
+        J[r, cols] = rng.uniform(-1, 1, 3)
+    J[0, 0] = 3.0
+    K = np.block([[H, J.T], [J, np.zeros((m, m))]])
+    order = rng.permutation(n + m)
+    return K[np.ix_(order, order)], m
+
+
+@pytest.mark.parametrize("triangle, duplicate", [("lower", False), ("upper", True)])
+def test_the_factorization_solves_kkt_systems_and_counts_their_inertia(fresh, triangle, duplicate):
+    ma27 = MA27(ldl.library())
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        K, m = _kkt(rng)
+        info, state = ma27.factor(K, triangle, duplicate)
+        assert info[0] == 0
+        eig = np.linalg.eigvalsh(K)
+        assert info[14] == int(np.sum(eig < 0)) == m  # INFO(15): negative eigenvalues
+        b = rng.standard_normal(K.shape[0])
+        x = ma27.solve(state, b)
+        np.testing.assert_allclose(K @ x, b, atol=1e-9)
+        np.testing.assert_allclose(x, np.linalg.solve(K, b), atol=1e-8)
+
+
+def test_a_singular_matrix_is_reported_as_such(fresh):
+    """IFLAG = 3 and the rank: IPOPT then regularizes the matrix, as with MUMPS."""
+    ma27 = MA27(ldl.library())
+    K = np.array([[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, -1.0]])  # rank 2
+    info, _ = ma27.factor(K)
+    assert info[0] == 3 and info[1] == 2
+
+
+def test_the_library_is_compiled_once_into_the_cache(fresh, monkeypatch):
+    path = ldl.library()
+    assert path.is_file() and path.parent == fresh / "ldl"
+    assert ldl.entries() == [{"path": str(path), "size": path.stat().st_size}]
+    # another process (nothing remembered) finds the cached library and compiles nothing
+    monkeypatch.setattr(ldl, "_PATH", None)
+    monkeypatch.setattr(ldl, "_compile", lambda p: pytest.fail("compiled again"))
+    assert ldl.library() == path
+    from cimp.cache import info
+
+    assert info()["ldl"] == ldl.entries()  # `cimp cache info` lists it, `clear` removes it
+    assert ldl.clear() == 1 and not path.exists()
+
+
+def test_without_a_compiler_ipopt_uses_mumps_with_one_warning(fresh, monkeypatch):
+    import cimp.core.compiled as compiled
+
+    monkeypatch.setattr(compiled, "compiler", lambda: None)
+    with pytest.warns(RuntimeWarning, match="IPOPT uses MUMPS"):
+        assert ldl.ipopt_options() == {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert ldl.ipopt_options() == {}  # warned once
+    solver = build("solvers", {"kind": "ipopt", "params": {"linear_solver": "ldl"}}, "s")
+    opts = solver.ipopt_options(WarmStart.COLD)
+    assert opts["linear_solver"] == "mumps" and "hsllib" not in opts
+
+
+def test_a_failing_compile_falls_back_to_mumps(fresh, monkeypatch):
+    monkeypatch.setenv("CC", "false")  # a "compiler" that always fails
+    with pytest.warns(RuntimeWarning, match="cannot compile"):
+        assert ldl.library() is None
+    assert not (fresh / "ldl").exists() or not list((fresh / "ldl").iterdir())
+
+
+def test_ipopt_with_ldl_passes_the_solver_suite(fresh):
+    out = check_solver(build("solvers", {"kind": "ipopt", "params": {"linear_solver": "ldl"}}, "s"))
+    assert out["rosenbrock_error"] < 1e-6 and out["mpcc_error"] < 1e-6
+    assert out["warm_iterations"] <= out["rosenbrock_iterations"]
+
+
+def test_ldl_needs_no_unsafe_flag_and_other_libraries_still_do():
+    from cimp.core.errors import ConfigError
+
+    build("solvers", {"kind": "ipopt", "params": {"linear_solver": "ldl"}}, "s")
+    with pytest.raises(ConfigError, match="loads a shared library"):
+        build("solvers", {"kind": "ipopt", "params": {"linear_solver": "ma27"}}, "s")
+    with pytest.raises(ConfigError):
+        build("solvers", {"kind": "ipopt", "params": {"options": {"hsllib": "/tmp/x.so"}}}, "s")
+
+
+def _with_ldl(preset, sets=()):
+    from conftest import run_preset
+
+    spec = "{kind: ipopt, params: {linear_solver: ldl}}"
+    a = run_preset(preset, list(sets))
+    b = run_preset(preset, [*sets, f"recipe.params.solver={spec}"])
+    assert a.ok and b.ok and a.summary["check"]["passed"] and b.summary["check"]["passed"]
+    return a.summary, b.summary
+
+
+def test_the_jump_with_ldl_is_the_jump_with_mumps(fresh):
+    """The same optimum, whichever linear solver IPOPT factorizes with."""
+    a, b = _with_ldl("hyl-jump", ["task.params.N=30"])
+    assert b["cost"] == pytest.approx(a["cost"], rel=1e-6)
+    assert b["metrics"]["apex_trunk_height"] == pytest.approx(
+        a["metrics"]["apex_trunk_height"], abs=1e-6
+    )
+
+
+def test_the_step_jump_with_ldl_discovers_the_step_top(fresh):
+    """The discovery recipe's MPCCs have several local optima and the two factorizations'
+    rounding takes IPOPT down different paths (measured: cost 0.3657 with ldl, 0.3676 with
+    MUMPS): both end on the step top, pass the check, at costs within 2 %."""
+    a, b = _with_ldl("hyl-step10")
+    assert a["final_foothold"]["surface"] == b["final_foothold"]["surface"] == "box0.top"
+    assert b["cost"] == pytest.approx(a["cost"], rel=0.02)
