@@ -475,8 +475,47 @@ def endings_figures() -> dict[str, str]:
     }
 
 
+def ldl_figures() -> dict[str, str]:
+    """MUMPS against cimp's LDLᵀ (``ldl_jump.json``) and Table I with LDLᵀ and, on the same
+    machine, with MUMPS again (``table1-ldl/``, ``table1-mumps-rerun/``)."""
+    d = _read("ldl_jump.json")
+    f = d["factorization"]
+    out = {
+        "ldl_kkt_rows": f"{f['rows']:,}".replace(",", " "),
+        "ldl_fact_mumps": f"{f['mumps_ms']:.2f} ms",
+        "ldl_fact_ldl": f"{f['ldl_ms']:.2f} ms",
+        "ldl_fact_ratio": f"{f['mumps_ms'] / f['ldl_ms']:.0f}x",
+        "ldl_repeats": str(d["repeats"]),
+        "ldl_machine": f"{d['machine']['cpu']}, {d['machine']['cores']} cores",
+    }
+    for r in d["rows"]:
+        key = "hyq" if r["preset"] == "hyq-jump" else f"n{r['N']}"
+        for name in ("mumps", "ldl"):
+            v = r[name]
+            out[f"ldl_{key}_{name}"] = (
+                f"{v['solve_median']:.3f} s, {v['iterations']} it "
+                f"({v['ms_per_iteration']:.2f} ms/it)"
+            )
+        out[f"ldl_{key}_speedup"] = f"{r['speedup']:.2f}x"
+        out[f"ldl_{key}_cost"] = (
+            "same"
+            if abs(r["mumps"]["cost"] - r["ldl"]["cost"]) <= 1e-6 * abs(r["mumps"]["cost"])
+            else f"{r['mumps']['cost']:.6f} / {r['ldl']['cost']:.6f}"
+        )
+    for name, folder in (("ldl", "table1-ldl"), ("mumps", "table1-mumps-rerun")):
+        t = _read(f"{folder}/table1.json")
+        for task, recipes in t["table"].items():
+            for recipe, row in recipes.items():
+                out[f"t1{name}_{task}_{recipe}_time"] = f"{row['time_reduction'][0]:.1f} %"
+                out[f"t1{name}_{task}_{recipe}_top"] = f"{row['on_step_top']}/{row['goals']}"
+                out[f"t1{name}_{task}_{recipe}_solve"] = f"{row['median_solve_time']:.3f} s"
+        out[f"t1{name}_machine"] = t["machine"]["cpu"]
+    return out
+
+
 myst_substitutions = {
     **figures(),
+    **ldl_figures(),
     **endings_figures(),
     **mapped_figures(),
     **knots_figures(),

@@ -25,6 +25,12 @@ def add_parsers(sub) -> None:
     t.add_argument(
         "--scheduler", default=None, metavar="tcp://HOST:PORT", help="an existing Dask cluster"
     )
+    t.add_argument(
+        "--linear-solver",
+        choices=["mumps", "ldl"],
+        default="mumps",
+        help="IPOPT's linear solver in every recipe (ldl: cimp's, docs/speed.md)",
+    )
     t.set_defaults(fn=_cmd_table1)
     sp = bsub.add_parser("speed", help="cold/warm solve times, library replans, overhead")
     sp.add_argument("--out", required=True, help="directory for speed.json, speed.md, speed.png")
@@ -172,5 +178,6 @@ def _cmd_table1(args) -> int:
         log=lambda s: print(s, flush=True),
         workers=args.workers,
         scheduler=args.scheduler,
+        linear_solver=args.linear_solver,
     )
     return 0

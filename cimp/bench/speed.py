@@ -1,8 +1,10 @@
 """``cimp bench speed``: how fast the HyL jump plans, cold and warm, and what cimp costs.
 
 For each horizon N and solver variant (``ipopt``; ``ipopt`` with compiled functions;
-``fatrop+polish``: the ``hyl-jump-fatrop`` preset, fatrop on the stage-wise layout then a
-few warm IPOPT iterations) a :class:`~cimp.planner.Planner` is built once and
+``ipopt-ldl`` and ``ipopt-ldl-compiled``: the same with cimp's sparse LDLᵀ in place of
+MUMPS, :mod:`cimp.solvers.ldl`; ``fatrop+polish``: the ``hyl-jump-fatrop`` preset, fatrop
+on the stage-wise layout then a few warm IPOPT iterations) a
+:class:`~cimp.planner.Planner` is built once and
 
 * **cold**: the goal-0.85 jump planned from the standing guess ``repeats`` times;
 * **warm**: a primal-dual replan at goal 0.85 from the planner's own solution at 0.84;
@@ -14,9 +16,10 @@ cimp's cold solve, as the overhead reference, and so is cimp's own NLP handed st
 to ``casadi.nlpsol`` with the same options (what cimp's solver and planner layers add).
 A motion library (N = 50, goals 0.80-0.90 every 0.01 m) is built and every entry's goal
 is replanned leave-one-out (from the nearest other entry, 0.01 m away), each plan
-checked and its apex compared with the cold plan's. The wall time of
-``cimp plan hyl-jump`` is measured in a subprocess on warm caches (``CIMP_COMPILE=1``, and
-Python bytecode written).
+checked and its apex compared with the cold plan's, once with MUMPS and once with cimp's
+LDLᵀ. The wall time of ``cimp plan hyl-jump`` (and of the same with ``linear_solver:
+ldl``) is measured in a subprocess on warm caches (``CIMP_COMPILE=1``, and Python bytecode
+written).
 Results: ``speed.json`` (every time, machine and versions), ``speed.md`` and
 ``speed.png`` (solve time against N).
 """
@@ -37,6 +40,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 
+_LDL = "linear_solver: ldl"
+
 #: variant -> (preset, overrides)
 VARIANTS = {
     "ipopt": ("hyl-jump", []),
@@ -47,6 +52,22 @@ VARIANTS = {
     # fatrop on the stage-wise layout, then a few warm IPOPT iterations to the check's
     # tolerances; a warm replan re-solves the last (IPOPT) phase
     "fatrop+polish": ("hyl-jump-fatrop", []),
+    # IPOPT with cimp's sparse LDL^T instead of MUMPS (cimp.solvers.ldl)
+    "ipopt-ldl": ("hyl-jump", [f"recipe.params.solver={{kind: ipopt, params: {{{_LDL}}}}}"]),
+    "ipopt-ldl-compiled": (
+        "hyl-jump",
+        [f"recipe.params.solver={{kind: ipopt, params: {{{_LDL}, compile: true}}}}"],
+    ),
+}
+
+#: the ``--set`` of a ``cimp plan hyl-jump`` with cimp's LDL^T
+LDL_SET = VARIANTS["ipopt-ldl"][1][0]
+
+#: the library replan series: results key -> (description, overrides)
+LIBRARIES = {
+    "library": ("MUMPS", []),
+    "library_ldl": ("cimp's LDL", [LDL_SET]),
+    "library_ldl_compiled": ("cimp's LDL, compiled functions", VARIANTS["ipopt-ldl-compiled"][1]),
 }
 
 
@@ -181,18 +202,20 @@ def bench_variant(name, N, repeats, *, reference=None, reference_repeats=5, log=
     return out
 
 
-def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None):
-    """Leave-one-out replans over a library: each entry's goal from the nearest other entry."""
+def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None, overrides=()):
+    """Leave-one-out replans over a library: each entry's goal from the nearest other entry
+    (library and planner both with the preset's ``overrides``)."""
     from cimp.library import Library, build
     from cimp.planner import Planner
 
     start, stop, step = grid
     goals = [round(start + i * step, 10) for i in range(int(round((stop - start) / step)) + 1)]
+    sets = [f"task.params.N={N}", *overrides]
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        lib = build("hyl-jump", {"goal_height": goals}, tmp, overrides=[f"task.params.N={N}"])
+        lib = build("hyl-jump", {"goal_height": goals}, tmp, overrides=sets)
         build_time = time.perf_counter() - t0
-        planner = Planner("hyl-jump", overrides=[f"task.params.N={N}"])
+        planner = Planner("hyl-jump", overrides=sets)
         rows = []
         for i, entry in enumerate(lib.entries):
             others = Library(
@@ -219,6 +242,7 @@ def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None):
                 )
     out = {
         "N": N,
+        "overrides": list(overrides),
         "goals": goals,
         "entries": len(lib.entries),
         "skipped": len(lib.meta["skipped"]),
@@ -231,14 +255,16 @@ def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None):
     return out
 
 
-def bench_wall(repeats=3, log=None):
-    """Wall time of ``cimp plan hyl-jump`` in a subprocess on warm caches: cimp's compiled
-    functions and Python's bytecode (``PYTHONDONTWRITEBYTECODE`` is dropped from the
-    subprocesses' environment, so the first, unrecorded run writes the ``.pyc`` files an
-    ordinary installation has)."""
+def bench_wall(repeats=3, log=None, sets=()):
+    """Wall time of ``cimp plan hyl-jump`` (with ``--set`` of each of ``sets``) in a
+    subprocess on warm caches: cimp's compiled functions and Python's bytecode
+    (``PYTHONDONTWRITEBYTECODE`` is dropped from the subprocesses' environment, so the
+    first, unrecorded run writes the ``.pyc`` files an ordinary installation has)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["CIMP_COMPILE"] = "1"
     cmd = [sys.executable, "-m", "cimp.cli", "plan", "hyl-jump", "--quiet"]
+    for s in sets:
+        cmd += ["--set", s]
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeats + 1):  # the first run warms the cache
@@ -250,7 +276,10 @@ def bench_wall(repeats=3, log=None):
             if r.returncode != 0:
                 return {"error": r.stderr[-500:], "times": times}
     if log:
-        log(f"cimp plan hyl-jump (warm cache): median {statistics.median(times):.2f} s wall")
+        log(
+            f"cimp plan hyl-jump {' '.join(sets)} (warm cache): median "
+            f"{statistics.median(times):.2f} s wall"
+        )
     return {
         "command": " ".join(cmd[1:]),
         "times": times,
@@ -276,19 +305,21 @@ def summarize(results) -> dict:
             }
         rows.append(row)
     out = {"rows": rows}
-    lib = results.get("library")
-    if lib:
-        reps = lib["replans"]
-        out["library"] = {
-            **_stats([x["solve_time"] for x in reps]),
-            "iterations": _stats([x["iterations"] for x in reps])["median"],
-            "check_passed": f"{sum(x['check'] for x in reps)}/{len(reps)}",
-            "max_apex_difference": max(abs(x["apex"] - x["cold_apex"]) for x in reps),
-            "distance": _stats([x["distance"] for x in reps])["median"],
-        }
-    wall = results.get("wall")
-    if wall and wall.get("times"):
-        out["wall"] = _stats(wall["times"])
+    for key in LIBRARIES:
+        lib = results.get(key)
+        if lib:
+            reps = lib["replans"]
+            out[key] = {
+                **_stats([x["solve_time"] for x in reps]),
+                "iterations": _stats([x["iterations"] for x in reps])["median"],
+                "check_passed": f"{sum(x['check'] for x in reps)}/{len(reps)}",
+                "max_apex_difference": max(abs(x["apex"] - x["cold_apex"]) for x in reps),
+                "distance": _stats([x["distance"] for x in reps])["median"],
+            }
+    for key in ("wall", "wall_ldl"):
+        wall = results.get(key)
+        if wall and wall.get("times"):
+            out[key] = _stats(wall["times"])
     return out
 
 
@@ -326,24 +357,26 @@ def markdown(results) -> str:
             f"| {_fmt(ref['median'], 1e3)} | {_fmt(ref['iterations'], 1, 0)} | {ratio} "
             f"| {_fmt(raw['median'], 1e3)} | {ratio2} |"
         )
-    lib = s.get("library")
-    if lib:
-        lines += [
-            "",
-            f"Library replans (N = {results['library']['N']}, entries every 0.01 m over "
-            f"{results['library']['goals'][0]}-{results['library']['goals'][-1]} m, each goal "
-            "replanned from the nearest other entry): "
-            f"median {_fmt(lib['median'], 1e3)} ms, p90 {_fmt(lib['p90'], 1e3)} ms, "
-            f"{_fmt(lib['iterations'], 1, 0)} iterations (median), check passed "
-            f"{lib['check_passed']}, largest apex difference to the cold plan "
-            f"{_fmt(lib['max_apex_difference'], 100, 2)} cm.",
-        ]
-    if "wall" in s:
-        lines += [
-            "",
-            f"`cimp plan hyl-jump` on warm caches (CIMP_COMPILE=1, bytecode written): median "
-            f"{s['wall']['median']:.2f} s wall over {s['wall']['n']} runs.",
-        ]
+    for key, (what, _) in LIBRARIES.items():
+        lib = s.get(key)
+        if lib:
+            lines += [
+                "",
+                f"Library replans, IPOPT with {what} (N = {results[key]['N']}, entries every "
+                f"0.01 m over {results[key]['goals'][0]}-{results[key]['goals'][-1]} m, each "
+                "goal replanned from the nearest other entry): "
+                f"median {_fmt(lib['median'], 1e3)} ms, p90 {_fmt(lib['p90'], 1e3)} ms, "
+                f"{_fmt(lib['iterations'], 1, 0)} iterations (median), check passed "
+                f"{lib['check_passed']}, largest apex difference to the cold plan "
+                f"{_fmt(lib['max_apex_difference'], 100, 2)} cm.",
+            ]
+    for key, what in (("wall", ""), ("wall_ldl", f" --set '{LDL_SET}'")):
+        if key in s:
+            lines += [
+                "",
+                f"`cimp plan hyl-jump{what}` on warm caches (CIMP_COMPILE=1, bytecode "
+                f"written): median {s[key]['median']:.2f} s wall over {s[key]['n']} runs.",
+            ]
     return "\n".join(lines) + "\n"
 
 
@@ -384,7 +417,7 @@ def main(
     *,
     sizes=(25, 50, 100),
     repeats=20,
-    variants=("ipopt", "ipopt-compiled", "fatrop+polish"),
+    variants=("ipopt", "ipopt-compiled", "ipopt-ldl", "ipopt-ldl-compiled", "fatrop+polish"),
     compiled_sizes=(25, 50),
     library=True,
     wall=True,
@@ -406,7 +439,7 @@ def main(
     }
     for N in sizes:
         for name in variants:
-            if name == "ipopt-compiled" and N not in compiled_sizes:
+            if name.endswith("-compiled") and N not in compiled_sizes:
                 continue
             ref = reference if name == "ipopt" else None
             results["variants"].append(
@@ -416,9 +449,12 @@ def main(
             )
             _write(out, results)
     if library:
-        results["library"] = bench_library(log=log)
+        for key, (_, sets) in LIBRARIES.items():
+            results[key] = bench_library(log=log, overrides=sets)
+            _write(out, results)
     if wall:
         results["wall"] = bench_wall(log=log)
+        results["wall_ldl"] = bench_wall(log=log, sets=[LDL_SET])
     results["wall_time"] = time.perf_counter() - t0
     _write(out, results)
     plot(results, out / "speed.png")

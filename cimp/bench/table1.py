@@ -84,17 +84,26 @@ def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, dat
 _WORKSPACES: dict = {}
 
 
-def cell(task_name: str, recipe: str, goal: float, repeats: int) -> dict:
+def cell(
+    task_name: str, recipe: str, goal: float, repeats: int, linear_solver: str = "mumps"
+) -> dict:
     """One cell of the table: ``task_name`` planned with ``recipe`` at ``goal``, ``repeats``
-    times (the row of the first repeat, with the median solve time). Runs in any process;
-    each process builds the NLPs of a (task, recipe) once."""
+    times (the row of the first repeat, with the median solve time), IPOPT with
+    ``linear_solver``. Runs in any process; each process builds the NLPs of a (task,
+    recipe) once."""
     from cimp.core.config import load
     from cimp.run import write_model
 
     preset = TASKS[task_name][0]
-    key = (preset, recipe)
+    key = (preset, recipe, linear_solver)
     if key not in _WORKSPACES:
-        setup = load(preset, [f"recipe={{kind: {recipe}}}"])
+        spec = f"recipe={{kind: {recipe}}}"
+        if linear_solver != "mumps":
+            spec = (
+                f"recipe={{kind: {recipe}, params: {{solver: {{kind: ipopt, params: "
+                f"{{linear_solver: {linear_solver}}}}}}}}}"
+            )
+        setup = load(preset, [spec])
         model_path = write_model(
             setup.robot, Path(tempfile.mkdtemp()) / f"{task_name}_{recipe}.urdf"
         )
@@ -120,9 +129,11 @@ def cell(task_name: str, recipe: str, goal: float, repeats: int) -> dict:
     return row
 
 
-def group(task_name: str, recipe: str, goals: list, repeats: int) -> list[dict]:
+def group(
+    task_name: str, recipe: str, goals: list, repeats: int, linear_solver: str = "mumps"
+) -> list[dict]:
     """The cells of one (task, recipe) pair at every goal, in order (see :func:`cell`)."""
-    return [cell(task_name, recipe, goal, repeats) for goal in goals]
+    return [cell(task_name, recipe, goal, repeats, linear_solver) for goal in goals]
 
 
 def run(
@@ -134,8 +145,11 @@ def run(
     log=print,
     workers: int = 1,
     scheduler: str | None = None,
+    linear_solver: str = "mumps",
 ) -> dict:
     """Run the benchmark; return the JSON-friendly results (see the module docstring).
+    ``linear_solver`` is IPOPT's in every recipe (``mumps``, or ``ldl``:
+    :mod:`cimp.solvers.ldl`).
 
     With ``workers > 1`` (or a ``scheduler`` address) the cells run on Dask distributed, as
     :mod:`cimp.sweep.engine` runs sweeps; ``workers = 1`` runs them here, in order.
@@ -153,6 +167,7 @@ def run(
         "recipes": recipes,
         "workers": workers,
         "scheduler": scheduler,
+        "linear_solver": linear_solver,
         "runs": {},
     }
     cells = [
@@ -175,10 +190,10 @@ def run(
     rows = {}
     if workers <= 1 and scheduler is None:
         for c in cells:
-            rows[c] = cell(*c, repeats)
+            rows[c] = cell(*c, repeats, linear_solver)
             report(c, rows[c])
     else:
-        rows = _run_on_dask(cells, repeats, workers, scheduler, report, log)
+        rows = _run_on_dask(cells, repeats, workers, scheduler, report, log, linear_solver)
     for c in cells:
         results["runs"].setdefault(c[0], {}).setdefault(c[1], []).append(rows[c])
     results["wall_time"] = time.perf_counter() - t_start
@@ -194,7 +209,7 @@ def longest_first(pairs) -> list:
     return sorted(pairs, key=lambda g: (g[0] == "jump", g[1] == "single"))
 
 
-def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
+def _run_on_dask(cells, repeats, workers, scheduler, report, log, linear_solver="mumps") -> dict:
     from contextlib import ExitStack
 
     from distributed import Client, as_completed
@@ -221,6 +236,7 @@ def _run_on_dask(cells, repeats, workers, scheduler, report, log) -> dict:
             [g[1] for g in order],
             [groups[g] for g in order],
             [repeats] * len(order),
+            [linear_solver] * len(order),
             pure=False,
         )
         futures = dict(zip(batch, order))
@@ -278,7 +294,9 @@ def markdown(results: dict) -> str:
         "# Table I: hierarchical vs single full-dynamics solve",
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
-        f"pinocchio {m['pinocchio']}; {results['repeats']} repeats (times are medians of repeats); "
+        f"pinocchio {m['pinocchio']}; IPOPT's linear solver "
+        f"{results.get('linear_solver', 'mumps')}; "
+        f"{results['repeats']} repeats (times are medians of repeats); "
         f"total wall time {results['wall_time']:.0f} s{_cpu_note(results.get('cpu_share'))}.",
         "",
         "| task | recipe | time red. Md. [%] | time red. Av. [%] "
