@@ -502,6 +502,27 @@ def ldl_figures() -> dict[str, str]:
             if abs(r["mumps"]["cost"] - r["ldl"]["cost"]) <= 1e-6 * abs(r["mumps"]["cost"])
             else f"{r['mumps']['cost']:.6f} / {r['ldl']['cost']:.6f}"
         )
+    rows = _read("ldl_presets.json")["rows"]
+    same = [
+        r
+        for r in rows
+        if r["mumps"]["ok"]
+        and r["ldl"]["ok"]
+        and r["mumps"]["check"]
+        and r["ldl"]["check"]
+        and r["mumps"]["surface"] == r["ldl"]["surface"]
+    ]
+    dcost = [abs(r["ldl"]["cost"] - r["mumps"]["cost"]) / abs(r["mumps"]["cost"]) for r in same]
+    speed = [r["mumps"]["solve_time"] / r["ldl"]["solve_time"] for r in same]
+    out.update(
+        {
+            "ldlp_n": str(len(rows)),
+            "ldlp_same": str(len(same)),
+            "ldlp_cost_max": f"{100 * max(dcost):.2f} %",
+            "ldlp_cost_same": str(sum(d < 1e-6 for d in dcost)),
+            "ldlp_speedup": f"{min(speed):.2f}-{max(speed):.2f}x",
+        }
+    )
     for name, folder in (("ldl", "table1-ldl"), ("mumps", "table1-mumps-rerun")):
         t = _read(f"{folder}/table1.json")
         for task, recipes in t["table"].items():

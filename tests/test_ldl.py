@@ -248,3 +248,54 @@ def test_the_step_jump_with_ldl_discovers_the_step_top(fresh):
     a, b = _with_ldl("hyl-step10")
     assert a["final_foothold"]["surface"] == b["final_foothold"]["surface"] == "box0.top"
     assert b["cost"] == pytest.approx(a["cost"], rel=0.02)
+
+
+def test_two_processes_compiling_at_once_both_get_the_whole_library(fresh):
+    """The compile goes to a temporary file that replaces the library atomically: two
+    processes starting on an empty cache at the same moment both load a whole library."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from cimp.solvers import ldl; import ctypes; p = ldl.library(); "
+        "ctypes.CDLL(str(p)).ma27id_; print(p)"
+    )
+    env = {**os.environ, "CIMP_CACHE_DIR": str(fresh)}
+    procs = [
+        subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, text=True)
+        for _ in range(2)
+    ]
+    paths = {p.communicate()[0].strip() for p in procs}
+    assert all(p.returncode == 0 for p in procs)
+    assert len(paths) == 1 and ldl.entries()[0]["path"] in paths
+    assert not [p for p in (fresh / "ldl").iterdir() if p.name.startswith(".build-")]
+
+
+def test_two_threads_solving_at_once_get_the_plans_of_one(fresh):
+    """Each IPOPT solve owns its analysis (the table of analyses is locked), so two planners
+    solving in two threads at once find the plan one planner finds alone."""
+    import threading
+
+    from cimp.planner import Planner
+
+    sets = ["task.params.N=20", "recipe.params.solver={kind: ipopt, params: {linear_solver: ldl}}"]
+    alone = Planner("hyl-jump", overrides=sets).plan(goal_height=0.84).metrics["cost"]
+    planners = [Planner("hyl-jump", overrides=sets) for _ in range(2)]
+    costs, errors = [], []
+
+    def work(planner):
+        try:
+            for _ in range(3):
+                planner.forget()
+                costs.append(planner.plan(goal_height=0.84).metrics["cost"])
+        except Exception as exc:  # reported below, with the thread's error
+            errors.append(exc)
+
+    threads = [threading.Thread(target=work, args=(p,)) for p in planners]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors and len(costs) == 6
+    assert costs == pytest.approx([alone] * 6, rel=1e-9)
