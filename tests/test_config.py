@@ -148,6 +148,27 @@ def test_overrides_index_pipeline_phases():
         load("hyl-jump-polish", ["pipeline.5.solver.kind=ipopt"])
 
 
+def test_an_override_into_a_defaulted_component_starts_from_its_default():
+    """``recipe.params.solver.params.tol`` sets the tol of the recipe's default solver
+    (IPOPT), and ``pipeline.k.solver.params...`` that of a phase that leaves its solver at
+    the default; neither needs the ``kind`` set first."""
+    cfg = load("hyl-jump", ["recipe.params.solver.params.tol=1.0e-5"])
+    assert cfg.config.recipe.params["solver"] == {"kind": "ipopt", "params": {"tol": 1e-5}}
+    assert cfg.pipeline.phases[0].solver.config.tol == 1e-5
+    cfg = load("hyl-step10", ["recipe.params.solver.params.linear_solver=ldl"])
+    assert {p.solver.config.linear_solver for p in cfg.pipeline.phases} == {"ldl"}
+    cfg = load("hyl-three-phase", ["pipeline.1.solver.params.max_iter=7"])
+    assert cfg.config.pipeline[1].solver.kind == "ipopt"
+    assert cfg.pipeline.phases[1].solver.config.max_iter == 7
+    assert cfg.pipeline.phases[0].solver.config.max_iter == 1000  # the others untouched
+    # a typo still fails, naming the phase's keys
+    with pytest.raises(ConfigError, match="unknown key 'solvr'.*solver"):
+        load("hyl-three-phase", ["pipeline.1.solvr.params.max_iter=7"])
+    # a parameter that is not a component spec starts empty, as before
+    with pytest.raises(ConfigError, match="recipe.params.eps"):
+        load("hyl-jump", ["recipe.params.eps.x=1"])
+
+
 def test_strict_yaml_allows_merge_keys_and_equal_keys_in_different_mappings():
     from cimp.core.config import parse_yaml
 

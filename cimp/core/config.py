@@ -354,6 +354,44 @@ def _top_default(part: str, key: str) -> dict:
     raise ConfigError(f"--set {key}", f"the config has no {part!r} to set entries of")
 
 
+#: the components of a phase that have a default spec (an override may set their entries)
+_PHASE_COMPONENTS = ("dynamics", "contact", "relaxation", "transcription", "solver", "warmstart")
+
+#: the registry group of a component found under each config key
+_FIELD_GROUPS = {
+    "robot": "robots",
+    "task": "tasks",
+    "terrain": "terrains",
+    "recipe": "recipes",
+    "dynamics": "dynamics",
+    "contact": "contacts",
+    "relaxation": "relaxations",
+    "transcription": "transcriptions",
+    "solver": "solvers",
+    "warmstart": "warmstarts",
+}
+
+
+def _param_default(owner, group: str | None, part: str) -> dict:
+    """The mapping an override creates for an absent parameter ``part`` of the component
+    ``owner`` (a ``{kind, params}`` mapping of ``group``): the parameter's own default
+    when that is a component spec (``recipe.params.solver.params.tol=1e-5`` sets the tol
+    of the recipe's default solver, IPOPT), else an empty mapping."""
+    if not isinstance(owner, dict) or group is None or not isinstance(owner.get("kind"), str):
+        return {}
+    try:
+        cls = registry.resolve(group, owner["kind"])
+    except Exception:  # an unknown kind is reported by the validation that follows
+        return {}
+    field = getattr(getattr(cls, "Config", None), "model_fields", {}).get(part)
+    if field is None:
+        return {}
+    default = field.get_default(call_default_factory=True)
+    if isinstance(default, ComponentSpec):
+        return {"kind": default.kind, "params": copy.deepcopy(dict(default.params))}
+    return {}
+
+
 def parse_override(item: str) -> tuple[list[str], Any]:
     """``(dotted key parts, value)`` of one ``--set dotted.key=value`` (the value parsed as
     YAML, strictly; errors name the override and the column)."""
@@ -374,13 +412,17 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     list entries are addressed by index (``pipeline.1.solver.kind=sqpmethod``).
 
     Every intermediate key must exist (or be a component's ``params``), so a typo fails
-    with the valid keys of that level listed.
+    with the valid keys of that level listed. A key that names a component left at its
+    default (a recipe's ``solver``, a phase's ``solver``, ``transcription``, ...) starts
+    from that default spec, so ``recipe.params.solver.params.tol=1.0e-5`` sets the tol of
+    the recipe's default IPOPT.
     """
     data = copy.deepcopy(data)
     for item in overrides:
         parts, value = parse_override(item)
         key = ".".join(parts)
         cur = data
+        trail = [data]  # the mapping at each level, for a parameter's default below
         for i, part in enumerate(parts[:-1]):
             if isinstance(cur, list):
                 if not part.isdigit() or int(part) >= len(cur):
@@ -390,17 +432,29 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
                 cur = cur[int(part)]
             else:
                 if part not in cur or (i == 0 and cur[part] is None):
-                    if part == "params" or (i > 0 and parts[i - 1] == "params"):
+                    if part == "params":
                         cur[part] = {}
+                    elif i > 0 and parts[i - 1] == "params":
+                        owner = trail[-2] if len(trail) >= 2 else None
+                        group = _FIELD_GROUPS.get(parts[i - 2]) if i >= 2 else None
+                        cur[part] = _param_default(owner, group, part)
                     elif part in PlanConfig.model_fields and i == 0:
                         cur[part] = _top_default(part, key)
-                    else:
-                        raise ConfigError(
-                            f"--set {key}", f"unknown key {part!r}", choices=[str(k) for k in cur]
+                    elif i == 2 and parts[0] == "pipeline" and part in _PHASE_COMPONENTS:
+                        # a component the phase leaves at its default: start from that
+                        default = PhaseSpec.model_fields[part].get_default(
+                            call_default_factory=True
                         )
+                        cur[part] = {"kind": default.kind}
+                    else:
+                        known = [str(k) for k in cur]
+                        if i == 2 and parts[0] == "pipeline":
+                            known = list(dict.fromkeys([*known, *PhaseSpec.model_fields]))
+                        raise ConfigError(f"--set {key}", f"unknown key {part!r}", choices=known)
                 cur = cur[part]
             if not isinstance(cur, (dict, list)):
                 raise ConfigError(f"--set {key}", f"{part!r} is not a mapping", value=cur)
+            trail.append(cur)
         if isinstance(cur, list):
             if not parts[-1].isdigit() or int(parts[-1]) >= len(cur):
                 raise ConfigError(
