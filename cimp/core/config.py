@@ -357,20 +357,6 @@ def _top_default(part: str, key: str) -> dict:
 #: the components of a phase that have a default spec (an override may set their entries)
 _PHASE_COMPONENTS = ("dynamics", "contact", "relaxation", "transcription", "solver", "warmstart")
 
-#: the registry group of a component found under each config key
-_FIELD_GROUPS = {
-    "robot": "robots",
-    "task": "tasks",
-    "terrain": "terrains",
-    "recipe": "recipes",
-    "dynamics": "dynamics",
-    "contact": "contacts",
-    "relaxation": "relaxations",
-    "transcription": "transcriptions",
-    "solver": "solvers",
-    "warmstart": "warmstarts",
-}
-
 
 def _param_default(owner, group: str | None, part: str) -> dict:
     """The mapping an override creates for an absent parameter ``part`` of the component
@@ -436,7 +422,7 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
                         cur[part] = {}
                     elif i > 0 and parts[i - 1] == "params":
                         owner = trail[-2] if len(trail) >= 2 else None
-                        group = _FIELD_GROUPS.get(parts[i - 2]) if i >= 2 else None
+                        group = GROUP_OF.get(parts[i - 2]) if i >= 2 else None
                         cur[part] = _param_default(owner, group, part)
                     elif part in PlanConfig.model_fields and i == 0:
                         cur[part] = _top_default(part, key)
