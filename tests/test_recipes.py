@@ -137,6 +137,38 @@ def test_discovery_widens_the_ramp_with_the_distance_to_a_far_edge():
     assert off.pipeline.phases[0].terrain.config.smoothing == pytest.approx(0.1)
 
 
+def _explore_push(frame: str) -> tuple[float, float]:
+    """The exploring (centroidal) plan of hyl-step10 at goal 0.785 with the ramp's force
+    frame ``frame``: its largest vertical contact force (body weights) and its cost."""
+    from cimp.planner import Planner
+
+    stage = f"recipe.params.stages=[{{force_frame: {frame}}}]"
+    pl = Planner("hyl-step10", overrides=[stage])
+    phase = pl.pipeline.phases[0]
+    task = pl.task_for({"goal_height": 0.785})
+    plan = phase.run(pl.robot, task, pl.terrain, [], data=pl.data.phases[0])
+    fz = max(float(np.max(np.asarray(c.force)[:, 2])) for c in plan.contacts.values())
+    return fz / pl.robot.weight, plan.metrics["cost"]
+
+
+def test_a_vertical_force_frame_holds_the_exploring_push_off_to_the_grounds_bound():
+    """On the ramp's own frame the exploring push-off leans with the slope at the standing
+    foot and exceeds the normal-force bound (4 body weights) the exact ground has: the
+    friction share adds to it (measured 5.12). ``force_frame: vertical`` judges the bound
+    and the cone in the frame of the ground and the box top."""
+    bound = build("contacts", {"kind": "complementarity"}, "c").config.max_normal_force
+    leaning, _ = _explore_push("surface")
+    upright, _ = _explore_push("vertical")
+    assert leaning > bound + 0.5
+    assert upright <= bound + 1e-6
+    cfg = load("hyl-step10", ["recipe.params.stages=[{force_frame: vertical}]"])
+    relaxed = cfg.pipeline.phases[0].terrain
+    assert relaxed.config.force_frame == "vertical"
+    n = relaxed.surfaces(cfg.robot.meta.contact_axes)[0].normal(np.array([0.1, 0.0, 0.0]))
+    assert np.allclose(np.array(n, float).ravel(), [0.0, 0.0, 1.0])
+    assert load("hyl-step10").pipeline.phases[0].terrain.config.force_frame == "surface"
+
+
 def test_discovery_continuation_adds_a_relaxed_and_an_exact_full_pass():
     """``continuation``: after the full phase, the full plan re-solved on its own ramp
     (the terrain's relaxed variant, not anchored) and then on the exact terrain, both

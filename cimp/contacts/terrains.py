@@ -187,6 +187,15 @@ class SmoothStepTerrain(StepTerrain):
         """``logistic`` with ``anchor_x``: keep the surface at the ground behind the anchor
         (not below it), so that every contact starting on the ground behind the anchor (a
         quadruped's hind feet) starts exactly on the relaxed surface too."""
+        force_frame: Literal["surface", "vertical"] = "surface"
+        """The frame of the contact force on the ramp: ``surface``, its normal and tangents
+        (the ramp is a contact surface like any other); ``vertical``, the world vertical
+        and the horizontal axes, the frame of every surface the foot can end on (ground,
+        box top). Where the ramp slopes, ``surface`` lets the force bound and the friction
+        cone lean with it: a push-off from the slope at the standing foot can exceed the
+        normal-force bound the exact ground has by the friction share (HyL: 5.12 body
+        weights vertical against 4). ``vertical`` judges the bound and the cone as the
+        exact surfaces do (docs/benchmarks.md)."""
 
     def _ramp(self, d):
         c = self.config
@@ -225,6 +234,8 @@ class SmoothStepTerrain(StepTerrain):
             n = ca.vertcat(-slope, 0, 1)
             return n / ca.norm_2(n)
 
+        if self.config.force_frame == "vertical":
+            return [Surface("step", gap, vertical())]
         return [Surface("step", gap, normal)]
 
     def solids(self, axes):

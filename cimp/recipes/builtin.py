@@ -119,6 +119,10 @@ class ExplorationStage(BaseModel):
     anchor_x: Finite | None = None
     """``logistic``: x where the relaxed surface meets the ground (m); ``None`` takes the
     recipe's ``anchor_x``."""
+    force_frame: Literal["surface", "vertical"] = "surface"
+    """The contact force's frame on the relaxed surface (see
+    :class:`~cimp.contacts.terrains.SmoothStepTerrain`): ``vertical`` holds the exploring
+    push-off to the force bound and the cone of the exact ground."""
     eps: EpsSchedule = 1.0e-4
     """eps (schedule) of this phase (body-weight metres)."""
     posture_weight: NonNegative = 0.1
@@ -231,6 +235,8 @@ class Discovery(Recipe):
                     "anchor_x": anchor if logistic else None,
                     "clamp": bool(logistic and xs and max(xs) - min(xs) > 1e-6),
                 }
+                if st.force_frame != "surface":  # the default is the terrain's own
+                    extra["force_frame"] = st.force_frame
                 explore = ComponentSpec(kind=relaxed["kind"], params={**relaxed["params"], **extra})
             warm = ComponentSpec(kind="standing" if i == 0 else c.stage_warmstart)
             out.append(
