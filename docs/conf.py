@@ -523,20 +523,54 @@ def ldl_figures() -> dict[str, str]:
             "ldlp_speedup": f"{min(speed):.2f}-{max(speed):.2f}x",
         }
     )
-    for name, folder in (("ldl", "table1-ldl"), ("mumps", "table1-mumps-rerun")):
+    for name, folder in (
+        ("ldl", "table1-ldl"),
+        ("mumps", "table1-mumps-rerun"),
+        ("mv", "table1-mumps-vertical"),
+        ("lv", "table1-ldl-vertical"),
+    ):
         t = _read(f"{folder}/table1.json")
         for task, recipes in t["table"].items():
             for recipe, row in recipes.items():
                 out[f"t1{name}_{task}_{recipe}_time"] = f"{row['time_reduction'][0]:.1f} %"
                 out[f"t1{name}_{task}_{recipe}_top"] = f"{row['on_step_top']}/{row['goals']}"
                 out[f"t1{name}_{task}_{recipe}_solve"] = f"{row['median_solve_time']:.3f} s"
+                out[f"t1{name}_{task}_{recipe}_cost"] = f"{row['cost_reduction'][0]:.1f} %"
         out[f"t1{name}_machine"] = t["machine"]["cpu"]
+    return out
+
+
+def discovery_frame_figures() -> dict[str, str]:
+    """Discovery with the ramp's force in its own or the vertical frame
+    (``discovery_frame.json``): per linear solver and step task, steps on top, median
+    wall time, the time reduction against ``single`` and the summed iterations."""
+    d = _read("discovery_frame.json")
+    out = {"df_repeats": str(d["repeats"]), "df_machine": d["machine"]["cpu"]}
+    by = {(v["linear_solver"], v["task"], v["force_frame"] or "single"): v for v in d["variants"]}
+    for (ls, task, frame), v in by.items():
+        key = f"df_{ls}_{task}_{frame}"
+        single = by[(ls, task, "single")]["median_wall"]
+        out[f"{key}_top"] = f"{v['on_top']}/{len(v['rows'])}"
+        out[f"{key}_wall"] = f"{v['median_wall']:.3f} s"
+        out[f"{key}_time"] = f"{100 * (single - v['median_wall']) / single:.1f} %"
+        out[f"{key}_its"] = " + ".join(str(i) for i in v["iterations"])
+        if frame == "vertical":
+            surf = by[(ls, task, "surface")]
+            pairs = [
+                (a["cost"], b["cost"])
+                for a, b in zip(surf["rows"], v["rows"])
+                if a["cost"] is not None and b["cost"] is not None
+            ]
+            gain = sorted(100 * (a - b) / a for a, b in pairs)
+            out[f"{key}_cost_gain"] = f"{gain[len(gain) // 2]:.1f} %"
+            out[f"{key}_cost_worse"] = str(sum(g < -0.1 for g in gain))
     return out
 
 
 myst_substitutions = {
     **figures(),
     **ldl_figures(),
+    **discovery_frame_figures(),
     **endings_figures(),
     **mapped_figures(),
     **knots_figures(),

@@ -31,6 +31,12 @@ def add_parsers(sub) -> None:
         default="mumps",
         help="IPOPT's linear solver in every recipe (ldl: cimp's, docs/speed.md)",
     )
+    t.add_argument(
+        "--force-frame",
+        choices=["surface", "vertical"],
+        default="surface",
+        help="frame of the contact force on discovery's exploring ramp (docs/benchmarks.md)",
+    )
     t.set_defaults(fn=_cmd_table1)
     sp = bsub.add_parser("speed", help="cold/warm solve times, library replans, overhead")
     sp.add_argument("--out", required=True, help="directory for speed.json, speed.md, speed.png")
@@ -179,5 +185,6 @@ def _cmd_table1(args) -> int:
         workers=args.workers,
         scheduler=args.scheduler,
         linear_solver=args.linear_solver,
+        force_frame=args.force_frame,
     )
     return 0

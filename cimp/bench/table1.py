@@ -84,26 +84,37 @@ def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, dat
 _WORKSPACES: dict = {}
 
 
+def recipe_override(recipe: str, linear_solver: str = "mumps", force_frame: str = "surface"):
+    """The ``--set`` of a Table I cell's recipe: its defaults, IPOPT with ``linear_solver``
+    and, for ``discovery``, the exploring ramp's ``force_frame``."""
+    params = []
+    if linear_solver != "mumps":
+        params.append(f"solver: {{kind: ipopt, params: {{linear_solver: {linear_solver}}}}}")
+    if recipe == "discovery" and force_frame != "surface":
+        params.append(f"stages: [{{force_frame: {force_frame}}}]")
+    inner = f", params: {{{', '.join(params)}}}" if params else ""
+    return f"recipe={{kind: {recipe}{inner}}}"
+
+
 def cell(
-    task_name: str, recipe: str, goal: float, repeats: int, linear_solver: str = "mumps"
+    task_name: str,
+    recipe: str,
+    goal: float,
+    repeats: int,
+    linear_solver: str = "mumps",
+    force_frame: str = "surface",
 ) -> dict:
     """One cell of the table: ``task_name`` planned with ``recipe`` at ``goal``, ``repeats``
     times (the row of the first repeat, with the median solve time), IPOPT with
-    ``linear_solver``. Runs in any process; each process builds the NLPs of a (task,
-    recipe) once."""
+    ``linear_solver`` (and :func:`recipe_override`'s ``force_frame``). Runs in any process;
+    each process builds the NLPs of a (task, recipe) once."""
     from cimp.core.config import load
     from cimp.run import write_model
 
     preset = TASKS[task_name][0]
-    key = (preset, recipe, linear_solver)
+    key = (preset, recipe, linear_solver, force_frame)
     if key not in _WORKSPACES:
-        spec = f"recipe={{kind: {recipe}}}"
-        if linear_solver != "mumps":
-            spec = (
-                f"recipe={{kind: {recipe}, params: {{solver: {{kind: ipopt, params: "
-                f"{{linear_solver: {linear_solver}}}}}}}}}"
-            )
-        setup = load(preset, [spec])
+        setup = load(preset, [recipe_override(recipe, linear_solver, force_frame)])
         model_path = write_model(
             setup.robot, Path(tempfile.mkdtemp()) / f"{task_name}_{recipe}.urdf"
         )
@@ -130,10 +141,15 @@ def cell(
 
 
 def group(
-    task_name: str, recipe: str, goals: list, repeats: int, linear_solver: str = "mumps"
+    task_name: str,
+    recipe: str,
+    goals: list,
+    repeats: int,
+    linear_solver: str = "mumps",
+    force_frame: str = "surface",
 ) -> list[dict]:
     """The cells of one (task, recipe) pair at every goal, in order (see :func:`cell`)."""
-    return [cell(task_name, recipe, goal, repeats, linear_solver) for goal in goals]
+    return [cell(task_name, recipe, goal, repeats, linear_solver, force_frame) for goal in goals]
 
 
 def run(
@@ -146,10 +162,12 @@ def run(
     workers: int = 1,
     scheduler: str | None = None,
     linear_solver: str = "mumps",
+    force_frame: str = "surface",
 ) -> dict:
     """Run the benchmark; return the JSON-friendly results (see the module docstring).
     ``linear_solver`` is IPOPT's in every recipe (``mumps``, or ``ldl``:
-    :mod:`cimp.solvers.ldl`).
+    :mod:`cimp.solvers.ldl`); ``force_frame`` that of the discovery recipe's exploring
+    ramp (:class:`~cimp.contacts.terrains.SmoothStepTerrain`).
 
     With ``workers > 1`` (or a ``scheduler`` address) the cells run on Dask distributed, as
     :mod:`cimp.sweep.engine` runs sweeps; ``workers = 1`` runs them here, in order.
@@ -168,6 +186,7 @@ def run(
         "workers": workers,
         "scheduler": scheduler,
         "linear_solver": linear_solver,
+        "force_frame": force_frame,
         "runs": {},
     }
     cells = [
@@ -190,10 +209,12 @@ def run(
     rows = {}
     if workers <= 1 and scheduler is None:
         for c in cells:
-            rows[c] = cell(*c, repeats, linear_solver)
+            rows[c] = cell(*c, repeats, linear_solver, force_frame)
             report(c, rows[c])
     else:
-        rows = _run_on_dask(cells, repeats, workers, scheduler, report, log, linear_solver)
+        rows = _run_on_dask(
+            cells, repeats, workers, scheduler, report, log, linear_solver, force_frame
+        )
     for c in cells:
         results["runs"].setdefault(c[0], {}).setdefault(c[1], []).append(rows[c])
     results["wall_time"] = time.perf_counter() - t_start
@@ -209,7 +230,9 @@ def longest_first(pairs) -> list:
     return sorted(pairs, key=lambda g: (g[0] == "jump", g[1] == "single"))
 
 
-def _run_on_dask(cells, repeats, workers, scheduler, report, log, linear_solver="mumps") -> dict:
+def _run_on_dask(
+    cells, repeats, workers, scheduler, report, log, linear_solver="mumps", force_frame="surface"
+) -> dict:
     from contextlib import ExitStack
 
     from distributed import Client, as_completed
@@ -237,6 +260,7 @@ def _run_on_dask(cells, repeats, workers, scheduler, report, log, linear_solver=
             [groups[g] for g in order],
             [repeats] * len(order),
             [linear_solver] * len(order),
+            [force_frame] * len(order),
             pure=False,
         )
         futures = dict(zip(batch, order))
@@ -295,7 +319,8 @@ def markdown(results: dict) -> str:
         "",
         f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
         f"pinocchio {m['pinocchio']}; IPOPT's linear solver "
-        f"{results.get('linear_solver', 'mumps')}; "
+        f"{results.get('linear_solver', 'mumps')}; discovery's ramp force frame "
+        f"{results.get('force_frame', 'surface')}; "
         f"{results['repeats']} repeats (times are medians of repeats); "
         f"total wall time {results['wall_time']:.0f} s{_cpu_note(results.get('cpu_share'))}.",
         "",
