@@ -185,6 +185,30 @@ def test_the_library_is_compiled_once_into_the_cache(fresh, monkeypatch):
     assert ldl.clear() == 1 and not path.exists()
 
 
+def test_a_damaged_cached_library_is_compiled_again(fresh, monkeypatch):
+    import os
+
+    path = ldl.library()
+    # a damaged file (a disk fault, a hand edit) put in place as a new file: overwriting
+    # the loaded library in place would take this process down with SIGBUS
+    damaged = path.with_name("damaged")
+    damaged.write_bytes(b"not a shared library")
+    os.replace(damaged, path)
+    monkeypatch.setattr(ldl, "_PATH", None)  # another process
+    assert ldl.library() == path
+    assert path.read_bytes()[:4] == b"\x7fELF"  # compiled again, not the damaged bytes
+
+
+def test_an_unwritable_cache_falls_back_to_mumps(monkeypatch, tmp_path):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    monkeypatch.setenv("CIMP_CACHE_DIR", str(blocker))  # the ldl/ folder cannot be made
+    monkeypatch.setattr(ldl, "_PATH", None)
+    monkeypatch.setattr(ldl, "_FAILED", False)
+    with pytest.warns(RuntimeWarning, match="IPOPT uses MUMPS"):
+        assert ldl.ipopt_options() == {}
+
+
 def test_without_a_compiler_ipopt_uses_mumps_with_one_warning(fresh, monkeypatch):
     import cimp.core.compiled as compiled
 

@@ -61,9 +61,13 @@ def library() -> Path | None:
         if _FAILED:
             return None
         path = library_path()
+        if path.is_file() and not _intact(path):  # damaged (a disk fault, a hand edit)
+            path.unlink(missing_ok=True)
         if not path.is_file():
             try:
                 _compile(path)
+                if not _loads(path):
+                    raise OSError(f"the compiled library {path} does not load")
             except (OSError, subprocess.CalledProcessError) as exc:
                 _FAILED = True
                 detail = getattr(exc, "stderr", None) or str(exc)
@@ -79,6 +83,33 @@ def library() -> Path | None:
                 return None
         _PATH = path
         return path
+
+
+#: the first bytes of a shared library: ELF, and Mach-O (both byte orders, 32 and 64 bit)
+_MAGIC = (b"\x7fELF", b"\xcf\xfa\xed\xfe", b"\xce\xfa\xed\xfe", b"\xfe\xed\xfa\xcf")
+
+
+def _intact(path: Path) -> bool:
+    """Whether the file at ``path`` starts like a shared library. (Loading it is no test
+    once this process has loaded a library of that name: the loader hands back the one it
+    holds.)"""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4)
+        return head in _MAGIC or head[:2] == b"MZ"  # ... or a PE (Windows) library
+    except OSError:
+        return False
+
+
+def _loads(path: Path) -> bool:
+    """Whether ``path`` loads as a shared library with MA27's four entry points."""
+    import ctypes
+
+    try:
+        lib = ctypes.CDLL(str(path))
+        return all(hasattr(lib, f"ma27{c}d_") for c in "iabc")
+    except OSError:
+        return False
 
 
 def _compile(path: Path) -> None:
