@@ -564,6 +564,14 @@ def discovery_frame_figures() -> dict[str, str]:
             gain = sorted(100 * (a - b) / a for a, b in pairs)
             out[f"{key}_cost_gain"] = f"{gain[len(gain) // 2]:.1f} %"
             out[f"{key}_cost_worse"] = str(sum(g < -0.1 for g in gain))
+    for frame, folder in (
+        ("surface", "robustness-step10"),
+        ("vertical", "robustness-step10-vertical"),
+    ):
+        rates = _read(f"{folder}/robustness.json")["rates"]
+        for name in ("discovery", "success"):
+            r = rates[name]
+            out[f"rob_{frame}_{name}"] = f"{r['count']}/{r['n']}"
     return out
 
 
