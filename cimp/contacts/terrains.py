@@ -162,7 +162,8 @@ class SmoothStepTerrain(StepTerrain):
       the top still at ``height`` (the far edge, ``length`` away, falls with the same
       profile, less its value at the anchor: zero there, and with ``clamp`` behind it).
 
-    Its gap is the vertical distance, its normal the profile's. The foot can slide up
+    Its gap is the vertical distance, its normal the profile's (the force's frame: or the
+    vertical, ``force_frame``). The foot can slide up
     the ramp, which gives the solver a gradient towards the step top that the exact
     box (whose top is reached from the ground only by leaving it) does not. A ``shift``
     of ``-smoothing / 2`` puts the whole ramp in front of the edge (it reaches the top

@@ -1,4 +1,5 @@
-"""IPOPT (interior point, MUMPS) through casadi, with the exact Hessian of the SX graph."""
+"""IPOPT (interior point; MUMPS, or cimp's own sparse LDLᵀ) through casadi, with the exact
+Hessian of the SX graph."""
 
 from __future__ import annotations
 
