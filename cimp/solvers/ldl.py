@@ -15,7 +15,7 @@ the interface; no HSL code), so IPOPT loads it through its ``hsllib`` option wit
 
 The library is compiled once with the system C compiler into the cache folder
 (``$CIMP_CACHE_DIR``, else ``~/.cache/cimp``, sub-folder ``ldl/``), under the SHA-256 of the
-source and the compiler flags, and replaced atomically, so concurrent processes see a
+source, the compiler flags and the platform, and replaced atomically, so concurrent processes see a
 whole library or none. Without a C compiler (or if it fails) IPOPT uses MUMPS, with one
 warning per process.
 """
@@ -24,7 +24,9 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import subprocess
+import sys
 import tempfile
 import threading
 import warnings
@@ -47,7 +49,8 @@ def library_path() -> Path:
     from cimp.core.compiled import cache_dir
 
     h = hashlib.sha256(SOURCE.read_bytes())
-    h.update(("\0" + " ".join(FLAGS + LIBS)).encode())
+    # the machine too: a cache folder shared by hosts of two architectures holds one each
+    h.update(("\0" + " ".join(FLAGS + LIBS) + f"\0{sys.platform}\0{platform.machine()}").encode())
     return cache_dir() / "ldl" / f"ldl-{h.hexdigest()[:24]}.so"
 
 
