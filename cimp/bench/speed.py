@@ -40,28 +40,20 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 
-_LDL = "linear_solver: ldl"
+#: the ``--set`` of IPOPT with cimp's LDL^T (an override into the recipe's default solver)
+LDL_SET = "recipe.params.solver.params.linear_solver=ldl"
 
 #: variant -> (preset, overrides)
 VARIANTS = {
     "ipopt": ("hyl-jump", []),
-    "ipopt-compiled": (
-        "hyl-jump",
-        ["recipe.params.solver={kind: ipopt, params: {compile: true}}"],
-    ),
+    "ipopt-compiled": ("hyl-jump", ["recipe.params.solver.params.compile=true"]),
     # fatrop on the stage-wise layout, then a few warm IPOPT iterations to the check's
     # tolerances; a warm replan re-solves the last (IPOPT) phase
     "fatrop+polish": ("hyl-jump-fatrop", []),
     # IPOPT with cimp's sparse LDL^T instead of MUMPS (cimp.solvers.ldl)
-    "ipopt-ldl": ("hyl-jump", [f"recipe.params.solver={{kind: ipopt, params: {{{_LDL}}}}}"]),
-    "ipopt-ldl-compiled": (
-        "hyl-jump",
-        [f"recipe.params.solver={{kind: ipopt, params: {{{_LDL}, compile: true}}}}"],
-    ),
+    "ipopt-ldl": ("hyl-jump", [LDL_SET]),
+    "ipopt-ldl-compiled": ("hyl-jump", [LDL_SET, "recipe.params.solver.params.compile=true"]),
 }
-
-#: the ``--set`` of a ``cimp plan hyl-jump`` with cimp's LDL^T
-LDL_SET = VARIANTS["ipopt-ldl"][1][0]
 
 #: the library replan series: results key -> (description, overrides)
 LIBRARIES = {

@@ -13,6 +13,8 @@ from cimp.solvers.nlpsol import NlpsolSolver
 #: IPOPT's linear solvers that need nothing beyond the casadi wheel (the HSL solvers,
 #: pardiso and wsmp load a shared library at run time)
 SAFE_LINEAR_SOLVERS = frozenset({"mumps"})
+#: the values of the ``linear_solver`` field: those and ``ldl``, cimp's own (cimp.solvers.ldl)
+FIELD_LINEAR_SOLVERS = SAFE_LINEAR_SOLVERS | {"ldl"}
 
 _NAMES = """
 tol s_max max_iter max_wall_time max_cpu_time dual_inf_tol constr_viol_tol compl_inf_tol
@@ -153,11 +155,11 @@ class Ipopt(NlpsolSolver):
         @field_validator("linear_solver")
         @classmethod
         def _known_linear_solver(cls, value):
-            if value not in SAFE_LINEAR_SOLVERS | {"ldl"}:
+            if value not in FIELD_LINEAR_SOLVERS:
                 refuse_unsafe(
                     (),
                     f"linear solver {value!r} loads a shared library at run time; "
-                    f"safe: {', '.join(sorted(SAFE_LINEAR_SOLVERS | {'ldl'}))}",
+                    f"safe: {', '.join(sorted(FIELD_LINEAR_SOLVERS))}",
                 )
             return value
 
