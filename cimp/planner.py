@@ -25,7 +25,10 @@ each task parameter in its own unit (``goal_height`` in m), the initial configur
 Thread safety
 -------------
 A planner is **not thread-safe**: it owns one workspace (casadi solver instances are
-stateful) and its memory of recent solutions. Use one planner per thread.
+stateful) and its memory of recent solutions. Use one planner per thread. Planners in
+different threads may be built and may plan at once: building an NLP or a solver instance
+holds :data:`cimp.core.solver.BUILD_LOCK` (casadi's symbolic layer is not thread-safe),
+the solves themselves run in parallel.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from cimp.core.component import validate_params
 from cimp.core.config import PlanConfig, load, setup
 from cimp.core.errors import ConfigError
 from cimp.core.pipeline import PlanSetup
-from cimp.core.solver import WarmStart
+from cimp.core.solver import BUILD_LOCK, WarmStart
 from cimp.core.warmstart import Guess
 
 #: weight (s) of the initial velocity in the distance between solutions
@@ -115,17 +118,18 @@ class Planner:
     """
 
     def __init__(self, config, *, library=None, overrides=None, memory: int = 16):
-        self.setup = _setup(config, overrides)
-        self.robot, self.terrain = self.setup.robot, self.setup.terrain
-        self.task, self.pipeline = self.setup.task, self.setup.pipeline
-        self.data = self.pipeline.create_data()
+        with BUILD_LOCK:  # casadi's symbolic layer is not thread-safe
+            self.setup = _setup(config, overrides)
+            self.robot, self.terrain = self.setup.robot, self.setup.terrain
+            self.task, self.pipeline = self.setup.task, self.setup.pipeline
+            self.data = self.pipeline.create_data()
+            self.parameter_names = list(self.task.parameters())
+            for phase, phase_data in zip(self.pipeline.phases, self.data.phases):
+                t = phase.task_for(self.task)
+                phase.problem(self.robot, t, phase.terrain or self.terrain, phase_data)
         self.memory = int(memory)
         self._recent: list[Solution] = []
         self._model_dir = None
-        self.parameter_names = list(self.task.parameters())
-        for phase, phase_data in zip(self.pipeline.phases, self.data.phases):
-            t = phase.task_for(self.task)
-            phase.problem(self.robot, t, phase.terrain or self.terrain, phase_data)
         if library is not None and not hasattr(library, "entries"):
             from cimp.library import Library
 

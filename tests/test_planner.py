@@ -210,3 +210,31 @@ def test_uno_solves_the_jump_to_ipopts_optimum():
     assert uno.ok and uno.summary["phases"][0]["solver"] == "uno" and uno.summary["check"]["passed"]
     assert uno.summary["flight"]
     assert uno.summary["cost"] == pytest.approx(ipopt.summary["cost"], rel=1e-5)
+
+
+def test_solver_builds_in_two_threads_never_overlap():
+    """casadi's symbolic layer is not thread-safe: building a solver instance holds
+    BUILD_LOCK, so two workspaces built in two threads at once build one after the other
+    (the solves themselves are not serialized)."""
+    import threading
+    import time
+
+    from cimp.core.solver import SolverData
+
+    inside, overlaps = [], []
+
+    def build():
+        inside.append(1)
+        if len(inside) > 1:
+            overlaps.append(len(inside))
+        time.sleep(0.05)
+        inside.pop()
+        return object()
+
+    datas = [SolverData(None) for _ in range(4)]
+    threads = [threading.Thread(target=d.get, args=("k", build)) for d in datas]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not overlaps and all("k" in d.instances for d in datas)

@@ -35,6 +35,7 @@ import contextlib
 import difflib
 import enum
 import math
+import threading
 import time
 from abc import abstractmethod
 from collections.abc import Iterator, Mapping
@@ -46,6 +47,12 @@ from pydantic import Field, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from cimp.core.component import Component, Params
+
+#: held while casadi builds symbolic expressions or a solver instance (an NLP's
+#: transcription, ``casadi.nlpsol``): casadi releases Python's lock during its calls and its
+#: symbolic layer is not thread-safe, so two threads building at once can crash the
+#: process. Numeric solves run outside it, in parallel.
+BUILD_LOCK = threading.RLock()
 
 #: allow-list rule: any finite number, string or boolean
 SCALAR = "scalar"
@@ -281,12 +288,14 @@ class SolverData:
 
     def get(self, key, build):
         """The instance stored under ``key``, built by ``build()`` on first use; returns
-        ``(instance, build_time)`` with ``build_time`` 0 on reuse."""
+        ``(instance, build_time)`` with ``build_time`` 0 on reuse. Builds hold
+        :data:`BUILD_LOCK`."""
         if key in self.instances:
             return self.instances[key], 0.0
-        t0 = time.perf_counter()
-        self.instances[key] = build()
-        return self.instances[key], time.perf_counter() - t0
+        with BUILD_LOCK:
+            t0 = time.perf_counter()
+            self.instances[key] = build()
+            return self.instances[key], time.perf_counter() - t0
 
 
 class Solver(Component):
