@@ -2,7 +2,15 @@
 
 ``cimp library build CONFIG --grid task.params.goal_height=0.75:0.95:0.01 --out LIB``
 plans every grid point cold (a :class:`~cimp.planner.Planner` built once), checks each
-plan independently and stores the checked ones. ``cimp plan CONFIG --library LIB`` and
+plan independently and stores the checked ones, after refining them: a cold solve can end
+in a local optimum of higher cost than its neighbours' (on the HyL jump the trunk apex of
+the cold plans jumps by 1.5 cm between neighbouring goals), and a warm replan from such a
+neighbour then lands elsewhere. Each refinement sweep (``--refine``, default 2, in
+alternating order) re-solves every entry warm (primal-dual) from each of its nearest other
+entries and keeps the result when it passes the check at a lower cost, so neighbouring
+entries lie on one family of optima. Each entry records its ``source`` (``cold`` or the
+entry it was re-solved from) and the cold plan's metrics (``cold_metrics``).
+``cimp plan CONFIG --library LIB`` and
 ``Planner(config, library=LIB)`` then warm-start from the nearest entry (the distance of
 :mod:`cimp.planner`: task parameters in their units, initial ``q``, ``0.1 s`` times the
 initial ``v``).
@@ -19,7 +27,8 @@ Format (version 1)
      "entries": [{"id": "0000", "task_params": {"goal_height": 0.75},
                   "initial_state": {"q": [...], "v": [...]},
                   "status": "success", "iterations": 131, "solve_time": 0.41,
-                  "check": true, "metrics": {...}, "plan": "plans/0000"}],
+                  "check": true, "source": "cold", "metrics": {...},
+                  "cold_metrics": {...}, "plan": "plans/0000"}],
      "skipped": [{"task_params": {...}, "reason": "..."}]}
 
 ``LIB/iterates.npz`` holds ``x_<id>``, ``lam_x_<id>`` and ``lam_g_<id>`` (the last phase's
@@ -138,8 +147,11 @@ def _signature(nlp) -> str:
     return json.dumps(nlp.signature())
 
 
-def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None) -> Library:
-    """Plan every point of ``grid`` cold, check it and write the library to ``out``.
+def build(
+    config, grid: dict[str, list[float]], out, *, overrides=None, log=None, refine: int = 2
+) -> Library:
+    """Plan every point of ``grid`` cold, check it, refine the entries (``refine`` sweeps,
+    see the module docstring; 0: the cold plans) and write the library to ``out``.
 
     The library is written into a temporary folder beside ``out`` and takes its place only
     when complete (:class:`cimp.run.ResultFolder`: locked against a second build into the
@@ -158,7 +170,7 @@ def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None
         )
     result = ResultFolder(out)  # written aside, in place of ``out`` only when complete
     try:
-        library = _build_into(planner, grid, result.tmp, log)
+        library = _build_into(planner, grid, result.tmp, log, refine)
         result.commit()
     finally:
         result.release()
@@ -166,13 +178,13 @@ def build(config, grid: dict[str, list[float]], out, *, overrides=None, log=None
     return library
 
 
-def _build_into(planner, grid, out: Path, log) -> Library:
+def _build_into(planner, grid, out: Path, log, refine: int = 2) -> Library:
     from cimp.core.errors import SolveFailed
     from cimp.run import _fault, write_model
 
     (out / "plans").mkdir(parents=True, exist_ok=True)
     names = list(grid)
-    entries, skipped, arrays = [], [], {}
+    found, skipped, arrays = [], [], {}
     for values in itertools.product(*(grid[n] for n in names)):
         params = dict(zip(names, values))
         try:
@@ -186,6 +198,18 @@ def _build_into(planner, grid, out: Path, log) -> Library:
                 {"task_params": params, "reason": "check failed: " + ", ".join(report.failed())}
             )
             continue
+        found.append({"params": params, "plan": plan, "source": "cold", "cold": plan.metrics})
+        if log:
+            its = sum(s["iterations"] for s in plan.solver)
+            log(f"cold {params}: {plan.solver[-1]['status']}, {its} it")
+    for sweep in range(refine):
+        order = range(len(found)) if sweep % 2 == 0 else reversed(range(len(found)))
+        if not _refine_sweep(planner, found, order, log):
+            break
+    planner.forget()
+    entries = []
+    for item in found:
+        plan, params = item["plan"], item["params"]
         eid = f"{len(entries):04d}"
         folder = out / "plans" / eid
         plan.save(folder)
@@ -204,15 +228,13 @@ def _build_into(planner, grid, out: Path, log) -> Library:
                 "iterations": sum(s["iterations"] for s in plan.solver),
                 "solve_time": sum(s["solve_time"] for s in plan.solver),
                 "check": True,
-                "metrics": {
-                    k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))
-                },
+                "source": item["source"],
+                "metrics": _numbers(plan.metrics),
+                "cold_metrics": _numbers(item["cold"]),
                 "plan": f"plans/{eid}",
             }
         )
         _fault("library-entry")
-        if log:
-            log(f"entry {eid} {params}: {last['status']}, {entries[-1]['iterations']} it")
     nlp = planner.last_problem.nlp
     meta = {
         "format": FORMAT,
@@ -227,6 +249,72 @@ def _build_into(planner, grid, out: Path, log) -> Library:
     np.savez(out / "iterates.npz", **arrays)
     (out / "library.json").write_text(json.dumps(meta, indent=1))
     return Library(meta, arrays, out)
+
+
+def _numbers(metrics: dict) -> dict:
+    return {k: v for k, v in metrics.items() if isinstance(v, (int, float, str))}
+
+
+def _solution(planner, params, plan):
+    from cimp.planner import Solution
+
+    q0, v0 = planner.task_for(params).start_state(planner.robot)
+    it = plan.iterate
+    return Solution(
+        dict(params),
+        q0,
+        v0,
+        np.array(it["x"]),
+        np.array(it["lam_x"]),
+        np.array(it["lam_g"]),
+        it["signature"],
+    )
+
+
+def _refine_sweep(planner, found, order, log) -> int:
+    """One sweep of the refinement: each entry is re-solved warm (primal-dual) from each of
+    its nearest other entries; a checked plan of lower cost replaces it. Returns how many
+    entries improved."""
+    from cimp.core.errors import SolveFailed
+    from cimp.planner import point
+
+    names = planner.parameter_names
+
+    def where(item):
+        q0, v0 = planner.task_for(item["params"]).start_state(planner.robot)
+        return point(names, item["params"], q0, v0)
+
+    points = [where(item) for item in found]
+    improved = 0
+    for i in order:
+        d = [
+            np.inf if j == i else float(np.linalg.norm(p - points[i])) for j, p in enumerate(points)
+        ]
+        if not np.isfinite(min(d, default=np.inf)):
+            continue
+        nearest = [j for j, dj in enumerate(d) if dj <= min(d) * (1 + 1e-9)]
+        for j in nearest:
+            planner.forget()
+            planner.remember(_solution(planner, found[j]["params"], found[j]["plan"]))
+            try:
+                plan = planner.replan(**found[i]["params"])
+            except SolveFailed:
+                continue
+            if plan.solver[-1]["status"] not in ("success", "acceptable"):
+                continue
+            best = found[i]["plan"].metrics["cost"]
+            if plan.metrics["cost"] >= best - 1e-9 * max(1.0, abs(best)):
+                continue
+            if not planner.check(plan).passed:
+                continue
+            if log:
+                log(
+                    f"refined {found[i]['params']}: cost {best:.6g} -> "
+                    f"{plan.metrics['cost']:.6g} (warm from {found[j]['params']})"
+                )
+            found[i] = {**found[i], "plan": plan, "source": f"warm from {found[j]['params']}"}
+            improved += 1
+    return improved
 
 
 # -- command line ----------------------------------------------------------------------------
@@ -244,6 +332,14 @@ def add_parsers(sub) -> None:
         help="a task parameter's values (inclusive range, or a,b,c); repeatable",
     )
     b.add_argument("--out", required=True, help="library folder")
+    b.add_argument(
+        "--refine",
+        type=int,
+        default=2,
+        metavar="SWEEPS",
+        help="sweeps re-solving each entry warm from its nearest others, keeping a checked "
+        "plan of lower cost (default 2; 0 keeps the cold plans)",
+    )
     b.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config entry")
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(fn=_cmd_build)
@@ -254,7 +350,16 @@ def add_parsers(sub) -> None:
 
 def _cmd_build(args) -> int:
     log = None if args.quiet else (lambda s: print(s, flush=True))
-    lib = build(args.config, parse_grid(args.grid), args.out, overrides=args.set or [], log=log)
+    if args.refine < 0:
+        raise ConfigError("--refine", "must be 0 or more sweeps", value=str(args.refine))
+    lib = build(
+        args.config,
+        parse_grid(args.grid),
+        args.out,
+        overrides=args.set or [],
+        log=log,
+        refine=args.refine,
+    )
     print(
         f"wrote {args.out}: {len(lib.entries)} entries, {len(lib.meta['skipped'])} skipped "
         "(failed or not passing the check)"

@@ -103,3 +103,91 @@ def test_an_interrupted_build_leaves_the_previous_library_whole(lib, tmp_path):
     rebuilt = Library.load(out)
     assert [e["task_params"]["goal_height"] for e in rebuilt.entries] == [0.84, 0.85]
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".lib.")]
+
+
+class _FakePlanner:
+    """A planner whose warm replans reach the cost its table gives for (target, source)
+    goals, and whose check fails the plans it is told to."""
+
+    parameter_names = ["goal_height"]
+    robot = None
+
+    def __init__(self, replan_costs, failing=()):
+        self.replan_costs, self.failing, self.memory = replan_costs, set(failing), []
+
+    class _Task:
+        def __init__(self, params):
+            self.params = params
+
+        def start_state(self, robot):
+            return np.zeros(2), np.zeros(2)
+
+    def task_for(self, params):
+        return self._Task(params)
+
+    def forget(self):
+        self.memory.clear()
+
+    def remember(self, solution):
+        self.memory.append(solution)
+
+    def replan(self, goal_height):
+        source = self.memory[-1].task_params["goal_height"]
+        return _fake_plan(self.replan_costs[(goal_height, source)], tag=(goal_height, source))
+
+    def check(self, plan):
+        class Report:
+            passed = plan.tag not in self.failing
+
+        return Report()
+
+
+def _fake_plan(cost, tag=None):
+    class Plan:
+        pass
+
+    plan = Plan()
+    plan.metrics, plan.tag = {"cost": cost}, tag
+    plan.solver = [{"status": "success", "iterations": 5}]
+    plan.iterate = {"x": [0.0], "lam_x": [0.0], "lam_g": [0.0], "signature": None}
+    return plan
+
+
+def test_refinement_keeps_a_lower_cost_checked_plan_from_a_nearest_neighbour():
+    """An entry whose cold solve ended in a worse local optimum is replaced by the warm
+    replan from a neighbour that reaches a lower cost and passes the check; a lower-cost
+    replan that fails the check, and a replan from an entry that is not a nearest one, are
+    not taken."""
+    from cimp.library import _refine_sweep
+
+    found = [
+        {"params": {"goal_height": g}, "plan": _fake_plan(c), "source": "cold"}
+        for g, c in ((0.80, 1.0), (0.81, 2.0), (0.82, 3.0), (0.84, 4.0))
+    ]
+    costs = {(a, b): 10.0 for a in (0.80, 0.81, 0.82, 0.84) for b in (0.80, 0.81, 0.82, 0.84)}
+    costs[(0.81, 0.80)] = 1.5  # better: taken
+    costs[(0.82, 0.81)] = 0.5  # better, but fails the check
+    costs[(0.82, 0.84)] = 0.1  # better, but 0.84 is not a nearest entry of 0.82
+    planner = _FakePlanner(costs, failing={(0.82, 0.81)})
+    assert _refine_sweep(planner, found, range(len(found)), None) == 1
+    assert found[1]["plan"].metrics["cost"] == 1.5
+    assert found[1]["source"] == "warm from {'goal_height': 0.8}"
+    assert [f["source"] for f in (found[0], found[2], found[3])] == ["cold"] * 3
+    assert found[2]["plan"].metrics["cost"] == 3.0
+
+
+def test_refined_entries_cost_no_more_than_their_cold_plans(lib):
+    """Every entry keeps the cold plan's metrics, and a refined entry is no worse."""
+    built, _ = lib
+    for e in built.entries:
+        assert e["source"] == "cold" or e["source"].startswith("warm from ")
+        assert e["metrics"]["cost"] <= e["cold_metrics"]["cost"] * (1 + 1e-9)
+
+
+def test_a_negative_refine_is_refused_before_anything_is_solved(tmp_path, capsys):
+    from cimp.cli import main
+
+    out = tmp_path / "lib"
+    argv = ["library", "build", "hyl-jump", "--grid", "task.params.goal_height=0.84"]
+    assert main([*argv, "--out", str(out), "--refine", "-1"]) == 2
+    assert "--refine" in capsys.readouterr().err and not out.exists()
