@@ -151,6 +151,35 @@ def _table1_figures(table1: dict) -> dict[str, str]:
     for i, name in enumerate(("centroidal", "full")):
         vals = [x[i] for x in its if len(x) > i]
         out[f"t1_discovery_{name}_iterations"] = f"{min(vals)}-{max(vals)}"
+    mu = table1.get("warm_mu_init")
+    out["t1_setting"] = (
+        f"IPOPT with `{table1.get('linear_solver', 'mumps')}`, `warm_mu_init` "
+        f"{'1e-4' if mu is None else f'{mu:g}'}, discovery's ramp force in the "
+        f"`{table1.get('force_frame', 'surface')}` frame"
+    )
+    out.update(_phase_figures(table1, "t1"))
+    return out
+
+
+def _phase_figures(table1: dict, prefix: str) -> dict[str, str]:
+    """Per task and two-phase recipe of a Table I run: the iterations of each phase summed
+    over the goals, and the median time per iteration of each phase."""
+    out = {}
+    for task, recipes in table1["runs"].items():
+        for recipe, rows in recipes.items():
+            rows = [r for r in rows if len(r["iterations"]) == 2]
+            for i, name in enumerate(("centroidal", "full")):
+                if not rows:
+                    continue
+                its = [r["iterations"][i] for r in rows]
+                ms = [
+                    1e3 * r["phase_solve_times"][i] / r["iterations"][i]
+                    for r in rows
+                    if r["iterations"][i]
+                ]
+                key = f"{prefix}_{task}_{recipe}_{name}"
+                out[f"{key}_its"] = str(sum(its))
+                out[f"{key}_ms"] = f"{statistics.median(ms):.2f} ms"
     return out
 
 
@@ -537,6 +566,7 @@ def ldl_figures() -> dict[str, str]:
                 out[f"t1{name}_{task}_{recipe}_solve"] = f"{row['median_solve_time']:.3f} s"
                 out[f"t1{name}_{task}_{recipe}_cost"] = f"{row['cost_reduction'][0]:.1f} %"
         out[f"t1{name}_machine"] = t["machine"]["cpu"]
+        out.update(_phase_figures(t, f"t1{name}"))
     return out
 
 

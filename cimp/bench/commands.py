@@ -4,6 +4,19 @@ the arguments are refused."""
 
 from __future__ import annotations
 
+import argparse
+import math
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
 
 def add_parsers(sub) -> None:
     """Register the ``bench`` subcommand (``table1``, ``speed``, ``closed-loop``,
@@ -28,14 +41,24 @@ def add_parsers(sub) -> None:
     t.add_argument(
         "--linear-solver",
         choices=["mumps", "ldl"],
-        default="mumps",
-        help="IPOPT's linear solver in every recipe (ldl: cimp's, docs/speed.md)",
+        default="ldl",
+        help="IPOPT's linear solver in every recipe (default ldl: cimp's, docs/speed.md; "
+        "mumps: the recipes' own default)",
     )
     t.add_argument(
         "--force-frame",
         choices=["surface", "vertical"],
-        default="surface",
-        help="frame of the contact force on discovery's exploring ramp (docs/benchmarks.md)",
+        default="vertical",
+        help="frame of the contact force on discovery's exploring ramp (default vertical; "
+        "surface: the recipe's own default; docs/benchmarks.md)",
+    )
+    t.add_argument(
+        "--warm-mu-init",
+        type=_positive_float,
+        default=1.0e-6,
+        metavar="MU",
+        help="IPOPT's mu_init of primal warm starts, the full phase after a centroidal one "
+        "(default 1e-6; the recipes' own: 1e-4)",
     )
     t.set_defaults(fn=_cmd_table1)
     sp = bsub.add_parser("speed", help="cold/warm solve times, library replans, overhead")
@@ -163,7 +186,7 @@ def _cmd_closed_loop(args) -> int:
 
 
 def _cmd_table1(args) -> int:
-    from cimp.bench.table1 import TASKS, main
+    from cimp.bench.table1 import TASKS, Setting, main
     from cimp.core.errors import ConfigError
     from cimp.run import check_out
 
@@ -184,7 +207,6 @@ def _cmd_table1(args) -> int:
         log=lambda s: print(s, flush=True),
         workers=args.workers,
         scheduler=args.scheduler,
-        linear_solver=args.linear_solver,
-        force_frame=args.force_frame,
+        setting=Setting(args.linear_solver, args.force_frame, args.warm_mu_init),
     )
     return 0

@@ -9,6 +9,14 @@ over repeats of the solve wall time summed over phases and ``J`` the final cost 
 same full-dynamics cost for every recipe). Reductions are taken over the goals where
 both plans succeeded and passed the independent check; discovery (final foothold on
 the step top) is counted over all goals.
+
+Every recipe solves with IPOPT and cimp's sparse LDLᵀ (``--linear-solver ldl``, the
+default here; ``mumps`` runs the recipes as configured), and the discovery recipe's
+exploring ramp carries its force in the vertical frame (``--force-frame vertical``, the
+default here; ``surface`` runs the recipe's default). With MUMPS a centroidal iteration
+costs about what a full one does (the factorization dominates both), so the hierarchical
+scheme cannot save time on the jump; with LDLᵀ the evaluations dominate, and the
+centroidal phase's are the cheaper ones (docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -17,6 +25,7 @@ import json
 import statistics
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -84,14 +93,37 @@ def _run_one(robot, task_cls, task_cfg, goal, terrain, pipeline, model_path, dat
 _WORKSPACES: dict = {}
 
 
-def recipe_override(recipe: str, linear_solver: str = "mumps", force_frame: str = "surface"):
-    """The ``--set`` of a Table I cell's recipe: its defaults, IPOPT with ``linear_solver``
-    and, for ``discovery``, the exploring ramp's ``force_frame``."""
+@dataclass(frozen=True)
+class Setting:
+    """How every recipe of the table solves: IPOPT's ``linear_solver`` and ``warm_mu_init``
+    (``None``: the recipe's own) and the ``force_frame`` of discovery's exploring ramp.
+    ``Setting()`` is the benchmark's default; :meth:`recipes_own` the recipes as
+    configured."""
+
+    linear_solver: str = "ldl"
+    force_frame: str = "vertical"
+    warm_mu_init: float | None = 1.0e-6
+
+    @classmethod
+    def recipes_own(cls) -> Setting:
+        """The recipes' defaults: MUMPS, IPOPT's ``warm_mu_init``, the ramp's own frame."""
+        return cls("mumps", "surface", None)
+
+
+def recipe_override(recipe: str, setting: Setting | None = None) -> str:
+    """The ``--set`` of a Table I cell's recipe: its defaults, changed where ``setting``
+    (default: :meth:`Setting.recipes_own`, nothing changed) differs from them."""
+    s = setting or Setting.recipes_own()
+    solver = []
+    if s.linear_solver != "mumps":
+        solver.append(f"linear_solver: {s.linear_solver}")
+    if s.warm_mu_init is not None:
+        solver.append(f"warm_mu_init: {s.warm_mu_init:.6e}")
     params = []
-    if linear_solver != "mumps":
-        params.append(f"solver: {{kind: ipopt, params: {{linear_solver: {linear_solver}}}}}")
-    if recipe == "discovery" and force_frame != "surface":
-        params.append(f"stages: [{{force_frame: {force_frame}}}]")
+    if solver:
+        params.append(f"solver: {{kind: ipopt, params: {{{', '.join(solver)}}}}}")
+    if recipe == "discovery" and s.force_frame != "surface":
+        params.append(f"stages: [{{force_frame: {s.force_frame}}}]")
     inner = f", params: {{{', '.join(params)}}}" if params else ""
     return f"recipe={{kind: {recipe}{inner}}}"
 
@@ -101,20 +133,18 @@ def cell(
     recipe: str,
     goal: float,
     repeats: int,
-    linear_solver: str = "mumps",
-    force_frame: str = "surface",
+    setting: Setting = Setting(),
 ) -> dict:
     """One cell of the table: ``task_name`` planned with ``recipe`` at ``goal``, ``repeats``
-    times (the row of the first repeat, with the median solve time), IPOPT with
-    ``linear_solver`` (and :func:`recipe_override`'s ``force_frame``). Runs in any process;
-    each process builds the NLPs of a (task, recipe) once."""
+    times (the row of the first repeat, with the median solve time), solved as ``setting``
+    says. Runs in any process; each process builds the NLPs of a (task, recipe) once."""
     from cimp.core.config import load
     from cimp.run import write_model
 
     preset = TASKS[task_name][0]
-    key = (preset, recipe, linear_solver, force_frame)
+    key = (preset, recipe, setting)
     if key not in _WORKSPACES:
-        setup = load(preset, [recipe_override(recipe, linear_solver, force_frame)])
+        setup = load(preset, [recipe_override(recipe, setting)])
         model_path = write_model(
             setup.robot, Path(tempfile.mkdtemp()) / f"{task_name}_{recipe}.urdf"
         )
@@ -145,11 +175,10 @@ def group(
     recipe: str,
     goals: list,
     repeats: int,
-    linear_solver: str = "mumps",
-    force_frame: str = "surface",
+    setting: Setting = Setting(),
 ) -> list[dict]:
     """The cells of one (task, recipe) pair at every goal, in order (see :func:`cell`)."""
-    return [cell(task_name, recipe, goal, repeats, linear_solver, force_frame) for goal in goals]
+    return [cell(task_name, recipe, goal, repeats, setting) for goal in goals]
 
 
 def run(
@@ -161,13 +190,12 @@ def run(
     log=print,
     workers: int = 1,
     scheduler: str | None = None,
-    linear_solver: str = "mumps",
-    force_frame: str = "surface",
+    setting: Setting = Setting(),
 ) -> dict:
     """Run the benchmark; return the JSON-friendly results (see the module docstring).
-    ``linear_solver`` is IPOPT's in every recipe (``mumps``, or ``ldl``:
-    :mod:`cimp.solvers.ldl`); ``force_frame`` that of the discovery recipe's exploring
-    ramp (:class:`~cimp.contacts.terrains.SmoothStepTerrain`).
+    ``setting`` is how every recipe solves (:class:`Setting`: IPOPT's linear solver and
+    ``warm_mu_init``, the discovery recipe's ramp force frame,
+    :class:`~cimp.contacts.terrains.SmoothStepTerrain`).
 
     With ``workers > 1`` (or a ``scheduler`` address) the cells run on Dask distributed, as
     :mod:`cimp.sweep.engine` runs sweeps; ``workers = 1`` runs them here, in order.
@@ -185,8 +213,9 @@ def run(
         "recipes": recipes,
         "workers": workers,
         "scheduler": scheduler,
-        "linear_solver": linear_solver,
-        "force_frame": force_frame,
+        "linear_solver": setting.linear_solver,
+        "force_frame": setting.force_frame,
+        "warm_mu_init": setting.warm_mu_init,
         "runs": {},
     }
     cells = [
@@ -209,12 +238,10 @@ def run(
     rows = {}
     if workers <= 1 and scheduler is None:
         for c in cells:
-            rows[c] = cell(*c, repeats, linear_solver, force_frame)
+            rows[c] = cell(*c, repeats, setting)
             report(c, rows[c])
     else:
-        rows = _run_on_dask(
-            cells, repeats, workers, scheduler, report, log, linear_solver, force_frame
-        )
+        rows = _run_on_dask(cells, repeats, workers, scheduler, report, log, setting)
     for c in cells:
         results["runs"].setdefault(c[0], {}).setdefault(c[1], []).append(rows[c])
     results["wall_time"] = time.perf_counter() - t_start
@@ -230,9 +257,7 @@ def longest_first(pairs) -> list:
     return sorted(pairs, key=lambda g: (g[0] == "jump", g[1] == "single"))
 
 
-def _run_on_dask(
-    cells, repeats, workers, scheduler, report, log, linear_solver="mumps", force_frame="surface"
-) -> dict:
+def _run_on_dask(cells, repeats, workers, scheduler, report, log, setting=Setting()) -> dict:
     from contextlib import ExitStack
 
     from distributed import Client, as_completed
@@ -259,8 +284,7 @@ def _run_on_dask(
             [g[1] for g in order],
             [groups[g] for g in order],
             [repeats] * len(order),
-            [linear_solver] * len(order),
-            [force_frame] * len(order),
+            [setting] * len(order),
             pure=False,
         )
         futures = dict(zip(batch, order))
@@ -301,6 +325,10 @@ def table(results: dict) -> dict:
     return out
 
 
+def _mu(value) -> str:
+    return "the recipes' own (1e-4)" if value is None else f"{value:g}"
+
+
 def _cpu_note(share) -> str:
     if not share:
         return ""
@@ -320,7 +348,8 @@ def markdown(results: dict) -> str:
         f"Machine: {m['cpu']}, {m['cores']} cores; casadi {m['casadi']}, IPOPT {m['ipopt']}, "
         f"pinocchio {m['pinocchio']}; IPOPT's linear solver "
         f"{results.get('linear_solver', 'mumps')}; discovery's ramp force frame "
-        f"{results.get('force_frame', 'surface')}; "
+        f"{results.get('force_frame', 'surface')}; IPOPT's warm_mu_init "
+        f"{_mu(results.get('warm_mu_init'))}; "
         f"{results['repeats']} repeats (times are medians of repeats); "
         f"total wall time {results['wall_time']:.0f} s{_cpu_note(results.get('cpu_share'))}.",
         "",
