@@ -16,8 +16,10 @@ cimp's cold solve, as the overhead reference, and so is cimp's own NLP handed st
 to ``casadi.nlpsol`` with the same options (what cimp's solver and planner layers add).
 A motion library (N = 50, goals 0.80-0.90 every 0.01 m) is built and every entry's goal
 is replanned leave-one-out (from the nearest other entry, 0.01 m away), each plan
-checked and its apex compared with the cold plan's, once with MUMPS and once with cimp's
-LDLᵀ. The wall time of ``cimp plan hyl-jump`` (and of the same with ``linear_solver:
+checked and its apex compared with the entry's plan (the library's refined plan of that
+goal, :mod:`cimp.library`) and with the goal's cold plan: with MUMPS, with cimp's LDLᵀ,
+with LDLᵀ and compiled functions, and with the latter and ``warm_dual_mu_init`` 1e-8.
+The wall time of ``cimp plan hyl-jump`` (and of the same with ``linear_solver:
 ldl``) is measured in a subprocess on warm caches (``CIMP_COMPILE=1``, and Python bytecode
 written).
 Results: ``speed.json`` (every time, machine and versions), ``speed.md`` and
@@ -60,6 +62,13 @@ LIBRARIES = {
     "library": ("MUMPS", []),
     "library_ldl": ("cimp's LDL", [LDL_SET]),
     "library_ldl_compiled": ("cimp's LDL, compiled functions", VARIANTS["ipopt-ldl-compiled"][1]),
+    "library_ldl_compiled_mu8": (
+        "cimp's LDL, compiled functions, warm_dual_mu_init 1e-8",
+        [
+            *VARIANTS["ipopt-ldl-compiled"][1],
+            "recipe.params.solver.params.warm_dual_mu_init=1.0e-8",
+        ],
+    ),
 }
 
 
@@ -228,8 +237,12 @@ def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None, overrides=
                         "distance": s.get("warm_distance"),
                         **_solve_row(s),
                         "check": report.passed,
+                        "cost": plan.metrics["cost"],
                         "apex": plan.metrics["apex_trunk_height"],
-                        "cold_apex": entry["metrics"]["apex_trunk_height"],
+                        "entry_cost": entry["metrics"]["cost"],
+                        "entry_apex": entry["metrics"]["apex_trunk_height"],
+                        "entry_source": entry["source"],
+                        "cold_apex": entry["cold_metrics"]["apex_trunk_height"],
                     }
                 )
     out = {
@@ -237,6 +250,7 @@ def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None, overrides=
         "overrides": list(overrides),
         "goals": goals,
         "entries": len(lib.entries),
+        "refined": sum(e["source"] != "cold" for e in lib.entries),
         "skipped": len(lib.meta["skipped"]),
         "build_time": build_time,
         "replans": rows,
@@ -305,7 +319,10 @@ def summarize(results) -> dict:
                 **_stats([x["solve_time"] for x in reps]),
                 "iterations": _stats([x["iterations"] for x in reps])["median"],
                 "check_passed": f"{sum(x['check'] for x in reps)}/{len(reps)}",
-                "max_apex_difference": max(abs(x["apex"] - x["cold_apex"]) for x in reps),
+                "max_apex_difference": max(abs(x["apex"] - x["entry_apex"]) for x in reps),
+                "apex_within_1cm": f"{sum(abs(x['apex'] - x['entry_apex']) <= 0.01 for x in reps)}"
+                f"/{len(reps)}",
+                "max_apex_difference_cold": max(abs(x["apex"] - x["cold_apex"]) for x in reps),
                 "distance": _stats([x["distance"] for x in reps])["median"],
             }
     for key in ("wall", "wall_ldl"):
@@ -359,8 +376,12 @@ def markdown(results) -> str:
                 "goal replanned from the nearest other entry): "
                 f"median {_fmt(lib['median'], 1e3)} ms, p90 {_fmt(lib['p90'], 1e3)} ms, "
                 f"{_fmt(lib['iterations'], 1, 0)} iterations (median), check passed "
-                f"{lib['check_passed']}, largest apex difference to the cold plan "
-                f"{_fmt(lib['max_apex_difference'], 100, 2)} cm.",
+                f"{lib['check_passed']}, apex within 1 cm of the entry's plan "
+                f"{lib['apex_within_1cm']} (largest difference "
+                f"{_fmt(lib['max_apex_difference'], 100, 2)} cm; to the goal's cold plan "
+                f"{_fmt(lib['max_apex_difference_cold'], 100, 2)} cm; "
+                f"{results[key]['refined']} of {results[key]['entries']} entries refined "
+                "to a lower cost than their cold plan).",
             ]
     for key, what in (("wall", ""), ("wall_ldl", f" --set '{LDL_SET}'")):
         if key in s:
