@@ -163,6 +163,38 @@ def test_the_factorization_solves_kkt_systems_and_counts_their_inertia(fresh, tr
         np.testing.assert_allclose(x, np.linalg.solve(K, b), atol=1e-8)
 
 
+def _orderings(ma27):
+    computed, reused = ctypes.c_longlong(0), ctypes.c_longlong(0)
+    ma27.lib.cimp_ldl_orderings(ctypes.byref(computed), ctypes.byref(reused))
+    return computed.value, reused.value
+
+
+def test_an_analysis_of_a_known_pattern_reuses_its_ordering(fresh):
+    """IPOPT analyses afresh at every solve: the ordering of a pattern (and its nonzero
+    diagonal) seen before is reused, with the same solution; another pattern, or the same
+    pattern with another zero diagonal, is ordered anew."""
+    ma27 = MA27(ldl.library())
+    rng = np.random.default_rng(5)
+    K, _ = _kkt(rng)
+    b = rng.standard_normal(K.shape[0])
+    c0, r0 = _orderings(ma27)
+    x1 = ma27.solve(ma27.factor(K)[1], b)
+    x2 = ma27.solve(ma27.factor(K)[1], b)
+    assert _orderings(ma27) == (c0 + 1, r0 + 1)
+    np.testing.assert_array_equal(x1, x2)  # the same ordering: the same arithmetic
+    x3 = ma27.solve(ma27.factor(1.5 * K)[1], 1.5 * b)  # the same pattern, other values
+    assert _orderings(ma27) == (c0 + 1, r0 + 2)
+    np.testing.assert_allclose(x3, x1, rtol=1e-10, atol=1e-12)
+    K2, _ = _kkt(np.random.default_rng(6))
+    ma27.factor(K2)
+    assert _orderings(ma27) == (c0 + 2, r0 + 2)
+    K3 = K.copy()
+    i = int(np.flatnonzero(np.diag(K) != 0)[0])
+    K3[i, i] = 0.0  # a structural diagonal entry, now zero: another eligibility
+    ma27.factor(K3)
+    assert _orderings(ma27) == (c0 + 3, r0 + 2)
+
+
 def test_a_singular_matrix_is_reported_as_such(fresh):
     """IFLAG = 3 and the rank: IPOPT then regularizes the matrix, as with MUMPS."""
     ma27 = MA27(ldl.library())

@@ -6,7 +6,10 @@
  * (a constraint row of a KKT matrix with no regularization) is eligible only once one of
  * its neighbours has been eliminated, which puts a nonzero on its diagonal. This keeps a
  * factorization without pivoting away from structurally zero pivots. The ordering needs
- * the diagonal's values, so it is computed at the first factorization and then kept.
+ * the diagonal's values, so it is computed at the first factorization and then kept. IPOPT
+ * analyses afresh at every solve, so the orderings of the newest ORDERINGS (pattern, zero
+ * diagonal) pairs are kept too: a replan of the same NLP reuses its ordering, which is the
+ * same one it would compute.
  *
  * Factorization: up-looking LDL^T without pivoting. A pivot not larger than `tol` times the
  * largest entry of its row of the matrix is counted as a zero pivot and the matrix reported
@@ -213,12 +216,100 @@ static int order(Handle *h, const double *A) {
   return 0;
 }
 
+/* orderings of recent analyses, by (pattern, nonzero diagonal): see the header */
+#define ORDERINGS 8
+
+typedef struct {
+  long long stamp;
+  int n, nz;
+  int *irn, *icn, *perm;
+  char *diag;
+} Ordering;
+
+static Ordering orderings[ORDERINGS];
+static long long ordering_clock = 0, orderings_computed = 0, orderings_reused = 0;
+
+static void forget_ordering(Ordering *o) {
+  free(o->irn); free(o->icn); free(o->perm); free(o->diag);
+  memset(o, 0, sizeof(*o));
+}
+
+static int same_ordering(const Ordering *o, const Handle *h, const char *diag) {
+  return o->perm && o->n == h->n && o->nz == h->nz &&
+         !memcmp(o->irn, h->irn, (size_t)h->nz * sizeof(int)) &&
+         !memcmp(o->icn, h->icn, (size_t)h->nz * sizeof(int)) &&
+         !memcmp(o->diag, diag, (size_t)h->n);
+}
+
+static int cached_order(Handle *h, const double *A) {
+  const int n = h->n;
+  char *diag = calloc((size_t)n, 1);
+  if (!diag) return -1;
+  for (int e = 0; e < h->nz; ++e) {
+    int i = h->irn[e], j = h->icn[e];
+    if (i == j && i >= 0 && i < n && A[e] != 0.0) diag[i] = 1;
+  }
+  int hit = 0;
+  pthread_mutex_lock(&lock);
+  for (int s = 0; s < ORDERINGS && !hit; ++s)
+    if (same_ordering(&orderings[s], h, diag)) {
+      memcpy(h->perm, orderings[s].perm, (size_t)n * sizeof(int));
+      orderings[s].stamp = ++ordering_clock;
+      orderings_reused++;
+      hit = 1;
+    }
+  pthread_mutex_unlock(&lock);
+  if (hit) {
+    free(diag);
+    for (int k = 0; k < n; ++k) h->iperm[h->perm[k]] = k;
+    return 0;
+  }
+  if (order(h, A)) {
+    free(diag);
+    return -1;
+  }
+  Ordering o = {0};
+  o.n = n;
+  o.nz = h->nz;
+  o.diag = diag;
+  o.irn = malloc((size_t)(h->nz > 0 ? h->nz : 1) * sizeof(int));
+  o.icn = malloc((size_t)(h->nz > 0 ? h->nz : 1) * sizeof(int));
+  o.perm = malloc((size_t)n * sizeof(int));
+  if (!o.irn || !o.icn || !o.perm) { /* not kept: the next analysis orders again */
+    forget_ordering(&o);
+    return 0;
+  }
+  memcpy(o.irn, h->irn, (size_t)h->nz * sizeof(int));
+  memcpy(o.icn, h->icn, (size_t)h->nz * sizeof(int));
+  memcpy(o.perm, h->perm, (size_t)n * sizeof(int));
+  pthread_mutex_lock(&lock);
+  orderings_computed++;
+  int slot = 0;
+  for (int s = 0; s < ORDERINGS; ++s) { /* a free slot, else the least recently used */
+    if (!orderings[s].perm) { slot = s; break; }
+    if (orderings[s].stamp < orderings[slot].stamp) slot = s;
+  }
+  forget_ordering(&orderings[slot]);
+  o.stamp = ++ordering_clock;
+  orderings[slot] = o;
+  pthread_mutex_unlock(&lock);
+  return 0;
+}
+
+/* how many orderings were computed and how many reused, since the library was loaded */
+void cimp_ldl_orderings(long long *computed, long long *reused) {
+  pthread_mutex_lock(&lock);
+  *computed = orderings_computed;
+  *reused = orderings_reused;
+  pthread_mutex_unlock(&lock);
+}
+
 /* the permuted upper-triangular pattern, the entry map and the symbolic factorization */
 static int analyse(Handle *h, const double *A) {
   const int n = h->n;
   h->perm = malloc((size_t)n * sizeof(int));
   h->iperm = malloc((size_t)n * sizeof(int));
-  if (!h->perm || !h->iperm || order(h, A)) return -1;
+  if (!h->perm || !h->iperm || cached_order(h, A)) return -1;
   int *cnt = calloc((size_t)n + 1, sizeof(int));
   if (!cnt) return -1;
   for (int e = 0; e < h->nz; ++e) {

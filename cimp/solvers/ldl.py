@@ -8,7 +8,8 @@ the interface; no HSL code), so IPOPT loads it through its ``hsllib`` option wit
 ``linear_solver ma27``:
 
 * ordering: minimum degree, a zero-diagonal node (a constraint row) eligible only once a
-  neighbour is eliminated; computed at the first factorization of each solve;
+  neighbour is eliminated; computed at the first factorization of a solve, and reused by
+  later solves of the same pattern with the same zero diagonal (the newest 8 are kept);
 * factorization without pivoting; a pivot below 1e-6 x IPOPT's pivot tolerance times the
   largest entry of its row counts as zero and the matrix is reported singular, so IPOPT
   regularizes it (as it does for MUMPS); the inertia is the sign count of D.
