@@ -504,6 +504,26 @@ def endings_figures() -> dict[str, str]:
     }
 
 
+def speed_figures() -> dict[str, str]:
+    """The last ``cimp bench speed`` run (``speed/speed.json``): cold solves at N = 50, the
+    reference, and the fastest library replans."""
+    d = _read("speed/speed.json")
+    s = d["summary"]
+    rows = {(r["variant"], r["N"]): r for r in s["rows"]}
+    ms = lambda v: f"{1e3 * v:.1f} ms"
+    best = s["library_ldl_compiled_mu8_tol5"]
+    return {
+        "sp_cold50": ms(rows[("ipopt-ldl-compiled", 50)]["cold"]["median"]),
+        "sp_cold50_mumps": ms(rows[("ipopt", 50)]["cold"]["median"]),
+        "sp_ref50": ms(rows[("ipopt", 50)]["reference_cold"]["median"]),
+        "sp_nlpsol50": ms(rows[("ipopt", 50)]["nlpsol_cold"]["median"]),
+        "sp_lib_best": f"{ms(best['median'])} / {ms(best['p90'])}",
+        "sp_lib_within": best["apex_within_1cm"],
+        "sp_lib_maxdiff": f"{100 * best['max_apex_difference']:.2f} cm",
+        "sp_lib_maxdiff_cold": f"{100 * best['max_apex_difference_cold']:.2f} cm",
+    }
+
+
 def ldl_figures() -> dict[str, str]:
     """MUMPS against cimp's LDLᵀ (``ldl_jump.json``) and Table I with LDLᵀ and, on the same
     machine, with MUMPS again (``table1-ldl/``, ``table1-mumps-rerun/``)."""
@@ -613,6 +633,7 @@ myst_substitutions = {
     **mapped_figures(),
     **knots_figures(),
     **library_tol_figures(),
+    **speed_figures(),
     **sim_hyq_figures(),
     **closed_loop_figures(),
     **replan_warm_figures(),
