@@ -69,6 +69,14 @@ LIBRARIES = {
             "recipe.params.solver.params.warm_dual_mu_init=1.0e-8",
         ],
     ),
+    "library_ldl_compiled_mu8_tol5": (
+        "cimp's LDL, compiled functions, warm_dual_mu_init 1e-8, tol 1e-5 (the closed loop's)",
+        [
+            *VARIANTS["ipopt-ldl-compiled"][1],
+            "recipe.params.solver.params.warm_dual_mu_init=1.0e-8",
+            "recipe.params.solver.params.tol=1.0e-5",
+        ],
+    ),
 }
 
 
