@@ -100,8 +100,13 @@ class Replan:
 #: 1e-8: a replan is superseded one period later, and the last digits of optimality cost
 #: most of its iterations (8 -> 2-3 median on the flat scenarios, 22 -> 8 on a step;
 #: docs/mpc.md). Feasibility is not loosened: ``constr_viol_tol`` stays at the offline
-#: 1e-9, and every applied replan is re-checked independently.
-REPLAN_SOLVER = {"kind": "ipopt", "params": {"max_iter": 100, "tol": 1.0e-5}}
+#: 1e-9, and every applied replan is re-checked independently. The linear solver is cimp's
+#: LDL^T (:mod:`cimp.solvers.ldl`; MUMPS, with one warning, where no C compiler is): on
+#: the step scenarios it halves the replans' median latency against MUMPS.
+REPLAN_SOLVER = {
+    "kind": "ipopt",
+    "params": {"max_iter": 100, "tol": 1.0e-5, "linear_solver": "ldl"},
+}
 
 
 def _with(data: dict, N: int, *, terrain: dict | None = None, solver=None) -> dict:
