@@ -238,3 +238,38 @@ def test_solver_builds_in_two_threads_never_overlap():
     for t in threads:
         t.join()
     assert not overlaps and all("k" in d.instances for d in datas)
+
+
+def test_warm_starts_begin_at_no_less_than_ipopts_barrier_floor():
+    """IPOPT's monotone strategy never lets the barrier fall below min(tol, compl_inf_tol)
+    / (barrier_tol_factor + 1): a warm mu_init below it is raised there after a few
+    iterations, which moves the iterate off its start. So warm starts begin there."""
+    from cimp.core.solver import WarmStart
+    from cimp.solvers.ipopt import Ipopt, barrier_floor
+
+    loose = Ipopt(tol=1e-5, warm_dual_mu_init=1e-8)
+    assert loose.ipopt_options(WarmStart.PRIMAL_DUAL)["mu_init"] == pytest.approx(1e-5 / 11)
+    assert "mu_init" not in loose.ipopt_options(WarmStart.COLD)
+    assert Ipopt(warm_dual_mu_init=1e-8).ipopt_options(WarmStart.PRIMAL_DUAL)["mu_init"] == 1e-8
+    own = Ipopt(tol=1e-5, options={"mu_init": 1e-9})  # an explicit option is kept
+    assert own.ipopt_options(WarmStart.PRIMAL_DUAL)["mu_init"] == 1e-9
+    assert barrier_floor({"tol": 1e-5, "barrier_tol_factor": 4}) == pytest.approx(2e-6)
+    assert barrier_floor({"tol": 1e-3}) == pytest.approx(1e-4 / 11)  # compl_inf_tol 1e-4
+    assert barrier_floor({"tol": 1e-5, "mu_strategy": "adaptive"}) == 0.0
+
+
+def test_a_loose_replan_from_its_own_optimum_stops_at_once():
+    """At tol 1e-5 and warm_dual_mu_init 1e-8 (raised to the floor), a replan from the
+    plan's own primal-dual solution converges in an iteration or two (8 when IPOPT had to
+    raise the barrier itself)."""
+    sets = [
+        "task.params.N=20",
+        "recipe.params.solver.params.tol=1.0e-5",
+        "recipe.params.solver.params.warm_dual_mu_init=1.0e-8",
+    ]
+    from cimp.planner import Planner
+
+    planner = Planner("hyl-jump", overrides=sets)
+    planner.plan(goal_height=0.85)
+    plan = planner.replan(goal_height=0.85)
+    assert plan.solver[-1]["status"] == "success" and plan.solver[-1]["iterations"] <= 2

@@ -70,7 +70,8 @@ LIBRARIES = {
         ],
     ),
     "library_ldl_compiled_mu8_tol5": (
-        "cimp's LDL, compiled functions, warm_dual_mu_init 1e-8, tol 1e-5 (the closed loop's)",
+        "cimp's LDL, compiled functions, tol 1e-5 (the closed loop's), warm_dual_mu_init 1e-8 "
+        "(started at IPOPT's barrier floor for that tol, 9.1e-7)",
         [
             *VARIANTS["ipopt-ldl-compiled"][1],
             "recipe.params.solver.params.warm_dual_mu_init=1.0e-8",
