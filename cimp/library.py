@@ -259,16 +259,7 @@ def _solution(planner, params, plan):
     from cimp.planner import Solution
 
     q0, v0 = planner.task_for(params).start_state(planner.robot)
-    it = plan.iterate
-    return Solution(
-        dict(params),
-        q0,
-        v0,
-        np.array(it["x"]),
-        np.array(it["lam_x"]),
-        np.array(it["lam_g"]),
-        it["signature"],
-    )
+    return Solution.of(params, q0, v0, plan.iterate)
 
 
 def _refine_sweep(planner, found, order, log) -> int:

@@ -67,6 +67,20 @@ class Solution:
         """The point of this solution in (task parameter, initial state) space."""
         return point(names, self.task_params, self.q0, self.v0)
 
+    @classmethod
+    def of(cls, task_params: dict, q0, v0, iterate: dict) -> Solution:
+        """The solution a plan's ``iterate`` (``x``, ``lam_x``, ``lam_g``, ``signature``)
+        is, for ``task_params`` and the start ``(q0, v0)``."""
+        return cls(
+            dict(task_params),
+            q0,
+            v0,
+            np.array(iterate["x"]),
+            np.array(iterate["lam_x"]),
+            np.array(iterate["lam_g"]),
+            iterate["signature"],
+        )
+
 
 def point(names: list[str], task_params: dict, q0, v0) -> np.ndarray:
     """``(task parameters in the order of names, q0, VELOCITY_WEIGHT v0)`` as one vector."""
@@ -261,17 +275,7 @@ class Planner:
         it = plan.iterate
         if it is not None and all(s["status"] in ("success", "acceptable") for s in stats):
             q0, v0 = task.start_state(self.robot)
-            self._recent.append(
-                Solution(
-                    dict(task.parameters()),
-                    q0,
-                    v0,
-                    np.array(it["x"]),
-                    np.array(it["lam_x"]),
-                    np.array(it["lam_g"]),
-                    it["signature"],
-                )
-            )
+            self._recent.append(Solution.of(task.parameters(), q0, v0, it))
             del self._recent[: -self.memory]
         return plan
 
