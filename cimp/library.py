@@ -4,8 +4,8 @@
 plans every grid point cold (a :class:`~cimp.planner.Planner` built once), checks each
 plan independently and stores the checked ones, after refining them: a cold solve can end
 in a local optimum of higher cost than its neighbours' (on the HyL jump the trunk apex of
-the cold plans jumps by 1.5 cm between neighbouring goals), and a warm replan from such a
-neighbour then lands elsewhere. Each refinement sweep (``--refine``, default 2, in
+the cold plans jumps by up to 2 cm between neighbouring goals), and a warm replan from
+such a neighbour then lands elsewhere. Each refinement sweep (``--refine``, default 2, in
 alternating order) re-solves every entry warm (primal-dual) from each of its nearest other
 entries and keeps the result when it passes the check at a lower cost, so neighbouring
 entries lie on one family of optima. Each entry records its ``source`` (``cold`` or the
