@@ -364,7 +364,15 @@ def _cmd_info(args) -> int:
     print(f"{args.lib}: {FORMAT} v{m['version']}, {len(m['entries'])} entries")
     print(f"  parameters: {', '.join(m['parameter_names'])}; NLP {m['nlp']['nx']} variables")
     for e in m["entries"]:
-        print(f"  {e['id']} {e['task_params']} {e['status']} {e['iterations']} it")
+        cost = e.get("metrics", {}).get("cost")
+        cold = e.get("cold_metrics", {}).get("cost")
+        line = f"  {e['id']} {e['task_params']} {e['status']} {e['iterations']} it"
+        if cost is not None:
+            line += f", cost {cost:.6g}"
+        if e.get("source", "cold") != "cold":
+            was = f"; cold plan {cold:.6g}" if cold is not None else ""
+            line += f" ({e['source']}{was})"
+        print(line)
     return 0
 
 

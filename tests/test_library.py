@@ -191,3 +191,16 @@ def test_a_negative_refine_is_refused_before_anything_is_solved(tmp_path, capsys
     argv = ["library", "build", "hyl-jump", "--grid", "task.params.goal_height=0.84"]
     assert main([*argv, "--out", str(out), "--refine", "-1"]) == 2
     assert "--refine" in capsys.readouterr().err and not out.exists()
+
+
+def test_library_info_names_each_entrys_cost_and_source(lib, capsys):
+    from cimp.cli import main
+
+    built, out = lib
+    assert main(["library", "info", str(out)]) == 0
+    text = capsys.readouterr().out
+    for e in built.entries:
+        assert f"{e['id']} {e['task_params']}" in text
+        assert f"cost {e['metrics']['cost']:.6g}" in text
+        if e["source"] != "cold":
+            assert e["source"] in text
