@@ -255,38 +255,26 @@ def _numbers(metrics: dict) -> dict:
     return {k: v for k, v in metrics.items() if isinstance(v, (int, float, str))}
 
 
-def _solution(planner, params, plan):
-    from cimp.planner import Solution
-
-    q0, v0 = planner.task_for(params).start_state(planner.robot)
-    return Solution.of(params, q0, v0, plan.iterate)
-
-
 def _refine_sweep(planner, found, order, log) -> int:
     """One sweep of the refinement: each entry is re-solved warm (primal-dual) from each of
     its nearest other entries; a checked plan of lower cost replaces it. Returns how many
     entries improved."""
     from cimp.core.errors import SolveFailed
-    from cimp.planner import point
+    from cimp.planner import Solution, point
 
-    names = planner.parameter_names
-
-    def where(item):
-        q0, v0 = planner.task_for(item["params"]).start_state(planner.robot)
-        return point(names, item["params"], q0, v0)
-
-    points = [where(item) for item in found]
+    starts = [planner.task_for(item["params"]).start_state(planner.robot) for item in found]
+    points = [point(planner.parameter_names, item["params"], *s) for item, s in zip(found, starts)]
     improved = 0
     for i in order:
         d = [
             np.inf if j == i else float(np.linalg.norm(p - points[i])) for j, p in enumerate(points)
         ]
-        if not np.isfinite(min(d, default=np.inf)):
+        closest = min(d)
+        if not np.isfinite(closest):  # the only entry
             continue
-        nearest = [j for j, dj in enumerate(d) if dj <= min(d) * (1 + 1e-9)]
-        for j in nearest:
+        for j in [j for j, dj in enumerate(d) if dj <= closest * (1 + 1e-9)]:
             planner.forget()
-            planner.remember(_solution(planner, found[j]["params"], found[j]["plan"]))
+            planner.remember(Solution.of(found[j]["params"], *starts[j], found[j]["plan"].iterate))
             try:
                 plan = planner.replan(**found[i]["params"])
             except SolveFailed:
