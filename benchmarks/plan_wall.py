@@ -5,7 +5,7 @@ Runs the whole command in a fresh process per run, the variants interleaved run 
 
 * ``worker``: ``cimp plan hyl-jump --out DIR`` as shipped: a second process imports
   matplotlib while this one builds and solves, then draws ``plot.png``
-  (:class:`cimp.analysis.plotting.PlotWorker`);
+  (:class:`cimp.analysis.plot_worker.PlotWorker`);
 * ``in-process``: the same command with the worker switched off, so the plot is drawn
   after the solve in the same process (what a plain call of ``cimp.run.plan`` does);
 * ``no-plot``: ``--no-plot``, the floor the plot adds to;
@@ -34,7 +34,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 IN_PROCESS = (
-    "import sys, cimp.analysis.plotting as p; p.prefetch = lambda *a: None; "
+    "import sys, cimp.analysis.plot_worker as p; p.prefetch = lambda *a: None; "
     "from cimp.cli import main; sys.exit(main(sys.argv[1:]))"
 )
 

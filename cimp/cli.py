@@ -142,14 +142,26 @@ def _cmd_presets(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from cimp.core.config import apply_overrides, load_raw, parse, with_recipe
-    from cimp.core.solver import allow_unsafe_solver_options
-    from cimp.run import plan  # checks and locks --out before the solve
-
     if args.library:
         from cimp.library import plan_command
 
         return plan_command(args)
+    from cimp.analysis import plot_worker as plotting
+
+    if args.out and not args.no_plot:
+        # a process that imports matplotlib while this one reads the config and solves
+        plotting.prefetch()
+    try:
+        return _plan(args, plotting)
+    finally:
+        plotting.discard_worker()
+
+
+def _plan(args, plotting) -> int:
+    from cimp.core.config import apply_overrides, load_raw, parse, with_recipe
+    from cimp.core.solver import allow_unsafe_solver_options
+    from cimp.run import plan  # checks and locks --out before the solve
+
     data = load_raw(args.config)
     if args.recipe:
         data, note = with_recipe(data, args.recipe)
@@ -164,15 +176,9 @@ def _cmd_plan(args) -> int:
     with allow_unsafe_solver_options(args.allow_unsafe_solver_options):
         setup = parse(apply_overrides(data, list(args.set or [])), source=str(args.config))
     log = None if args.quiet else (lambda s: print(s, flush=True))
-    from cimp.analysis import plotting
-
-    if args.out and not args.no_plot:
-        # a process that imports matplotlib (and the plan's modules) while this one solves
-        plotting.prefetch([type(c).__module__ for c in (setup.robot, setup.task, setup.terrain)])
-    try:
-        outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
-    finally:
-        plotting.discard_worker()
+    # the modules the plan's pickle needs, imported by the plot worker while this one solves
+    plotting.preload([type(c).__module__ for c in (setup.robot, setup.task, setup.terrain)])
+    outcome = plan(setup, args.out, log=log, plot=not args.no_plot)
     s = outcome.summary
     cost = f"{s['cost']:.6g}" if s["cost"] is not None else "none"
     print(
@@ -220,8 +226,13 @@ def _cmd_check(args) -> int:
     return 0 if report.passed else 1
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every ``cimp`` subcommand."""
+#: the subcommands :func:`build_parser` defines itself (the others: :data:`EXTRA_COMMANDS`)
+CORE_COMMANDS = ("robot", "plugins", "schema", "presets", "plan", "check")
+
+
+def build_parser(extras: bool = True) -> argparse.ArgumentParser:
+    """The argument parser of every ``cimp`` subcommand (with ``extras`` False, of the
+    :data:`CORE_COMMANDS` only: the :data:`EXTRA_COMMANDS` modules stay unimported)."""
     p = argparse.ArgumentParser(
         prog="cimp",
         description="Contact-implicit trajectory optimization for legged robots.",
@@ -286,9 +297,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     c.set_defaults(fn=_cmd_check)
 
-    for module in EXTRA_COMMANDS:
+    for module in EXTRA_COMMANDS if extras else ():
         importlib.import_module(module).add_parsers(sub)
     return p
+
+
+def _command(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv``: its first word that is not an option."""
+    return next((a for a in argv if not a.startswith("-")), None)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -300,7 +316,11 @@ def main(argv: list[str] | None = None) -> int:
     one line; anything else is a bug: 4, with a request to report it. ``--debug`` prints
     the traceback in every case.
     """
-    args = build_parser().parse_args(argv)  # usage errors: argparse exits with 2
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # a core command parses without importing the extra commands' modules (numpy among
+    # them), so that `cimp plan` starts its plot worker sooner
+    extras = _command(argv) not in CORE_COMMANDS
+    args = build_parser(extras).parse_args(argv)  # usage errors: argparse exits with 2
     debug = getattr(args, "debug", False)
     try:
         return args.fn(args)

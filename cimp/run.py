@@ -160,7 +160,7 @@ def _plan(s: PlanSetup, folder, *, log, plot, check, data) -> RunResult:
     final.contact_sequence = contact_sequence(final, force_tol=0.01 * robot.weight)
     job = None
     if folder is not None and plot:
-        from cimp.analysis.plotting import plot_async
+        from cimp.analysis.plot_worker import plot_async
 
         # drawn by `cimp plan`'s plot worker while the check runs (else when waited for)
         job = plot_async(final, folder.tmp / "plot.png", task=task, robot=robot)

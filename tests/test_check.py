@@ -496,6 +496,65 @@ def test_plot_worker_failure_draws_the_plot_here(model, hyl, tmp_path, capsys, h
         assert "no_such_module" in err
 
 
+def test_plot_worker_imports_the_modules_it_is_sent_later(model, hyl, tmp_path, capsys):
+    """`cimp plan` starts its worker before it reads the config and sends the modules of
+    the robot, task and terrain once it has: the worker imports them before the plan
+    (here a module that does not exist: the worker fails, the plot is drawn here)."""
+    from cimp.analysis import plotting
+    from cimp.tasks.jump import JumpTask
+
+    worker = plotting.prefetch()
+    plotting.preload(["cimp.robots.hyl", "cimp.tasks.jump"])
+    job = plotting.plot_async(jump_plan(model), tmp_path / "w.png", task=JumpTask(), robot=hyl)
+    assert job.wait() == tmp_path / "w.png" and job.by_worker
+    assert worker.proc.returncode == 0
+    plotting.prefetch()
+    plotting.preload(["cimp.no_such_module"])
+    job = plotting.plot_async(jump_plan(model), tmp_path / "p.png")
+    assert job.wait().is_file() and not job.by_worker
+    assert "no_such_module" in capsys.readouterr().err
+
+
+def test_plot_worker_module_is_light():
+    """The worker starts before numpy is imported: its module imports neither numpy nor
+    matplotlib, and `cimp plan`'s argument parsing imports no other subcommand's module."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from cimp.analysis import plot_worker; from cimp.cli import build_parser;"
+        "a = build_parser(extras=False).parse_args(['plan', 'hyl-jump', '--out', 'x']);"
+        "print(sorted(m for m in ('numpy', 'matplotlib', 'cimp.library', 'cimp.bench.commands')"
+        " if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_cimp_plan_with_a_bad_config_leaves_no_plot_worker(tmp_path):
+    """The worker starts before the config is read: a config refused (exit 2) stops it."""
+    from cimp.analysis import plot_worker
+    from cimp.cli import main
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robot: {kind: no_such_robot}\n")
+    started = []
+    real = plot_worker.PlotWorker
+
+    class Spy(real):
+        def __init__(self, *a, **k):
+            super().__init__(*a, **k)
+            started.append(self)
+
+    plot_worker.PlotWorker = Spy
+    try:
+        assert main(["plan", str(bad), "--out", str(tmp_path / "out")]) == 2
+    finally:
+        plot_worker.PlotWorker = real
+    assert len(started) == 1 and started[0].proc.returncode == 0
+    assert plot_worker._WORKER is None and not (tmp_path / "out").exists()
+
+
 def test_plot_worker_that_cannot_start(model, tmp_path, monkeypatch, capsys):
     """No process can start (here: no Python at sys.executable): one line on stderr, and
     the plot is drawn in this process."""

@@ -2,174 +2,21 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from cimp.analysis.plot_worker import (  # noqa: F401 - the plot worker, re-exported here
+    PlotJob,
+    PlotWorker,
+    discard_worker,
+    plot_async,
+    prefetch,
+    preload,
+)
 from cimp.analysis.sequence import contact_sequence
 from cimp.core.geometry import terrain_distance, terrain_height
 from cimp.core.plan import Plan
-
-
-def _import_matplotlib() -> None:
-    from matplotlib.backends import backend_agg  # noqa: F401
-    from matplotlib.figure import Figure  # noqa: F401
-
-
-class PlotWorker:
-    """A second Python process that draws one plan's ``plot.png`` for ``cimp plan``.
-
-    Started before the build (:func:`prefetch`), it imports matplotlib on the other core
-    while this process transcribes and solves; :meth:`submit` then hands it the plan and
-    it draws while this process checks the plan and writes the other files. A thread
-    cannot do this: casadi releases Python's lock on every call, so an import running in
-    a thread of the same process slows the transcription down several times over.
-
-    The request (plan, task, robot, path) travels as a pickle over the worker's stdin,
-    from this process only; the worker exits at the end of its input, so a parent that
-    dies leaves no process behind. Anything that goes wrong in the worker (it could not
-    start, it died, it raised) is reported by :meth:`PlotJob.wait`, which then draws the
-    plot in this process instead: a plot is never lost to the worker.
-    """
-
-    def __init__(self, modules=()):
-        import subprocess
-
-        from cimp.core.processes import python_command
-
-        self.proc = subprocess.Popen(
-            python_command("cimp.analysis.plotting", "_worker_main", *modules),
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-        )
-        self.used = False
-
-    def submit(self, plan: Plan, path, *, task=None, robot=None) -> PlotJob:
-        """Send the plan to the worker (once per worker); returns the job to wait for."""
-        import pickle
-
-        if self.used:  # drawn in this process
-            return PlotJob(plan, path, task=task, robot=robot)
-        job = PlotJob(plan, path, task=task, robot=robot, worker=self)
-        self.used = True
-        try:
-            pickle.dump((plan, str(path), task, robot), self.proc.stdin)
-            self._close_input()
-        except (OSError, pickle.PicklingError, TypeError, AttributeError) as exc:
-            job.error = f"could not hand the plan to the plot worker: {exc}"
-            self._close_input()
-            if self.proc.poll() is None:
-                self.proc.kill()
-        return job
-
-    def _close_input(self) -> None:
-        # the end of the worker's input; dropped from the Popen so communicate() skips it
-        stdin, self.proc.stdin = self.proc.stdin, None
-        if stdin is not None:
-            try:
-                stdin.close()
-            except OSError:
-                pass
-
-    def close(self) -> None:
-        """Stop the worker if it is still running (it exits at the end of its input)."""
-        self._close_input()
-        try:
-            self.proc.wait(timeout=10)
-        except Exception:  # noqa: BLE001 - a stuck worker is killed
-            self.proc.kill()
-            self.proc.wait()
-        for stream in (self.proc.stdout, self.proc.stderr):
-            if stream is not None:
-                stream.close()
-
-
-class PlotJob:
-    """One plot being drawn by a :class:`PlotWorker` (or, failing that, to be drawn here)."""
-
-    def __init__(self, plan, path, *, task=None, robot=None, worker=None):
-        self.plan, self.path, self.task, self.robot = plan, Path(path), task, robot
-        self.worker = worker
-        self.error: str | None = None if worker is not None else "no plot worker"
-        #: whether the worker drew the plot (False: it was drawn in this process)
-        self.by_worker = False
-
-    def wait(self, timeout: float = 300.0) -> Path:
-        """The plot's path once it is written: the worker's, else drawn in this process
-        (with one line on stderr saying why the worker did not)."""
-        import subprocess
-        import sys
-
-        w = self.worker
-        if w is not None and w.used:
-            try:
-                _, err = w.proc.communicate(timeout=None if self.error else timeout)
-            except subprocess.TimeoutExpired:
-                w.proc.kill()
-                _, err = w.proc.communicate()
-                self.error = f"the plot worker took more than {timeout:g} s"
-            else:
-                if self.error is None and w.proc.returncode == 0 and self.path.is_file():
-                    self.by_worker = True
-                    return self.path
-                lines = (err or b"").decode(errors="replace").strip().splitlines()
-                self.error = (
-                    self.error or f"the plot worker failed (exit {w.proc.returncode})"
-                ) + (f": {lines[-1]}" if lines else "")
-            print(f"cimp: {self.error}; drawing the plot here", file=sys.stderr)
-        if w is not None:
-            w.close()
-        return plot_plan(self.plan, self.path, task=self.task, robot=self.robot)
-
-    def cancel(self) -> None:
-        """Stop the worker if it is still drawing (a run that failed before the plot)."""
-        w = self.worker
-        if w is not None and w.proc.poll() is None:
-            w.proc.kill()
-        if w is not None:
-            w.close()
-
-
-_WORKER: PlotWorker | None = None
-
-
-def prefetch(modules=()) -> PlotWorker | None:
-    """Start the :class:`PlotWorker` that the next :func:`plot_async` of this process
-    uses (closing one left unused). ``cimp plan`` calls it before the build, with the
-    modules of its robot, task and terrain, which the worker imports while it waits (the
-    plan's pickle needs them). ``None`` (one line on stderr) if no process can start."""
-    global _WORKER
-    import sys
-
-    if _WORKER is not None:
-        _WORKER.close()
-    try:
-        _WORKER = PlotWorker(modules)
-    except OSError as exc:  # no process could start: the plot is drawn after the solve
-        _WORKER = None
-        print(f"cimp: cannot start the plot worker ({exc}); drawing the plot here", file=sys.stderr)
-    return _WORKER
-
-
-def plot_async(plan: Plan, path, *, task=None, robot=None) -> PlotJob:
-    """Start drawing ``plan`` into ``path``: on the worker :func:`prefetch` started, if any
-    (it takes the plan now, so later changes to ``plan`` are not drawn), else in this
-    process when the job is waited for. ``PlotJob.wait()`` returns the path."""
-    global _WORKER
-    worker, _WORKER = _WORKER, None
-    if worker is None:
-        return PlotJob(plan, path, task=task, robot=robot)
-    return worker.submit(plan, path, task=task, robot=robot)
-
-
-def discard_worker() -> None:
-    """Stop a worker :func:`prefetch` started that no plot used."""
-    global _WORKER
-    if _WORKER is not None:
-        _WORKER.close()
-        _WORKER = None
 
 
 def plot_plan(plan: Plan, path, *, task=None, robot=None) -> Path:
@@ -302,34 +149,3 @@ def _warm_up() -> None:
     axes[0].set_title("warm-up")
     axes[1].set_xlabel("time [s]")
     fig.savefig(io.BytesIO(), format="png", dpi=30)
-
-
-def _worker_main() -> int:
-    """The :class:`PlotWorker` process: import matplotlib, then draw the one plan that
-    arrives on stdin (a pickle from the parent ``cimp`` process); exit quietly at the end
-    of an empty input."""
-    import importlib
-    import pickle
-    import sys
-
-    _import_matplotlib()
-    for name in ["cimp.core.plan", *sys.argv[1:]]:
-        importlib.import_module(name)
-    _warm_up()
-    try:
-        plan, path, task, robot = pickle.load(sys.stdin.buffer)
-    except EOFError:
-        return 0
-    fig = figure(plan, task=task, robot=robot)
-    # into the parent's result folder only: if it is gone (the parent died and a later run
-    # cleaned up), opening the file fails rather than creating the folder again
-    fig.savefig(path, dpi=DPI)
-    # the PNG is closed: exit without the interpreter's teardown, which the parent would
-    # wait for (a few tenths of a second with matplotlib, casadi and pinocchio loaded)
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
-
-
-if __name__ == "__main__":
-    raise SystemExit(_worker_main())
