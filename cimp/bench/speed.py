@@ -19,9 +19,10 @@ is replanned leave-one-out (from the nearest other entry, 0.01 m away), each pla
 checked and its apex compared with the entry's plan (the library's refined plan of that
 goal, :mod:`cimp.library`) and with the goal's cold plan: with MUMPS, with cimp's LDLᵀ,
 with LDLᵀ and compiled functions, and with the latter and ``warm_dual_mu_init`` 1e-8.
-The wall time of ``cimp plan hyl-jump`` (and of the same with ``linear_solver:
-ldl``) is measured in a subprocess on warm caches (``CIMP_COMPILE=1``, and Python bytecode
-written).
+The wall time of ``cimp plan hyl-jump --out DIR`` (the README's main job), of the same
+with ``linear_solver: ldl`` and of ``cimp plan hyl-jump`` without ``--out`` (it writes
+nothing) is measured in subprocesses on warm caches (``CIMP_COMPILE=1``, and Python
+bytecode written), the three alternating run by run.
 Results: ``speed.json`` (every time, machine and versions), ``speed.md`` and
 ``speed.png`` (solve time against N).
 """
@@ -270,36 +271,46 @@ def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None, overrides=
     return out
 
 
-def bench_wall(repeats=3, log=None, sets=()):
-    """Wall time of ``cimp plan hyl-jump`` (with ``--set`` of each of ``sets``) in a
-    subprocess on warm caches: cimp's compiled functions and Python's bytecode
+#: the ``cimp plan hyl-jump`` wall-time series: results key -> (extra arguments, what)
+WALLS = {
+    "wall": (["--out", "{tmp}"], "--out DIR"),
+    "wall_ldl": (["--out", "{tmp}", "--set", LDL_SET], f"--out DIR --set '{LDL_SET}'"),
+    "wall_no_out": ([], "(no --out: nothing written, no plot)"),
+}
+
+
+def bench_wall(repeats=7, log=None) -> dict:
+    """Wall times of ``cimp plan hyl-jump`` (each :data:`WALLS` series), each run in a
+    fresh subprocess on warm caches: cimp's compiled functions and Python's bytecode
     (``PYTHONDONTWRITEBYTECODE`` is dropped from the subprocesses' environment, so the
-    first, unrecorded run writes the ``.pyc`` files an ordinary installation has)."""
+    first, unrecorded round writes the ``.pyc`` files an ordinary installation has). The
+    series alternate run by run, so that the machine's drift falls on all of them alike."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["CIMP_COMPILE"] = "1"
     cmd = [sys.executable, "-m", "cimp.cli", "plan", "hyl-jump", "--quiet"]
-    for s in sets:
-        cmd += ["--set", s]
-    times = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for i in range(repeats + 1):  # the first run warms the cache
-            t = time.perf_counter()
-            r = subprocess.run(cmd + ["--out", tmp], env=env, capture_output=True, text=True)
-            dt = time.perf_counter() - t
-            if i > 0:
-                times.append(dt)
-            if r.returncode != 0:
-                return {"error": r.stderr[-500:], "times": times}
-    if log:
-        log(
-            f"cimp plan hyl-jump {' '.join(sets)} (warm cache): median "
-            f"{statistics.median(times):.2f} s wall"
-        )
-    return {
-        "command": " ".join(cmd[1:]),
-        "times": times,
-        "bytecode": "written" if "PYTHONDONTWRITEBYTECODE" in os.environ else "default",
+    out = {
+        key: {"command": " ".join(["cimp", *cmd[3:], what]), "times": []}
+        for key, (_, what) in WALLS.items()
     }
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats + 1):  # the first round warms the caches
+            for key, (extra, _) in WALLS.items():
+                args = [a.replace("{tmp}", tmp) for a in extra]
+                t = time.perf_counter()
+                r = subprocess.run(cmd + args, env=env, capture_output=True, text=True)
+                dt = time.perf_counter() - t
+                if r.returncode != 0:
+                    out[key]["error"] = r.stderr[-500:]
+                elif i > 0:
+                    out[key]["times"].append(dt)
+    for series in out.values():
+        series["bytecode"] = "written"
+        if log and series["times"]:
+            log(
+                f"{series['command']} (warm cache): median "
+                f"{statistics.median(series['times']):.2f} s wall"
+            )
+    return out
 
 
 def summarize(results) -> dict:
@@ -334,7 +345,7 @@ def summarize(results) -> dict:
                 "max_apex_difference_cold": max(abs(x["apex"] - x["cold_apex"]) for x in reps),
                 "distance": _stats([x["distance"] for x in reps])["median"],
             }
-    for key in ("wall", "wall_ldl"):
+    for key in WALLS:
         wall = results.get(key)
         if wall and wall.get("times"):
             out[key] = _stats(wall["times"])
@@ -392,12 +403,13 @@ def markdown(results) -> str:
                 f"{results[key]['refined']} of {results[key]['entries']} entries refined "
                 "to a lower cost than their cold plan).",
             ]
-    for key, what in (("wall", ""), ("wall_ldl", f" --set '{LDL_SET}'")):
+    for key, (_, what) in WALLS.items():
         if key in s:
             lines += [
                 "",
-                f"`cimp plan hyl-jump{what}` on warm caches (CIMP_COMPILE=1, bytecode "
-                f"written): median {s[key]['median']:.2f} s wall over {s[key]['n']} runs.",
+                f"`cimp plan hyl-jump {what}` on warm caches (CIMP_COMPILE=1, bytecode "
+                f"written; the series alternate run by run): median {s[key]['median']:.2f} s, "
+                f"p90 {s[key]['p90']:.2f} s wall over {s[key]['n']} runs.",
             ]
     return "\n".join(lines) + "\n"
 
@@ -475,8 +487,7 @@ def main(
             results[key] = bench_library(log=log, overrides=sets)
             _write(out, results)
     if wall:
-        results["wall"] = bench_wall(log=log)
-        results["wall_ldl"] = bench_wall(log=log, sets=[LDL_SET])
+        results.update(bench_wall(log=log))
     results["wall_time"] = time.perf_counter() - t0
     _write(out, results)
     plot(results, out / "speed.png")
