@@ -184,7 +184,7 @@ class NLPBuilder:
             )
         rec.append(
             (
-                expr / ca.DM(scale),
+                expr if np.all(scale == 1.0) else expr / ca.DM(scale),
                 np.broadcast_to(np.asarray(lb, float), (dim,)),
                 np.broadcast_to(np.asarray(ub, float), (dim,)),
                 knot,
