@@ -24,8 +24,8 @@ def _import_matplotlib() -> None:
 class PlotWorker:
     """A second Python process that draws one plan's ``plot.png`` for ``cimp plan``.
 
-    Started before the build (:func:`prefetch`), it imports matplotlib on the other core
-    while this process transcribes and solves; :meth:`submit` then hands it the plan and
+    Started before the config is read (:func:`prefetch`), it imports matplotlib on the
+    other core while this process reads the config, transcribes and solves; :meth:`submit` then hands it the plan and
     it draws while this process checks the plan and writes the other files. A thread
     cannot do this: casadi releases Python's lock on every call, so an import running in
     a thread of the same process slows the transcription down several times over.
