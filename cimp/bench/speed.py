@@ -9,6 +9,9 @@ on the stage-wise layout then a few warm IPOPT iterations) a
 * **cold**: the goal-0.85 jump planned from the standing guess ``repeats`` times;
 * **warm**: a primal-dual replan at goal 0.85 from the planner's own solution at 0.84;
 
+the variants of one N take turns run by run, and so do the library series below (this
+VM drifts within minutes; run in blocks, two variants could swap places);
+
 each time is the solver's wall time of the solve (``solve_time``), with IPOPT's iteration
 count and the time per iteration. The same NLP written directly in casadi
 (``benchmarks/reference_jump.py``) is solved cold in the same loop, alternating with
@@ -135,140 +138,164 @@ def _solve_row(s):
     }
 
 
-def bench_variant(name, N, repeats, *, reference=None, reference_repeats=5, log=None):
-    """Cold and warm solves of one variant at horizon ``N``; the reference's cold solves
-    (and cimp's NLP through ``casadi.nlpsol``) alternate with the first
-    ``reference_repeats`` of cimp's."""
-    from cimp.core.errors import SolveFailed
+def bench_size(names, N, repeats, *, reference=None, reference_repeats=5, log=None):
+    """Cold and warm solves of the variants ``names`` at horizon ``N``, run by run in
+    turn (this VM drifts within minutes: alternating keeps their ratios honest). The
+    reference's cold solves (and cimp's NLP through ``casadi.nlpsol``) follow the
+    ``ipopt`` variant's first ``reference_repeats`` cold solves. One result per variant."""
     from cimp.planner import Planner
 
-    t0 = time.perf_counter()
-    preset, overrides = VARIANTS[name]
-    planner = Planner(preset, overrides=[f"task.params.N={N}", *overrides])
-    build = time.perf_counter() - t0
-    ref_solver = ref_args = None
-    if reference is not None:
-        nlp, ref_args = reference.build(N)
-        ref_solver = reference.solver(nlp)
-    direct = None
-    if reference is not None:
-        # cimp's own NLP handed straight to casadi: what the Planner/Solver layers add
-        import casadi as ca
-
-        from cimp.warmstarts.builtin import Standing
-
-        prob = planner.last_problem
-        nlp = prob.nlp
-        task = planner.task_for({"goal_height": 0.85})
-        p = prob.params(task, eps=planner.pipeline.phases[-1].relaxation.schedule()[-1])
-        lbx, ubx = nlp.bounds(p)
-        x0 = np.clip(Standing().guess(prob, [], planner.robot, task).x0, lbx, ubx)
-        direct = ca.nlpsol(
-            "direct",
-            "ipopt",
-            {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g},
-            {"ipopt": reference.IPOPT, "print_time": False},
-        )
-        direct_args = dict(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
-    cold, warm, ref, raw = [], [], [], []
+    runs = []
+    for name in names:
+        t0 = time.perf_counter()
+        preset, overrides = VARIANTS[name]
+        planner = Planner(preset, overrides=[f"task.params.N={N}", *overrides])
+        run = {"variant": name, "N": N, "build_time": time.perf_counter() - t0}
+        run.update(cold=[], warm=[], reference_cold=[], nlpsol_cold=[], planner=planner)
+        if name == "ipopt" and reference is not None:
+            nlp, args = reference.build(N)
+            run["references"] = [
+                ("reference_cold", reference.solver(nlp), args),
+                ("nlpsol_cold", *_direct(planner, reference)),
+            ]
+        runs.append(run)
     for i in range(repeats):
-        planner.forget()
-        try:
-            plan = planner.plan(goal_height=0.85)
-            cold.append(_solve_row(_phases(plan.solver)))
-        except SolveFailed as exc:
-            cold.append(_solve_row(_phases(exc.plan.solver)))
-        if ref_solver is not None and i < reference_repeats:
-            ref.append(_timed_solve(ref_solver, ref_args))
-        if direct is not None and i < reference_repeats:
-            raw.append(_timed_solve(direct, direct_args))
-    base = None
-    if cold and cold[-1]["status"] in ("success", "acceptable"):
-        planner.forget()
-        planner.plan(goal_height=0.84)
-        base = planner.recent[-1]
-        for _ in range(repeats):
+        for run in runs:
+            run["cold"].append(_cold(run["planner"]))
+            for key, fn, args in run.get("references", []) if i < reference_repeats else []:
+                run[key].append(_timed_solve(fn, args))
+    bases = {}
+    for run in runs:
+        if run["cold"] and run["cold"][-1]["status"] in ("success", "acceptable"):
+            planner = run["planner"]
             planner.forget()
-            planner.remember(base)
-            try:
-                plan = planner.replan(goal_height=0.85)
-                warm.append(_solve_row(plan.solver[-1]))
-            except SolveFailed as exc:
-                warm.append(_solve_row(exc.plan.solver[-1]))
-    out = {
-        "variant": name,
-        "N": N,
-        "build_time": build,
-        "cold": cold,
-        "warm": warm,
-        "reference_cold": ref,
-        "nlpsol_cold": raw,
-    }
-    if log:
-        c, w = _stats([r["solve_time"] for r in cold]), _stats([r["solve_time"] for r in warm])
-        log(
-            f"{name:<15} N={N:<4} cold median {c['median']} s, warm median {w['median']} s "
-            f"(build {build:.2f} s)"
-        )
+            planner.plan(goal_height=0.84)
+            bases[run["variant"]] = planner.recent[-1]
+    for _ in range(repeats):
+        for run in runs:
+            if run["variant"] in bases:
+                run["warm"].append(_warm(run["planner"], bases[run["variant"]]))
+    out = []
+    for run in runs:
+        run.pop("planner")
+        run.pop("references", None)
+        if log:
+            c = _stats([r["solve_time"] for r in run["cold"]])
+            w = _stats([r["solve_time"] for r in run["warm"]])
+            log(
+                f"{run['variant']:<15} N={N:<4} cold median {c['median']} s, warm median "
+                f"{w['median']} s (build {run['build_time']:.2f} s)"
+            )
+        out.append(run)
     return out
 
 
-def bench_library(N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None, overrides=()):
-    """Leave-one-out replans over a library: each entry's goal from the nearest other entry
-    (library and planner both with the preset's ``overrides``)."""
-    from cimp.library import Library, build
+def _cold(planner) -> dict:
+    from cimp.core.errors import SolveFailed
+
+    planner.forget()
+    try:
+        return _solve_row(_phases(planner.plan(goal_height=0.85).solver))
+    except SolveFailed as exc:
+        return _solve_row(_phases(exc.plan.solver))
+
+
+def _warm(planner, base) -> dict:
+    from cimp.core.errors import SolveFailed
+
+    planner.forget()
+    planner.remember(base)
+    try:
+        return _solve_row(planner.replan(goal_height=0.85).solver[-1])
+    except SolveFailed as exc:
+        return _solve_row(exc.plan.solver[-1])
+
+
+def _direct(planner, reference):
+    """cimp's own NLP handed straight to casadi (what the Planner/Solver layers add):
+    ``(nlpsol, arguments)``."""
+    import casadi as ca
+
+    from cimp.warmstarts.builtin import Standing
+
+    prob = planner.last_problem
+    nlp = prob.nlp
+    task = planner.task_for({"goal_height": 0.85})
+    p = prob.params(task, eps=planner.pipeline.phases[-1].relaxation.schedule()[-1])
+    lbx, ubx = nlp.bounds(p)
+    x0 = np.clip(Standing().guess(prob, [], planner.robot, task).x0, lbx, ubx)
+    fn = ca.nlpsol(
+        "direct",
+        "ipopt",
+        {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": nlp.g},
+        {"ipopt": reference.IPOPT, "print_time": False},
+    )
+    return fn, dict(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
+
+
+def bench_libraries(series, N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None) -> dict:
+    """Leave-one-out replans over a library per series (``{key: overrides}``; library and
+    planner both with the preset's overrides): each entry's goal from the nearest other
+    entry. The libraries are built first; then every replan runs once per series in turn
+    (this VM drifts within minutes: alternating keeps the series' ratios honest)."""
+    from cimp.library import build
     from cimp.planner import Planner
 
     start, stop, step = grid
     goals = [round(start + i * step, 10) for i in range(int(round((stop - start) / step)) + 1)]
-    sets = [f"task.params.N={N}", *overrides]
+    out, libs, planners = {}, {}, {}
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        lib = build("hyl-jump", {"goal_height": goals}, tmp, overrides=sets)
-        build_time = time.perf_counter() - t0
-        planner = Planner("hyl-jump", overrides=sets)
-        rows = []
-        for i, entry in enumerate(lib.entries):
-            others = Library(
-                {**lib.meta, "entries": [e for j, e in enumerate(lib.entries) if j != i]},
-                lib.arrays,
-                lib.path,
+        for key, overrides in series.items():
+            sets = [f"task.params.N={N}", *overrides]
+            t0 = time.perf_counter()
+            libs[key] = lib = build(
+                "hyl-jump", {"goal_height": goals}, f"{tmp}/{key}", overrides=sets
             )
-            planner.library = others
-            goal = entry["task_params"]["goal_height"]
+            planners[key] = Planner("hyl-jump", overrides=sets)
+            out[key] = {
+                "N": N,
+                "overrides": list(overrides),
+                "goals": goals,
+                "entries": len(lib.entries),
+                "refined": sum(e["source"] != "cold" for e in lib.entries),
+                "skipped": len(lib.meta["skipped"]),
+                "build_time": time.perf_counter() - t0,
+                "replans": [],
+            }
+        n_entries = min(len(lib.entries) for lib in libs.values())
+        for i in range(n_entries):
             for _ in range(repeats):
-                planner.forget()
-                plan = planner.replan(goal_height=goal)
-                s = plan.solver[-1]
-                report = planner.check(plan)
-                rows.append(
-                    {
-                        "goal": goal,
-                        "distance": s.get("warm_distance"),
-                        **_solve_row(s),
-                        "check": report.passed,
-                        "cost": plan.metrics["cost"],
-                        "apex": plan.metrics["apex_trunk_height"],
-                        "entry_cost": entry["metrics"]["cost"],
-                        "entry_apex": entry["metrics"]["apex_trunk_height"],
-                        "entry_source": entry["source"],
-                        "cold_apex": entry["cold_metrics"]["apex_trunk_height"],
-                    }
-                )
-    out = {
-        "N": N,
-        "overrides": list(overrides),
-        "goals": goals,
-        "entries": len(lib.entries),
-        "refined": sum(e["source"] != "cold" for e in lib.entries),
-        "skipped": len(lib.meta["skipped"]),
-        "build_time": build_time,
-        "replans": rows,
-    }
+                for key, lib in libs.items():
+                    out[key]["replans"].append(_leave_one_out(planners[key], lib, i))
     if log:
-        t = _stats([r["solve_time"] for r in rows])
-        log(f"library replans: median {t['median']} s, p90 {t['p90']} s over {t['n']}")
+        for key, o in out.items():
+            t = _stats([r["solve_time"] for r in o["replans"]])
+            log(f"library replans, {key}: median {t['median']} s, p90 {t['p90']} s over {t['n']}")
     return out
+
+
+def _leave_one_out(planner, lib, i) -> dict:
+    """Replan entry ``i``'s goal from the nearest other entry of ``lib``."""
+    from cimp.library import Library
+
+    entry = lib.entries[i]
+    others = [e for j, e in enumerate(lib.entries) if j != i]
+    planner.library = Library({**lib.meta, "entries": others}, lib.arrays, lib.path)
+    planner.forget()
+    plan = planner.replan(goal_height=entry["task_params"]["goal_height"])
+    s = plan.solver[-1]
+    return {
+        "goal": entry["task_params"]["goal_height"],
+        "distance": s.get("warm_distance"),
+        **_solve_row(s),
+        "check": planner.check(plan).passed,
+        "cost": plan.metrics["cost"],
+        "apex": plan.metrics["apex_trunk_height"],
+        "entry_cost": entry["metrics"]["cost"],
+        "entry_apex": entry["metrics"]["apex_trunk_height"],
+        "entry_source": entry["source"],
+        "cold_apex": entry["cold_metrics"]["apex_trunk_height"],
+    }
 
 
 #: the ``cimp plan hyl-jump`` wall-time series: results key -> (extra arguments, what)
@@ -366,8 +393,8 @@ def markdown(results) -> str:
         f"Machine: {m['cpu']}, {m['cores']} cores; {m['platform']}; Python {m['python']}, "
         f"casadi {m['casadi']}, IPOPT {m['ipopt']}, pinocchio {m['pinocchio']}. "
         f"Repeats: {results['repeats']} (the two references: {results['reference_repeats']}, "
-        "alternating with cimp's first cold solves). Times are solver wall times in ms "
-        "(median / p90).",
+        "alternating with cimp's first cold solves; the variants of one N, and the library "
+        "series, alternate run by run). Times are solver wall times in ms (median / p90).",
         "",
         "| variant | N | cold ms (md / p90) | cold it | cold ms/it | warm ms (md / p90) "
         "| warm it | warm ms/it | converged cold / warm | reference cold ms | ref it "
@@ -472,20 +499,15 @@ def main(
         "variants": [],
     }
     for N in sizes:
-        for name in variants:
-            if name.endswith("-compiled") and N not in compiled_sizes:
-                continue
-            ref = reference if name == "ipopt" else None
-            results["variants"].append(
-                bench_variant(
-                    name, N, repeats, reference=ref, reference_repeats=reference_repeats, log=log
-                )
-            )
-            _write(out, results)
+        names = [n for n in variants if not n.endswith("-compiled") or N in compiled_sizes]
+        ref = reference if "ipopt" in names else None
+        results["variants"] += bench_size(
+            names, N, repeats, reference=ref, reference_repeats=reference_repeats, log=log
+        )
+        _write(out, results)
     if library:
-        for key, (_, sets) in LIBRARIES.items():
-            results[key] = bench_library(log=log, overrides=sets)
-            _write(out, results)
+        results.update(bench_libraries({k: sets for k, (_, sets) in LIBRARIES.items()}, log=log))
+        _write(out, results)
     if wall:
         results.update(bench_wall(log=log))
     results["wall_time"] = time.perf_counter() - t0
