@@ -273,3 +273,60 @@ def test_a_loose_replan_from_its_own_optimum_stops_at_once():
     planner.plan(goal_height=0.85)
     plan = planner.replan(goal_height=0.85)
     assert plan.solver[-1]["status"] == "success" and plan.solver[-1]["iterations"] <= 2
+
+
+def test_speed_bench_variants_and_library_series_take_turns(monkeypatch):
+    """`cimp bench speed` runs the variants of one N, and the library series, run by run
+    in turn (its ratios are measured side by side), and keeps each series' own results."""
+    from cimp.bench import speed
+
+    order = []
+
+    class FakePlanner:
+        def __init__(self, preset, overrides=()):
+            self.name, self.recent, self.library = " ".join(overrides), [], None
+
+        def forget(self):
+            pass
+
+        def plan(self, goal_height):
+            self.recent.append(goal_height)
+
+    monkeypatch.setattr("cimp.planner.Planner", FakePlanner)
+    row = {"solve_time": 0.01, "iterations": 3, "status": "success"}
+    monkeypatch.setattr(speed, "_cold", lambda p: (order.append(("cold", p.name)), row)[1])
+    monkeypatch.setattr(speed, "_warm", lambda p, base: (order.append(("warm", p.name)), row)[1])
+    runs = speed.bench_size(["ipopt", "ipopt-ldl"], 25, 2)
+    ldl = f"task.params.N=25 {speed.LDL_SET}"
+    assert order == [
+        ("cold", "task.params.N=25"),
+        ("cold", ldl),
+        ("cold", "task.params.N=25"),
+        ("cold", ldl),
+        ("warm", "task.params.N=25"),
+        ("warm", ldl),
+        ("warm", "task.params.N=25"),
+        ("warm", ldl),
+    ]
+    assert [(r["variant"], len(r["cold"]), len(r["warm"])) for r in runs] == [
+        ("ipopt", 2, 2),
+        ("ipopt-ldl", 2, 2),
+    ]
+
+    class FakeLibrary:
+        def __init__(self, key):
+            self.entries = [{"source": "cold"}] * 3
+            self.meta = {"skipped": []}
+
+    order.clear()
+    monkeypatch.setattr(
+        "cimp.library.build", lambda preset, grid, folder, overrides: FakeLibrary(folder)
+    )
+    monkeypatch.setattr(
+        speed, "_leave_one_out", lambda p, lib, i: (order.append((i, p.name)), {**row, "i": i})[1]
+    )
+    out = speed.bench_libraries({"a": ["x=1"], "b": ["x=2"]}, N=25, repeats=1)
+    assert order == [(i, f"task.params.N=25 x={k}") for i in range(3) for k in (1, 2)]
+    assert (
+        [r["i"] for r in out["a"]["replans"]] == [0, 1, 2] == [r["i"] for r in out["b"]["replans"]]
+    )
