@@ -1,6 +1,6 @@
-"""The plot worker of ``cimp plan``: a second Python process that imports matplotlib and
-draws the plan's ``plot.png`` (:func:`cimp.analysis.plotting.figure`) while ``cimp plan``
-reads its config, builds and solves.
+"""The plot worker of ``cimp plan``: a second Python process that imports matplotlib
+while ``cimp plan`` reads its config, builds and solves, then draws the plan's
+``plot.png`` (:func:`cimp.analysis.plotting.figure`) once the solve is done.
 
 This module imports neither numpy nor matplotlib, so that ``cimp plan`` can start the
 worker first thing; :mod:`cimp.analysis.plotting` re-exports its functions.
@@ -25,14 +25,15 @@ class PlotWorker:
     """A second Python process that draws one plan's ``plot.png`` for ``cimp plan``.
 
     Started before the config is read (:func:`prefetch`), it imports matplotlib on the
-    other core while this process reads the config, transcribes and solves; :meth:`submit` then hands it the plan and
-    it draws while this process checks the plan and writes the other files. A thread
+    other core while this process reads the config, transcribes and solves; :meth:`submit`
+    then hands it the plan and it draws while this process checks the plan and writes the
+    other files. A thread
     cannot do this: casadi releases Python's lock on every call, so an import running in
     a thread of the same process slows the transcription down several times over.
 
     The worker's stdin carries one line, a JSON list of further modules to import (sent
     by :meth:`preload` once the parent knows its robot, task and terrain, or empty by
-    :meth:`submit`), then the request (plan, task, robot, path) as a pickle, both from
+    :meth:`submit`), then the request (plan, path, task, robot) as a pickle, both from
     this process only; the worker exits at the end of its input, so a parent that
     dies leaves no process behind. Anything that goes wrong in the worker (it could not
     start, it died, it raised) is reported by :meth:`PlotJob.wait`, which then draws the
@@ -54,9 +55,10 @@ class PlotWorker:
         self.preloaded = False
 
     def preload(self, modules) -> None:
-        """Have the worker import ``modules`` (names) before the plan arrives: its
-        pickle needs them. Once per worker, before :meth:`submit`; a worker that cannot
-        be reached is left to fail in :meth:`PlotJob.wait` (which then draws here)."""
+        """Have the worker import ``modules`` (names) before the plan arrives, so that
+        unpickling the plan imports nothing on the critical path. Once per worker, before
+        :meth:`submit`; a worker that cannot be reached is left to fail in
+        :meth:`PlotJob.wait` (which then draws here)."""
         import json
 
         if self.preloaded or self.proc.stdin is None:
@@ -95,6 +97,16 @@ class PlotWorker:
                 stdin.close()
             except OSError:
                 pass
+
+    def abandon(self) -> None:
+        """End the worker's input without waiting for it: it exits by itself once its
+        imports are done (a config refused at once then costs no wait for matplotlib).
+        The worker is kept in a module list and reaped by a later :func:`prefetch`."""
+        self._close_input()
+        if self.proc.poll() is None:
+            _ORPHANS.append(self)
+        else:
+            self.close()
 
     def close(self) -> None:
         """Stop the worker if it is still running (it exits at the end of its input)."""
@@ -158,19 +170,28 @@ class PlotJob:
 
 
 _WORKER: PlotWorker | None = None
+#: workers left to exit by themselves (:meth:`PlotWorker.abandon`), reaped by prefetch
+_ORPHANS: list[PlotWorker] = []
+
+
+def _reap() -> None:
+    for w in [w for w in _ORPHANS if w.proc.poll() is not None]:
+        _ORPHANS.remove(w)
+        w.close()
 
 
 def prefetch(modules=()) -> PlotWorker | None:
     """Start the :class:`PlotWorker` that the next :func:`plot_async` of this process
-    uses (closing one left unused); it imports ``modules`` (names) while it waits, and
+    uses (abandoning one left unused); it imports ``modules`` (names) while it waits, and
     those of :func:`preload` (the plan's pickle needs them). ``cimp plan`` calls it before
     it reads its config, then preloads the modules of its robot, task and terrain.
     ``None`` (one line on stderr) if no process can start."""
     global _WORKER
     import sys
 
+    _reap()
     if _WORKER is not None:
-        _WORKER.close()
+        _WORKER.abandon()
     try:
         _WORKER = PlotWorker(modules)
     except OSError as exc:  # no process could start: the plot is drawn after the solve
@@ -198,10 +219,11 @@ def plot_async(plan: Plan, path, *, task=None, robot=None) -> PlotJob:
 
 
 def discard_worker() -> None:
-    """Stop a worker :func:`prefetch` started that no plot used."""
+    """Let a worker :func:`prefetch` started that no plot used exit by itself
+    (:meth:`PlotWorker.abandon`: its input ends, nothing waits for it)."""
     global _WORKER
     if _WORKER is not None:
-        _WORKER.close()
+        _WORKER.abandon()
         _WORKER = None
 
 
