@@ -303,8 +303,14 @@ def build_parser(extras: bool = True) -> argparse.ArgumentParser:
 
 
 def _command(argv: list[str]) -> str | None:
-    """The subcommand named in ``argv``: its first word that is not an option."""
-    return next((a for a in argv if not a.startswith("-")), None)
+    """The subcommand named in ``argv``: its first word that is not an option; ``None``
+    when ``-h``/``--help`` comes first (the top-level help lists every subcommand)."""
+    for a in argv:
+        if a in ("-h", "--help"):
+            return None
+        if not a.startswith("-"):
+            return a
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:

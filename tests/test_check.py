@@ -515,20 +515,38 @@ def test_plot_worker_imports_the_modules_it_is_sent_later(model, hyl, tmp_path, 
     assert "no_such_module" in capsys.readouterr().err
 
 
-def test_plot_worker_module_is_light():
-    """The worker starts before numpy is imported: its module imports neither numpy nor
-    matplotlib, and `cimp plan`'s argument parsing imports no other subcommand's module."""
+def test_plot_worker_module_is_light(tmp_path):
+    """`cimp plan` starts its worker before numpy is imported: when the worker starts,
+    none of numpy, matplotlib or the other subcommands' modules is loaded."""
     import subprocess
     import sys
 
+    from cimp.cli import EXTRA_COMMANDS
+
+    heavy = ["numpy", "matplotlib", *EXTRA_COMMANDS]
     code = (
-        "import sys; from cimp.analysis import plot_worker; from cimp.cli import build_parser;"
-        "a = build_parser(extras=False).parse_args(['plan', 'hyl-jump', '--out', 'x']);"
-        "print(sorted(m for m in ('numpy', 'matplotlib', 'cimp.library', 'cimp.bench.commands')"
-        " if m in sys.modules))"
+        "import sys\n"
+        "from cimp.analysis import plot_worker\n"
+        "def spy(self, *a, **k):\n"
+        f"    print('LOADED', sorted(m for m in {heavy!r} if m in sys.modules), flush=True)\n"
+        "    raise SystemExit(0)\n"
+        "plot_worker.PlotWorker.__init__ = spy\n"
+        "from cimp.cli import main\n"
+        f"main(['plan', 'hyl-jump', '--out', {str(tmp_path / 'out')!r}])\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "[]"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert "LOADED []" in out.stdout, out.stdout + out.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_top_level_help_lists_every_subcommand(capsys):
+    """`cimp --help plan` is the top-level help: the extra commands are listed too."""
+    from cimp.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["--help", "plan"])
+    listed = capsys.readouterr().out
+    assert "plan" in listed and "bench" in listed and "library" in listed
 
 
 def test_cimp_plan_with_a_bad_config_leaves_no_plot_worker(tmp_path):
@@ -551,7 +569,8 @@ def test_cimp_plan_with_a_bad_config_leaves_no_plot_worker(tmp_path):
         assert main(["plan", str(bad), "--out", str(tmp_path / "out")]) == 2
     finally:
         plot_worker.PlotWorker = real
-    assert len(started) == 1 and started[0].proc.returncode == 0
+    assert len(started) == 1 and started[0].proc.stdin is None  # its input ended
+    assert started[0].proc.wait(timeout=120) == 0
     assert plot_worker._WORKER is None and not (tmp_path / "out").exists()
 
 
@@ -576,7 +595,11 @@ def test_plot_worker_leaves_no_process(model, tmp_path):
 
     worker = plotting.prefetch()
     plotting.discard_worker()
-    assert worker.proc.returncode == 0  # it exits at the end of its (empty) input
+    from cimp.analysis import plot_worker
+
+    assert plot_worker._WORKER is None
+    # nothing waited for it: it exits by itself at the end of its (empty) input
+    assert worker.proc.wait(timeout=120) == 0
     worker = plotting.prefetch()
     job = plotting.plot_async(jump_plan(model), tmp_path / "p.png")
     job.cancel()
