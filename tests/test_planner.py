@@ -313,20 +313,93 @@ def test_speed_bench_variants_and_library_series_take_turns(monkeypatch):
         ("ipopt-ldl", 2, 2),
     ]
 
-    class FakeLibrary:
-        def __init__(self, key):
-            self.entries = [{"source": "cold"}] * 3
+    class FakeLibrary:  # series "b" skipped the goal 0.81
+        def __init__(self, folder):
+            goals = [0.80, 0.81, 0.82] if folder.endswith("a") else [0.80, 0.82]
+            self.entries = [{"source": "cold", "task_params": {"goal_height": g}} for g in goals]
             self.meta = {"skipped": []}
 
     order.clear()
     monkeypatch.setattr(
         "cimp.library.build", lambda preset, grid, folder, overrides: FakeLibrary(folder)
     )
-    monkeypatch.setattr(
-        speed, "_leave_one_out", lambda p, lib, i: (order.append((i, p.name)), {**row, "i": i})[1]
+
+    def leave_one_out(p, lib, i):
+        goal = lib.entries[i]["task_params"]["goal_height"]
+        order.append((goal, p.name))
+        return {**row, "goal": goal}
+
+    monkeypatch.setattr(speed, "_leave_one_out", leave_one_out)
+    out = speed.bench_libraries(
+        {"a": ["x=1"], "b": ["x=2"]}, N=25, grid=(0.80, 0.82, 0.01), repeats=1
     )
-    out = speed.bench_libraries({"a": ["x=1"], "b": ["x=2"]}, N=25, repeats=1)
-    assert order == [(i, f"task.params.N=25 x={k}") for i in range(3) for k in (1, 2)]
-    assert (
-        [r["i"] for r in out["a"]["replans"]] == [0, 1, 2] == [r["i"] for r in out["b"]["replans"]]
+    a, b = "task.params.N=25 x=1", "task.params.N=25 x=2"
+    # paired by goal, not by index: "b"'s second entry is 0.82, replanned beside "a"'s
+    assert order == [(0.8, a), (0.8, b), (0.81, a), (0.82, a), (0.82, b)]
+    assert [r["goal"] for r in out["a"]["replans"]] == [0.8, 0.81, 0.82]
+    assert [r["goal"] for r in out["b"]["replans"]] == [0.8, 0.82]
+
+
+def test_speed_bench_references_follow_the_first_ipopt_cold_solves(monkeypatch):
+    """The hand-written reference (and cimp's NLP through nlpsol) is solved right after
+    each of the ipopt variant's first `reference_repeats` cold solves, and no later."""
+    from cimp.bench import speed
+
+    order = []
+
+    class FakePlanner:
+        def __init__(self, preset, overrides=()):
+            self.name, self.recent = " ".join(overrides), []
+
+        def forget(self):
+            pass
+
+        def plan(self, goal_height):
+            self.recent.append(goal_height)
+
+    class FakeReference:
+        def build(self, N):
+            return "nlp", {"N": N}
+
+        def solver(self, nlp):
+            return "reference"
+
+    row = {"solve_time": 0.01, "iterations": 3, "status": "success"}
+    monkeypatch.setattr("cimp.planner.Planner", FakePlanner)
+    monkeypatch.setattr(speed, "_cold", lambda p: (order.append(("cold", p.name)), row)[1])
+    monkeypatch.setattr(speed, "_warm", lambda p, base: row)
+    monkeypatch.setattr(speed, "_direct", lambda planner, reference: ("nlpsol", {}))
+    monkeypatch.setattr(speed, "_timed_solve", lambda fn, args: (order.append(fn), row)[1])
+    runs = speed.bench_size(
+        ["ipopt", "ipopt-ldl"], 25, 3, reference=FakeReference(), reference_repeats=2
     )
+    ipopt, ldl = ("cold", "task.params.N=25"), ("cold", f"task.params.N=25 {speed.LDL_SET}")
+    assert order == [ipopt, "reference", "nlpsol", ldl] * 2 + [ipopt, ldl]
+    assert [len(r["reference_cold"]) for r in runs] == [2, 0]
+    assert [len(r["nlpsol_cold"]) for r in runs] == [2, 0]
+
+
+def test_wall_bench_series_take_turns_and_stop_at_a_failure(monkeypatch):
+    """`cimp plan`'s wall-time series alternate run by run after one warming round, and
+    a series whose run fails is not run again (its error kept)."""
+    import subprocess
+
+    from cimp.bench import speed
+
+    calls = []
+
+    def run(cmd, env, capture_output, text):
+        extra = cmd[cmd.index("--quiet") + 1 :]
+        key = next(k for k, (e, _) in speed.WALLS.items() if len(e) == len(extra))
+        calls.append(key)
+        failed = key == "wall_ldl" and calls.count(key) == 2
+        return subprocess.CompletedProcess(cmd, 1 if failed else 0, "", "boom" if failed else "")
+
+    monkeypatch.setattr(subprocess, "run", run)
+    out = speed.bench_wall(repeats=2)
+    assert calls == ["wall", "wall_ldl", "wall_no_out", "wall", "wall_ldl", "wall_no_out"] + [
+        "wall",
+        "wall_no_out",
+    ]
+    assert [len(out[k]["times"]) for k in ("wall", "wall_ldl", "wall_no_out")] == [2, 0, 2]
+    assert out["wall_ldl"]["error"] == "boom"

@@ -262,11 +262,17 @@ def bench_libraries(series, N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None) 
                 "build_time": time.perf_counter() - t0,
                 "replans": [],
             }
-        n_entries = min(len(lib.entries) for lib in libs.values())
-        for i in range(n_entries):
+        # paired by goal, not by index: a series whose build skipped a goal lacks it
+        index = {
+            key: {e["task_params"]["goal_height"]: i for i, e in enumerate(lib.entries)}
+            for key, lib in libs.items()
+        }
+        for goal in goals:
             for _ in range(repeats):
                 for key, lib in libs.items():
-                    out[key]["replans"].append(_leave_one_out(planners[key], lib, i))
+                    if goal in index[key]:
+                        row = _leave_one_out(planners[key], lib, index[key][goal])
+                        out[key]["replans"].append(row)
     if log:
         for key, o in out.items():
             t = _stats([r["solve_time"] for r in o["replans"]])
@@ -322,6 +328,8 @@ def bench_wall(repeats=7, log=None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeats + 1):  # the first round warms the caches
             for key, (extra, _) in WALLS.items():
+                if "error" in out[key]:  # a series stops at its first failure
+                    continue
                 args = [a.replace("{tmp}", tmp) for a in extra]
                 t = time.perf_counter()
                 r = subprocess.run(cmd + args, env=env, capture_output=True, text=True)
