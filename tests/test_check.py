@@ -498,8 +498,9 @@ def test_plot_worker_failure_draws_the_plot_here(model, hyl, tmp_path, capsys, h
 
 def test_plot_worker_imports_the_modules_it_is_sent_later(model, hyl, tmp_path, capsys):
     """`cimp plan` starts its worker before it reads the config and sends the modules of
-    the robot, task and terrain once it has: the worker imports them before the plan
-    (here a module that does not exist: the worker fails, the plot is drawn here)."""
+    the robot, task and terrain once it has: the worker imports them, then draws the plan
+    it is handed; a module it cannot import (the second half: one that does not exist)
+    fails the worker, and the plot is drawn in this process instead."""
     from cimp.analysis import plotting
     from cimp.tasks.jump import JumpTask
 
