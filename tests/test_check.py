@@ -516,6 +516,47 @@ def test_plot_worker_imports_the_modules_it_is_sent_later(model, hyl, tmp_path, 
     assert "no_such_module" in capsys.readouterr().err
 
 
+class _LargeTask:
+    """A task whose pickle (1 MiB) is larger than a pipe's buffer."""
+
+    def __init__(self):
+        self.payload = b"x" * (1 << 20)
+
+
+def test_a_hung_plot_worker_holds_neither_the_hand_off_nor_the_plot(
+    model, tmp_path, monkeypatch, capsys
+):
+    """A request larger than the pipe's buffer, to a worker that never reads its input:
+    the hand-off returns at once (the plan is written by a thread), and the job's timeout
+    kills the worker and draws the plot here."""
+    import sys
+    import threading
+
+    from cimp.analysis import plotting
+    from cimp.core import processes
+
+    monkeypatch.setattr(
+        processes,
+        "python_command",
+        lambda *a: [sys.executable, "-c", "import time; time.sleep(600)"],
+    )
+    worker = plotting.prefetch()
+    jobs = []
+    hand_off = threading.Thread(
+        target=lambda: jobs.append(
+            plotting.plot_async(jump_plan(model), tmp_path / "p.png", task=_LargeTask())
+        ),
+        daemon=True,
+    )
+    hand_off.start()
+    hand_off.join(timeout=60)
+    assert not hand_off.is_alive() and jobs, "handing the plan over blocked on the pipe"
+    job = jobs[0]  # no robot: drawn here, the task draws no panel
+    assert job.wait(timeout=1) == tmp_path / "p.png" and not job.by_worker
+    assert worker.proc.returncode is not None and not worker.writer.is_alive()
+    assert "took more than 1 s" in capsys.readouterr().err
+
+
 def test_plot_worker_module_is_light(tmp_path):
     """`cimp plan` starts its worker before numpy is imported: when the worker starts,
     none of numpy, matplotlib or the other subcommands' modules is loaded."""

@@ -53,6 +53,8 @@ class PlotWorker:
         )
         self.used = False
         self.preloaded = False
+        #: the thread writing the request (:meth:`submit`), if any
+        self.writer = None
 
     def preload(self, modules) -> None:
         """Have the worker import ``modules`` (names) before the plan arrives, so that
@@ -71,8 +73,13 @@ class PlotWorker:
             pass
 
     def submit(self, plan: Plan, path, *, task=None, robot=None) -> PlotJob:
-        """Send the plan to the worker (once per worker); returns the job to wait for."""
+        """Send the plan to the worker (once per worker); returns the job to wait for at
+        once. The request is pickled here and written by a thread: a request larger than
+        the pipe's buffer would otherwise hold this process until the worker reads it
+        (after its imports), or for ever if the worker hangs before it does; a hung
+        worker is killed by :meth:`PlotJob.wait`'s timeout, which ends the write."""
         import pickle
+        import threading
 
         if self.used:  # drawn in this process
             return PlotJob(plan, path, task=task, robot=robot)
@@ -80,13 +87,19 @@ class PlotWorker:
         self.used = True
         try:
             self.preload([])
-            pickle.dump((plan, str(path), task, robot), self.proc.stdin)
-            self._close_input()
-        except (OSError, pickle.PicklingError, TypeError, AttributeError) as exc:
+            request = pickle.dumps((plan, str(path), task, robot))
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
             job.error = f"could not hand the plan to the plot worker: {exc}"
             self._close_input()
             if self.proc.poll() is None:
                 self.proc.kill()
+            return job
+        stdin, self.proc.stdin = self.proc.stdin, None  # the writer's from here on
+        if stdin is not None:
+            self.writer = threading.Thread(
+                target=_write_and_close, args=(stdin, request), daemon=True
+            )
+            self.writer.start()
         return job
 
     def _close_input(self) -> None:
@@ -119,6 +132,22 @@ class PlotWorker:
         for stream in (self.proc.stdout, self.proc.stderr):
             if stream is not None:
                 stream.close()
+        if self.writer is not None:  # its pipe is broken or written by now
+            self.writer.join(timeout=10)
+
+
+def _write_and_close(stream, data: bytes) -> None:
+    """Write ``data`` to the worker's stdin and close it; a worker that died or was
+    killed (a broken pipe) is reported by :meth:`PlotJob.wait`, not here."""
+    try:
+        stream.write(data)
+    except OSError:
+        pass
+    finally:
+        try:
+            stream.close()
+        except OSError:
+            pass
 
 
 class PlotJob:
