@@ -48,7 +48,7 @@ class PlotWorker:
         self.proc = subprocess.Popen(
             python_command("cimp.analysis.plot_worker", "_worker_main", *modules),
             stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,  # the worker prints nothing; its errors: stderr
             stderr=subprocess.PIPE,
         )
         self.used = False
@@ -88,7 +88,7 @@ class PlotWorker:
         try:
             self.preload([])
             request = pickle.dumps((plan, str(path), task, robot))
-        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+        except Exception as exc:  # noqa: BLE001 - any object's __reduce__ may raise anything
             job.error = f"could not hand the plan to the plot worker: {exc}"
             self._close_input()
             if self.proc.poll() is None:
@@ -116,6 +116,9 @@ class PlotWorker:
         imports are done (a config refused at once then costs no wait for matplotlib).
         The worker is kept in a module list and reaped by a later :func:`prefetch`."""
         self._close_input()
+        if self.proc.stderr is not None:  # nobody reads it: a full pipe would hold the worker
+            self.proc.stderr.close()
+            self.proc.stderr = None
         if self.proc.poll() is None:
             _ORPHANS.append(self)
         else:
