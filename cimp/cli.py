@@ -306,7 +306,7 @@ def _command(argv: list[str]) -> str | None:
     """The subcommand named in ``argv``: its first word that is not an option; ``None``
     when ``-h``/``--help`` comes first (the top-level help lists every subcommand)."""
     for a in argv:
-        if a in ("-h", "--help"):
+        if a == "-h" or (len(a) > 2 and "--help".startswith(a)):  # argparse takes --he
             return None
         if not a.startswith("-"):
             return a
