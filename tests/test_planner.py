@@ -334,10 +334,11 @@ def test_speed_bench_variants_and_library_series_take_turns(monkeypatch):
         {"a": ["x=1"], "b": ["x=2"]}, N=25, grid=(0.80, 0.82, 0.01), repeats=1
     )
     a, b = "task.params.N=25 x=1", "task.params.N=25 x=2"
-    # paired by goal, not by index: "b"'s second entry is 0.82, replanned beside "a"'s
-    assert order == [(0.8, a), (0.8, b), (0.81, a), (0.82, a), (0.82, b)]
-    assert [r["goal"] for r in out["a"]["replans"]] == [0.8, 0.81, 0.82]
-    assert [r["goal"] for r in out["b"]["replans"]] == [0.8, 0.82]
+    # paired by goal, not by index ("b"'s second entry is 0.82), over the goals both hold
+    assert order == [(0.8, a), (0.8, b), (0.82, a), (0.82, b)]
+    for key in "ab":
+        assert [r["goal"] for r in out[key]["replans"]] == [0.8, 0.82]
+        assert out[key]["replanned_goals"] == [0.8, 0.82]
 
 
 def test_speed_bench_references_follow_the_first_ipopt_cold_solves(monkeypatch):

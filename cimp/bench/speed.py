@@ -237,7 +237,8 @@ def bench_libraries(series, N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None) 
     """Leave-one-out replans over a library per series (``{key: overrides}``; library and
     planner both with the preset's overrides): each entry's goal from the nearest other
     entry. The libraries are built first; then every replan runs once per series in turn
-    (this VM drifts within minutes: alternating keeps the series' ratios honest)."""
+    (this VM drifts within minutes: alternating keeps the series' ratios honest), over
+    the goals that every series' library holds (``replanned_goals``)."""
     from cimp.library import build
     from cimp.planner import Planner
 
@@ -262,17 +263,21 @@ def bench_libraries(series, N=50, grid=(0.80, 0.90, 0.01), repeats=2, log=None) 
                 "build_time": time.perf_counter() - t0,
                 "replans": [],
             }
-        # paired by goal, not by index: a series whose build skipped a goal lacks it
+        # paired by goal, over the goals every series' library holds: a series whose
+        # build skipped a goal would otherwise be measured over other goals (and other
+        # nearest entries) than the rest
         index = {
             key: {e["task_params"]["goal_height"]: i for i, e in enumerate(lib.entries)}
             for key, lib in libs.items()
         }
-        for goal in goals:
+        common = [g for g in goals if all(g in ix for ix in index.values())]
+        for key in out:
+            out[key]["replanned_goals"] = common
+        for goal in common:
             for _ in range(repeats):
                 for key, lib in libs.items():
-                    if goal in index[key]:
-                        row = _leave_one_out(planners[key], lib, index[key][goal])
-                        out[key]["replans"].append(row)
+                    row = _leave_one_out(planners[key], lib, index[key][goal])
+                    out[key]["replans"].append(row)
     if log:
         for key, o in out.items():
             t = _stats([r["solve_time"] for r in o["replans"]])
@@ -317,7 +322,9 @@ def bench_wall(repeats=7, log=None) -> dict:
     fresh subprocess on warm caches: cimp's compiled functions and Python's bytecode
     (``PYTHONDONTWRITEBYTECODE`` is dropped from the subprocesses' environment, so the
     first, unrecorded round writes the ``.pyc`` files an ordinary installation has). The
-    series alternate run by run, so that the machine's drift falls on all of them alike."""
+    series alternate run by run, so that the machine's drift falls on all of them alike.
+    A series stops at its first failed run (its ``error``: the tail of the stderr); one
+    that fails in the warming round has no times."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["CIMP_COMPILE"] = "1"
     cmd = [sys.executable, "-m", "cimp.cli", "plan", "hyl-jump", "--quiet"]
@@ -368,7 +375,7 @@ def summarize(results) -> dict:
     out = {"rows": rows}
     for key in LIBRARIES:
         lib = results.get(key)
-        if lib:
+        if lib and lib["replans"]:
             reps = lib["replans"]
             out[key] = {
                 **_stats([x["solve_time"] for x in reps]),
