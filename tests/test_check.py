@@ -557,6 +557,40 @@ def test_a_hung_plot_worker_holds_neither_the_hand_off_nor_the_plot(
     assert "took more than 1 s" in capsys.readouterr().err
 
 
+class _Unpicklable:
+    def __reduce__(self):
+        raise RuntimeError("this task cannot be pickled")
+
+
+def test_a_plan_that_cannot_be_pickled_is_drawn_here(model, tmp_path, capsys):
+    """Whatever pickling raises (here a RuntimeError from a plugin's __reduce__), the
+    plot is drawn in this process and the worker is stopped, not left waiting."""
+    from cimp.analysis import plotting
+
+    worker = plotting.prefetch()
+    job = plotting.plot_async(jump_plan(model), tmp_path / "p.png", task=_Unpicklable())
+    assert job.wait() == tmp_path / "p.png" and not job.by_worker
+    assert worker.proc.returncode is not None
+    assert "cannot be pickled" in capsys.readouterr().err
+
+
+def test_an_abandoned_worker_with_a_full_stderr_exits(monkeypatch):
+    """Nobody reads an abandoned worker's stderr: it is closed, so a worker that writes
+    more than a pipe holds is not held for the parent's lifetime."""
+    import sys
+
+    from cimp.analysis import plot_worker
+    from cimp.core import processes
+
+    noisy = "import sys; sys.stderr.write('x' * 200000); sys.stderr.flush(); sys.stdin.read()"
+    monkeypatch.setattr(processes, "python_command", lambda *a: [sys.executable, "-c", noisy])
+    worker = plot_worker.prefetch()
+    plot_worker.discard_worker()
+    assert worker.proc.wait(timeout=60) is not None
+    plot_worker._reap()
+    assert worker not in plot_worker._ORPHANS
+
+
 def test_plot_worker_module_is_light(tmp_path):
     """`cimp plan` starts its worker before numpy is imported: when the worker starts,
     none of numpy, matplotlib or the other subcommands' modules is loaded."""
@@ -585,14 +619,16 @@ def test_top_level_help_lists_every_subcommand(capsys):
     """`cimp --help plan` is the top-level help: the extra commands are listed too."""
     from cimp.cli import main
 
-    with pytest.raises(SystemExit):
-        main(["--help", "plan"])
-    listed = capsys.readouterr().out
-    assert "plan" in listed and "bench" in listed and "library" in listed
+    for flag in ("--help", "-h", "--he"):  # argparse takes an abbreviation too
+        with pytest.raises(SystemExit):
+            main([flag, "plan"])
+        listed = capsys.readouterr().out
+        assert "plan" in listed and "bench" in listed and "library" in listed, flag
 
 
 def test_cimp_plan_with_a_bad_config_leaves_no_plot_worker(tmp_path):
-    """The worker starts before the config is read: a config refused (exit 2) stops it."""
+    """The worker starts before the config is read: a config refused (exit 2) ends its
+    input without waiting for it, and it exits by itself."""
     from cimp.analysis import plot_worker
     from cimp.cli import main
 
@@ -614,6 +650,8 @@ def test_cimp_plan_with_a_bad_config_leaves_no_plot_worker(tmp_path):
     assert len(started) == 1 and started[0].proc.stdin is None  # its input ended
     assert started[0].proc.wait(timeout=120) == 0
     assert plot_worker._WORKER is None and not (tmp_path / "out").exists()
+    plot_worker._reap()
+    assert started[0] not in plot_worker._ORPHANS
 
 
 def test_plot_worker_that_cannot_start(model, tmp_path, monkeypatch, capsys):
@@ -631,18 +669,18 @@ def test_plot_worker_that_cannot_start(model, tmp_path, monkeypatch, capsys):
 
 
 def test_plot_worker_leaves_no_process(model, tmp_path):
-    """An unused worker is stopped by discard_worker; a cancelled job's worker is killed;
-    a worker whose result folder is gone writes nothing (it would recreate the folder)."""
-    from cimp.analysis import plotting
+    """An unused worker is abandoned by discard_worker (it exits by itself at the end of
+    its input, and the next prefetch reaps it); a cancelled job's worker is killed; a
+    worker whose result folder is gone writes nothing (it would recreate the folder)."""
+    from cimp.analysis import plot_worker, plotting
 
     worker = plotting.prefetch()
     plotting.discard_worker()
-    from cimp.analysis import plot_worker
-
     assert plot_worker._WORKER is None
     # nothing waited for it: it exits by itself at the end of its (empty) input
-    assert worker.proc.wait(timeout=120) == 0
-    worker = plotting.prefetch()
+    assert worker.proc.wait(timeout=120) == 0 and worker in plot_worker._ORPHANS
+    abandoned, worker = worker, plotting.prefetch()
+    assert abandoned not in plot_worker._ORPHANS  # reaped
     job = plotting.plot_async(jump_plan(model), tmp_path / "p.png")
     job.cancel()
     assert worker.proc.returncode is not None
