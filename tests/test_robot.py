@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 
 def test_hyl_summary_matches_paper_era_data(hyl):
@@ -22,6 +23,16 @@ def test_hyl_summary_matches_paper_era_data(hyl):
     np.testing.assert_allclose(s["velocity_limits"][1:], [12.0, 12.0], atol=0)
     np.testing.assert_allclose(s["effort_limits"], [150.0, 150.0], atol=0)
     np.testing.assert_allclose(s["nominal_q"][1:], [0.6, -1.5], atol=0)
+
+
+def test_highest_stance_of_a_coarse_grid_is_the_fine_grid_s(hyl):
+    """The grid only seeds the refinement: 31 points per joint (the default) find the
+    same highest stance as 121, on the ground and on a 10 cm step."""
+    from cimp.tasks.jump import _max_stance_search, max_stance_trunk_height
+
+    for ground in (0.0, 0.1):
+        fine = _max_stance_search(hyl, ground, 121)
+        assert max_stance_trunk_height(hyl, ground=ground) == pytest.approx(fine, abs=1e-12)
 
 
 def test_nominal_foot_on_ground_and_ahead_of_hip(hyl):
