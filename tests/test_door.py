@@ -371,6 +371,18 @@ CATALOGUE = [
     Bad("bench-repeats", ("bench", "table1", "--out", f"{D}/b", "--repeats", "0"), ("--repeats",)),
     Bad("bench-task", ("bench", "table1", "--out", f"{D}/b", "--tasks", "x"), ("--tasks", "jump")),
     Bad("bench-out-file", ("bench", "table1", "--out", f"{D}/a_file"), ("--out", "is a file")),
+    Bad("speed-sizes", ("bench", "speed", "--out", f"{D}/s", "--sizes", "0"), ("--sizes",)),
+    Bad(
+        "speed-compiled-sizes",
+        ("bench", "speed", "--out", f"{D}/s", "--sizes", "25", "--compiled-sizes", "30"),
+        ("--compiled-sizes", "among --sizes", "25"),
+    ),
+    Bad(
+        "speed-reference-repeats",
+        ("bench", "speed", "--out", f"{D}/s", "--reference-repeats", "-1"),
+        ("--reference-repeats",),
+    ),
+    Bad("speed-out-file", ("bench", "speed", "--out", f"{D}/a_file"), ("--out", "is a file")),
 ]
 
 FILES = {

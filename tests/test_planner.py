@@ -404,3 +404,14 @@ def test_wall_bench_series_take_turns_and_stop_at_a_failure(monkeypatch):
     ]
     assert [len(out[k]["times"]) for k in ("wall", "wall_ldl", "wall_no_out")] == [2, 0, 2]
     assert out["wall_ldl"]["error"] == "boom"
+
+
+def test_speed_bench_refuses_bad_arguments_before_writing(tmp_path):
+    """A horizon to compile that is not benchmarked, or a negative reference count, is
+    refused with exit 2 before the output folder is created."""
+    from cimp.cli import main
+
+    out = tmp_path / "speed"
+    assert main(["bench", "speed", "--out", str(out), "--compiled-sizes", "30"]) == 2
+    assert main(["bench", "speed", "--out", str(out), "--reference-repeats", "-1"]) == 2
+    assert not out.exists()

@@ -136,9 +136,25 @@ def _cmd_compare(args) -> int:
 def _cmd_speed(args) -> int:
     from cimp.bench.speed import main
     from cimp.core.errors import ConfigError
+    from cimp.run import check_out
 
+    # refused before anything is solved or written
     if args.repeats < 1:
         raise ConfigError("--repeats", "must be >= 1", value=args.repeats)
+    if args.reference_repeats < 0:
+        raise ConfigError("--reference-repeats", "must be >= 0", value=args.reference_repeats)
+    for n in args.sizes:
+        if n < 1:
+            raise ConfigError("--sizes", "every horizon N must be >= 1", value=n)
+    for n in args.compiled_sizes:
+        if n not in args.sizes:
+            raise ConfigError(
+                "--compiled-sizes",
+                "must be among --sizes",
+                value=n,
+                choices=[str(m) for m in args.sizes],
+            )
+    check_out(args.out, replace=False)
     main(
         args.out,
         sizes=args.sizes,
