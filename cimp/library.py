@@ -51,29 +51,45 @@ FORMAT = "cimp-motion-library"
 VERSION = 1
 
 
+#: the most entries a ``--grid`` may ask for (a typo in a step can ask for millions)
+MAX_GRID_ENTRIES = 10_000
+
+
 def parse_grid(items: list[str]) -> dict[str, list[float]]:
-    """``task.params.NAME=start:stop:step`` (inclusive) or ``=a,b,c`` -> ``{NAME: values}``."""
-    grid = {}
+    """``task.params.NAME=start:stop:step`` (inclusive) or ``=a,b,c`` -> ``{NAME: values}``.
+
+    Each item is read as a sweep axis (:func:`cimp.sweep.grid.parse_axis`: the same
+    syntax and rounding as ``cimp sweep --grid``). Refused with a
+    :class:`~cimp.core.errors.ConfigError`: a key outside ``task.params``, a parameter
+    gridded twice, a value that is not a finite number, a value listed twice, and a grid
+    of more than :data:`MAX_GRID_ENTRIES` entries (a range is counted before it is
+    listed)."""
+    from cimp.sweep.grid import parse_axis
+
+    grid: dict[str, list[float]] = {}
+    total = 1
     for item in items:
-        if "=" not in item:
-            raise ConfigError("--grid", "expected task.params.NAME=start:stop:step", value=item)
-        key, spec = item.split("=", 1)
+        axis = parse_axis(item, max_values=MAX_GRID_ENTRIES)
+        key = axis.key
         if not key.startswith("task.params."):
             raise ConfigError("--grid", "only task parameters can be gridded", value=key)
         name = key.removeprefix("task.params.")
-        try:
-            if ":" in spec:
-                start, stop, step = (float(v) for v in spec.split(":"))
-                if step <= 0 or stop < start:
-                    raise ValueError
-                n = int(np.floor((stop - start) / step + 1e-9)) + 1
-                values = [round(start + i * step, 12) for i in range(n)]
-            else:
-                values = [float(v) for v in spec.split(",")]
-        except ValueError:
+        if name in grid:
+            raise ConfigError(f"--grid {key}", "is given twice; grid each parameter once")
+        values = []
+        for v in axis.values:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise ConfigError(f"--grid {key}", "needs finite numbers", value=v)
+            if float(v) in values:
+                raise ConfigError(f"--grid {key}", "lists a value twice", value=v)
+            values.append(float(v))
+        total *= len(values)
+        if total > MAX_GRID_ENTRIES:
             raise ConfigError(
-                f"--grid {key}", "expected start:stop:step with step > 0, or a,b,c", value=spec
-            ) from None
+                f"--grid {key}",
+                f"makes a library of {total:,} entries, more than {MAX_GRID_ENTRIES:,}; "
+                "take a coarser step or a shorter range",
+            )
         grid[name] = values
     return grid
 

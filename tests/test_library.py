@@ -27,8 +27,29 @@ def test_grid_specs_parse_inclusively_and_refuse_nonsense():
     assert parse_grid(["task.params.goal_height=0.8,0.9"]) == {"goal_height": [0.8, 0.9]}
     with pytest.raises(ConfigError, match="task parameters"):
         parse_grid(["robot.params.x=1:2:1"])
-    with pytest.raises(ConfigError, match="step > 0"):
+    with pytest.raises(ConfigError, match="start <= stop"):
         parse_grid(["task.params.goal_height=0.9:0.8:0.01"])
+
+
+@pytest.mark.parametrize(
+    "items, match",
+    [
+        (["task.params.goal_height=0.8:inf:0.01"], "not finite"),  # was an internal error
+        (["task.params.goal_height=.nan,0.9"], "finite numbers"),
+        (["task.params.goal_height=high,0.9"], "finite numbers"),
+        (["task.params.goal_height=0.8,0.8"], "twice"),
+        (["task.params.goal_height=0.8,0.9", "task.params.goal_height=0.7,0.9"], "given twice"),
+        (["task.params.goal_height=0.8:90:0.0001"], "892001 values"),
+        (["task.params.goal_height=0:1e12:1e-9"], "at most 10000"),  # counted, not listed
+        (
+            ["task.params.goal_height=0:0.99:0.01", "task.params.N=0:199:1"],
+            "20,000 entries",
+        ),
+    ],
+)
+def test_grid_specs_that_would_mislead_or_never_end_are_refused(items, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_grid(items)
 
 
 def test_a_library_round_trips(lib):
