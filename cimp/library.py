@@ -33,7 +33,9 @@ Format (version 1)
 
 ``LIB/iterates.npz`` holds ``x_<id>``, ``lam_x_<id>`` and ``lam_g_<id>`` (the last phase's
 scaled NLP iterate); ``LIB/plans/<id>/`` a ``plan.json`` and ``model.urdf`` that
-``cimp check`` reads. Only plans that passed the check are entries.
+``cimp check`` reads. Only plans that passed the check are entries. A library is data
+people share: :meth:`Library.load` checks every key it reads (types, sizes against
+``nlp``, finite numbers) and refuses a damaged one in one line.
 """
 
 from __future__ import annotations
@@ -114,15 +116,26 @@ class Library:
         index = path / "library.json"
         if not index.is_file():
             raise FileNotFoundError(f"no motion library at {path} (library.json missing)")
-        meta = json.loads(index.read_text())
+        try:
+            meta = json.loads(index.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise _damaged(path, f"library.json is not valid JSON ({exc})") from None
+        if not isinstance(meta, dict):
+            raise _damaged(path, "library.json does not hold an object")
         if meta.get("format") != FORMAT or meta.get("version") != VERSION:
             raise ConfigError(
                 "library",
                 f"unsupported library (expected format {FORMAT!r} version {VERSION})",
                 value=f"{meta.get('format')} {meta.get('version')}",
             )
-        with np.load(path / "iterates.npz") as data:
-            arrays = {k: np.array(data[k]) for k in data.files}
+        try:
+            with np.load(path / "iterates.npz", allow_pickle=False) as data:
+                arrays = {k: np.array(data[k]) for k in data.files}
+        except FileNotFoundError:
+            raise _damaged(path, "iterates.npz is missing") from None
+        except Exception as exc:  # noqa: BLE001 - a damaged zip raises many kinds
+            raise _damaged(path, f"iterates.npz cannot be read ({exc})") from None
+        _validate(meta, arrays, path)
         return cls(meta, arrays, path)
 
     def solutions(self):
@@ -145,7 +158,18 @@ class Library:
         return self._solutions
 
     def validate_for(self, planner) -> None:
-        """Raise :class:`ConfigError` unless the library was built for ``planner``'s NLP."""
+        """Raise :class:`ConfigError` unless the library was built for ``planner``'s NLP
+        (and its robot: the entries' initial states have the robot's ``nq`` and ``nv``)."""
+        model = planner.robot.model
+        for e in self.entries[:1]:  # Library.load checked that they all agree
+            q, v = e["initial_state"]["q"], e["initial_state"]["v"]
+            if (len(q), len(v)) != (model.nq, model.nv):
+                raise ConfigError(
+                    "library",
+                    f"holds initial states of {len(q)} + {len(v)} numbers, the robot's have "
+                    f"nq = {model.nq}, nv = {model.nv}; rebuild it with `cimp library build`",
+                    value=str(self.path),
+                )
         nlp = planner.last_problem.nlp
         sig = _signature(nlp)
         if self.meta["nlp"]["signature"] != sig or self.meta["parameter_names"] != (
@@ -157,6 +181,65 @@ class Library:
                 "differ); rebuild it with `cimp library build`",
                 value=str(self.path),
             )
+
+
+def _damaged(path, what: str) -> ConfigError:
+    return ConfigError(
+        "library", f"is damaged: {what}; rebuild it with `cimp library build`", value=str(path)
+    )
+
+
+def _finite_vector(value, what: str, path, length: int | None = None) -> None:
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise _damaged(path, f"{what} is not a list of numbers") from None
+    if a.ndim != 1 or (length is not None and a.size != length):
+        size = f"{length} numbers" if length is not None else "a flat list of numbers"
+        raise _damaged(path, f"{what} has shape {a.shape}, expected {size}")
+    if not np.all(np.isfinite(a)):
+        raise _damaged(path, f"{what} holds a number that is not finite")
+
+
+def _validate(meta: dict, arrays: dict, path) -> None:
+    """Every key :class:`Library` reads, with its type, shape and finiteness: a library
+    edited by hand or cut short is refused in one line, before any solve."""
+    names = meta.get("parameter_names")
+    nlp = meta.get("nlp")
+    entries = meta.get("entries")
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise _damaged(path, "parameter_names is not a list of names")
+    if not isinstance(nlp, dict) or not all(
+        isinstance(nlp.get(k), int) and not isinstance(nlp.get(k), bool) for k in ("nx", "ng")
+    ):
+        raise _damaged(path, "nlp has no integer nx and ng")
+    if not isinstance(nlp.get("signature"), str):
+        raise _damaged(path, "nlp has no signature")
+    if not isinstance(entries, list):
+        raise _damaged(path, "entries is not a list")
+    sizes: dict[str, int] = {}
+    for i, e in enumerate(entries):
+        where = f"entries[{i}]"
+        if not isinstance(e, dict) or not isinstance(e.get("id"), str):
+            raise _damaged(path, f"{where} has no id")
+        params = e.get("task_params")
+        if not isinstance(params, dict) or sorted(params) != sorted(names):
+            raise _damaged(path, f"{where}.task_params does not name {names}")
+        for n in names:
+            v = params[n]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise _damaged(path, f"{where}.task_params.{n} is not a finite number")
+        state = e.get("initial_state")
+        if not isinstance(state, dict):
+            raise _damaged(path, f"{where}.initial_state is missing")
+        for k in ("q", "v"):
+            _finite_vector(state.get(k), f"{where}.initial_state.{k}", path, sizes.get(k))
+            sizes[k] = len(state[k])
+        for prefix, n in (("x", nlp["nx"]), ("lam_x", nlp["nx"]), ("lam_g", nlp["ng"])):
+            key = f"{prefix}_{e['id']}"
+            if key not in arrays:
+                raise _damaged(path, f"iterates.npz has no {key} for {where}")
+            _finite_vector(arrays[key], f"iterates.npz {key}", path, n)
 
 
 def _signature(nlp) -> str:

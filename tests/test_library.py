@@ -225,3 +225,79 @@ def test_library_info_names_each_entrys_cost_and_source(lib, capsys):
         assert f"cost {e['metrics']['cost']:.6g}" in text
         if e["source"] != "cold":
             assert e["source"] in text
+
+
+def _edit_json(edit):
+    def damage(folder):
+        meta = json.loads((folder / "library.json").read_text())
+        edit(meta)
+        (folder / "library.json").write_text(json.dumps(meta))
+
+    return damage
+
+
+def _edit_npz(edit):
+    def damage(folder):
+        with np.load(folder / "iterates.npz") as data:
+            arrays = {k: np.array(data[k]) for k in data.files}
+        edit(arrays)
+        np.savez(folder / "iterates.npz", **arrays)
+
+    return damage
+
+
+def _truncate(folder):
+    raw = (folder / "iterates.npz").read_bytes()
+    (folder / "iterates.npz").write_bytes(raw[: len(raw) // 2])
+
+
+DAMAGE = {
+    "not-json": (lambda f: (f / "library.json").write_text("{not json"), "not valid JSON"),
+    "no-task-params": (_edit_json(lambda m: m["entries"][0].pop("task_params")), "task_params"),
+    "text-goal": (
+        _edit_json(lambda m: m["entries"][0]["task_params"].update(goal_height="high")),
+        "goal_height is not a finite number",
+    ),
+    "short-q": (
+        _edit_json(lambda m: m["entries"][1]["initial_state"]["q"].pop()),
+        "initial_state.q has shape",
+    ),
+    "no-nlp-size": (_edit_json(lambda m: m["nlp"].pop("nx")), "nx and ng"),
+    "truncated-npz": (_truncate, "iterates.npz cannot be read"),
+    "missing-npz": (lambda f: (f / "iterates.npz").unlink(), "iterates.npz is missing"),
+    "nan-iterate": (
+        _edit_npz(lambda a: a.update(x_0000=a["x_0000"] * np.nan)),
+        "x_0000 holds a number that is not finite",
+    ),
+    "short-iterate": (_edit_npz(lambda a: a.update(lam_g_0001=a["lam_g_0001"][:3])), "lam_g_0001"),
+    "missing-iterate": (_edit_npz(lambda a: a.pop("lam_x_0000")), "no lam_x_0000"),
+}
+
+
+@pytest.mark.parametrize("damage", DAMAGE, ids=str)
+def test_a_damaged_library_is_refused_in_one_line(lib, tmp_path, damage):
+    """A library edited by hand or cut short is refused when it is loaded (exit 2 from
+    the command line), naming what is wrong, instead of an internal error or a solve
+    started from a damaged iterate."""
+    import shutil
+
+    _, out = lib
+    folder = tmp_path / "damaged"
+    shutil.copytree(out, folder)
+    edit, match = DAMAGE[damage]
+    edit(folder)
+    with pytest.raises(ConfigError, match="is damaged") as err:
+        Library.load(folder)
+    assert match in str(err.value)
+
+
+def test_a_library_of_another_robot_s_state_size_is_refused(lib):
+    """validate_for compares the entries' initial states with the robot's nq and nv."""
+    built, _ = lib
+    planner = cimp.Planner("hyl-jump", overrides=SHORT)
+    built.validate_for(planner)  # the states as stored: accepted
+    meta = json.loads(json.dumps(built.meta))
+    for e in meta["entries"]:
+        e["initial_state"]["q"] = e["initial_state"]["q"] + [0.0]
+    with pytest.raises(ConfigError, match="nq = 3"):
+        Library(meta, built.arrays, built.path).validate_for(planner)
