@@ -176,14 +176,21 @@ class Planner:
             )
         update = dict(task_params)
         if initial_state is not None:
-            if isinstance(initial_state, dict):
-                q0, v0 = initial_state.get("q"), initial_state.get("v")
-            else:
-                q0, v0 = initial_state
-            update["initial_state"] = {
-                "q": np.asarray(q0, float).reshape(-1).tolist(),
-                "v": None if v0 is None else np.asarray(v0, float).reshape(-1).tolist(),
-            }
+            try:
+                if isinstance(initial_state, dict):
+                    q0, v0 = initial_state.get("q"), initial_state.get("v")
+                else:
+                    q0, v0 = initial_state
+                update["initial_state"] = {
+                    "q": np.asarray(q0, float).reshape(-1).tolist(),
+                    "v": None if v0 is None else np.asarray(v0, float).reshape(-1).tolist(),
+                }
+            except (TypeError, ValueError):
+                raise ConfigError(
+                    "initial_state",
+                    "expected (q0, v0) or a {q, v} mapping of numbers",
+                    value=type(initial_state).__name__,
+                ) from None
         if not update:
             return self.task
         cls = type(self.task)

@@ -82,6 +82,9 @@ def test_bad_task_parameters_and_initial_states_are_refused(planner):
         planner.plan(initial_state=([0.5, 0.6], None))
     with pytest.raises(ConfigError, match=r"initial_state\.v.*equilibrium"):
         planner.plan(initial_state=(planner.robot.nominal_q, [0.1, 0.0, 0.0]))
+    for shapeless in (5, ("q", "v", "x"), (["a", "b", "c"], None)):  # was a TypeError
+        with pytest.raises(ConfigError, match=r"initial_state.*\(q0, v0\)"):
+            planner.plan(initial_state=shapeless)
 
 
 def test_a_config_initial_state_equals_the_planners(planner):
