@@ -142,16 +142,16 @@ def _cmd_presets(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    if args.library:
-        from cimp.library import plan_command
-
-        return plan_command(args)
     from cimp.analysis import plot_worker as plotting
 
     if args.out and not args.no_plot:
         # a process that imports matplotlib while this one reads the config and solves
         plotting.prefetch()
     try:
+        if args.library:
+            from cimp.library import plan_command
+
+            return plan_command(args)
         return _plan(args, plotting)
     finally:
         plotting.discard_worker()

@@ -465,40 +465,68 @@ def _cmd_info(args) -> int:
 
 def plan_command(args) -> int:
     """``cimp plan CONFIG --library LIB``: a warm replan from the nearest library entry,
-    written like ``cimp plan`` writes (``plan.json``, ``model.urdf``, ``summary.json``)."""
+    written like ``cimp plan`` writes: ``--out`` is checked and locked before the solve and
+    replaced as a whole once ``plan.json``, ``model.urdf``, ``plot.png`` (unless
+    ``--no-plot``) and ``summary.json`` (with every file's sha256) are written
+    (:class:`cimp.run.ResultFolder`). Exit status as ``cimp plan``'s: 3 when the replan
+    failed, 1 when its plan fails the check."""
     import sys
 
+    from cimp.analysis import plot_worker
     from cimp.planner import Planner
-    from cimp.run import write_model
+    from cimp.run import ResultFolder, json_default, write_model
 
-    planner = Planner(args.config, library=args.library, overrides=list(args.set or []))
-    plan = planner.replan(**planner.task.parameters())
-    report = planner.check(plan)
-    s = plan.solver[-1]
-    summary = {
-        "status": s["status"],
-        "warm_start": s.get("warm_start"),
-        "warm_distance": s.get("warm_distance"),
-        "iterations": s["iterations"],
-        "solve_time": s["solve_time"],
-        "metrics": {k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))},
-        "check": report.to_dict(),
-        "ok": report.passed and s["status"] in ("success", "acceptable"),
-    }
-    print(
-        f"status: {s['status']}; warm start from the {s.get('warm_start')} entry at distance "
-        f"{s.get('warm_distance', float('nan')):.4f}; {s['iterations']} iterations; "
-        f"solve {s['solve_time']:.3f} s"
-    )
-    print(f"independent check: {'PASS' if report.passed else 'FAIL'}")
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        plan.save(out / "plan.json")
-        write_model(planner.robot, out / "model.urdf")
-        (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
-        print(f"wrote {out}/plan.json, model.urdf, summary.json")
-    if not summary["ok"]:
-        print("error: the replan failed or did not pass the check", file=sys.stderr)
-        return 2
+    folder = ResultFolder(args.out) if args.out else None
+    try:
+        planner = Planner(args.config, library=args.library, overrides=list(args.set or []))
+        plot_worker.preload([type(c).__module__ for c in (planner.robot, planner.task)])
+        plan = planner.replan(**planner.task.parameters())
+        report = planner.check(plan)
+        s = plan.solver[-1]
+        summary = {
+            "status": s["status"],
+            "warm_start": s.get("warm_start"),
+            "warm_distance": s.get("warm_distance"),
+            "iterations": s["iterations"],
+            "solve_time": s["solve_time"],
+            "metrics": {k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))},
+            "check": report.to_dict(),
+            "ok": report.passed and s["status"] in ("success", "acceptable"),
+        }
+        print(
+            f"status: {s['status']}; warm start from the {s.get('warm_start')} entry at "
+            f"distance {s.get('warm_distance', float('nan')):.4f}; {s['iterations']} "
+            f"iterations; solve {s['solve_time']:.3f} s"
+        )
+        print(f"independent check: {'PASS' if report.passed else 'FAIL'}")
+        if folder is not None:
+            job = None
+            if not args.no_plot:  # drawn by the plot worker while the files are written
+                job = plot_worker.plot_async(
+                    plan, folder.tmp / "plot.png", task=planner.task, robot=planner.robot
+                )
+            try:
+                folder.add("model.urdf", lambda p: write_model(planner.robot, p))
+                folder.add("plan.json", lambda p: plan.save(p))
+                if job is not None:
+                    folder.add("plot.png", lambda p: job.wait())
+            finally:
+                if job is not None:
+                    job.cancel()
+            summary["files"] = dict(folder.files)
+            folder.add(
+                "summary.json",
+                lambda p: p.write_text(json.dumps(summary, indent=1, default=json_default)),
+            )
+            folder.commit()
+            print(f"wrote {', '.join(str(folder.path / n) for n in folder.files)}")
+    finally:
+        if folder is not None:
+            folder.release()
+    if s["status"] not in ("success", "acceptable"):
+        print(f"cimp: solver failed: the replan ended {s['status']}", file=sys.stderr)
+        return 3
+    if not report.passed:
+        print("cimp: check failed: the replan's plan fails the independent check", file=sys.stderr)
+        return 1
     return 0

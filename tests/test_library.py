@@ -99,6 +99,27 @@ def test_cimp_plan_with_a_library(lib, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "library entry" in text and "PASS" in text
     assert (tmp_path / "plan.json").is_file() and (tmp_path / "model.urdf").is_file()
+    assert (tmp_path / "plot.png").is_file()
+
+
+def test_cimp_plan_with_a_library_writes_a_result_folder_like_cimp_plan(lib, tmp_path):
+    """--out is checked before the solve (a folder cimp did not write is refused and left
+    as it was) and written whole, with the sha256 list `cimp check` verifies."""
+    from cimp.cli import main
+    from cimp.run import verify_files
+
+    _, out = lib
+    args = ["plan", "hyl-jump", "--library", str(out), "--set", "task.params.N=20"]
+    foreign = tmp_path / "thesis"
+    foreign.mkdir()
+    (foreign / "thesis.tex").write_text("months of work\n")
+    assert main([*args, "--out", str(foreign)]) == 2
+    assert [p.name for p in foreign.iterdir()] == ["thesis.tex"]
+    result = tmp_path / "result"
+    assert main([*args, "--out", str(result), "--no-plot"]) == 0
+    files = verify_files(result)
+    assert sorted(files) == ["model.urdf", "plan.json"]  # summary.json lists the others
+    assert main(["check", str(result)]) == 0
 
 
 def test_an_interrupted_build_leaves_the_previous_library_whole(lib, tmp_path):
