@@ -229,6 +229,11 @@ def _validate(meta: dict, arrays: dict, path) -> None:
             v = params[n]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise _damaged(path, f"{where}.task_params.{n} is not a finite number")
+        if not isinstance(e.get("status"), str) or type(e.get("iterations")) is not int:
+            raise _damaged(path, f"{where} has no status and iteration count")
+        for key, kind in (("metrics", dict), ("cold_metrics", dict), ("source", str)):
+            if key in e and not isinstance(e[key], kind):  # written since the refinement
+                raise _damaged(path, f"{where}.{key} is not a {kind.__name__}")
         state = e.get("initial_state")
         if not isinstance(state, dict):
             raise _damaged(path, f"{where}.initial_state is missing")

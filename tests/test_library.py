@@ -284,6 +284,11 @@ DAMAGE = {
         "initial_state.q has shape",
     ),
     "no-nlp-size": (_edit_json(lambda m: m["nlp"].pop("nx")), "nx and ng"),
+    "no-status": (_edit_json(lambda m: m["entries"][0].pop("status")), "status and iteration"),
+    "listed-metrics": (
+        _edit_json(lambda m: m["entries"][1].update(metrics=[1, 2])),
+        "metrics is not a dict",
+    ),
     "truncated-npz": (_truncate, "iterates.npz cannot be read"),
     "missing-npz": (lambda f: (f / "iterates.npz").unlink(), "iterates.npz is missing"),
     "nan-iterate": (
