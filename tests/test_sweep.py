@@ -68,6 +68,19 @@ def test_zip_needs_equal_lengths_and_keys_once():
         expand([parse_axis("a=1,2"), parse_axis("a=3")])
 
 
+def test_a_point_twice_is_refused_but_a_value_twice_under_zip_is_not():
+    """A point that comes twice would share one job (one row for two): refused, naming
+    --repeats; zipped, a value may repeat as long as the points differ."""
+    with pytest.raises(ConfigError, match="a=0.8 twice.*--repeats"):
+        expand([parse_axis("a=0.8,0.8")])
+    with pytest.raises(ConfigError, match="twice"):
+        expand([parse_axis("a=1,1"), parse_axis("b=2,2")], zip_axes=True)
+    assert expand([parse_axis("a=1,1"), parse_axis("b=2,3")], zip_axes=True) == [
+        ["a=1", "b=2"],
+        ["a=1", "b=3"],
+    ]
+
+
 def test_a_bad_key_fails_before_anything_runs(tmp_path):
     with pytest.raises(ConfigError, match="goal_hieght"):
         resolve_jobs("hyl-jump", SHORT, [["task.params.goal_hieght=0.8"]])
