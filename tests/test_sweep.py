@@ -68,17 +68,13 @@ def test_zip_needs_equal_lengths_and_keys_once():
         expand([parse_axis("a=1,2"), parse_axis("a=3")])
 
 
-def test_a_point_twice_is_refused_but_a_value_twice_under_zip_is_not():
-    """A point that comes twice would share one job (one row for two): refused, naming
-    --repeats; zipped, a value may repeat as long as the points differ."""
-    with pytest.raises(ConfigError, match="a=0.8 twice.*--repeats"):
-        expand([parse_axis("a=0.8,0.8")])
-    with pytest.raises(ConfigError, match="twice"):
-        expand([parse_axis("a=1,1"), parse_axis("b=2,2")], zip_axes=True)
-    assert expand([parse_axis("a=1,1"), parse_axis("b=2,3")], zip_axes=True) == [
-        ["a=1", "b=2"],
-        ["a=1", "b=3"],
-    ]
+def test_two_points_of_one_config_are_refused():
+    """Two points that resolve to the same config would share one job key (one folder,
+    one row for two): refused, naming --repeats; `0.8` and `0.80` are the same point."""
+    points = [["task.params.goal_height=0.8"], ["task.params.goal_height=0.80"]]
+    with pytest.raises(ConfigError, match="same config.*--repeats"):
+        resolve_jobs("hyl-jump", SHORT, points)
+    assert len(resolve_jobs("hyl-jump", SHORT, points[:1], repeats=2)) == 2
 
 
 def test_a_bad_key_fails_before_anything_runs(tmp_path):
@@ -88,9 +84,10 @@ def test_a_bad_key_fails_before_anything_runs(tmp_path):
 
 
 def test_job_keys_follow_the_resolved_config():
-    a = resolve_jobs(
-        "hyl-jump", SHORT, [["task.params.goal_height=0.8"], ["task.params.goal_height=0.80"]]
-    )
+    a = [
+        resolve_jobs("hyl-jump", SHORT, [[f"task.params.goal_height={v}"]])[0]
+        for v in ("0.8", "0.80")
+    ]
     assert a[0].key == a[1].key  # the same config, however written
     b = resolve_jobs("hyl-jump", SHORT, [["task.params.goal_height=0.8"]], repeats=2)
     assert b[0].key != b[1].key and a[0].key == b[0].key

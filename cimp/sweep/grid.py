@@ -101,7 +101,7 @@ def _split(raw: str) -> list[str]:
 
 def expand(axes: list[Axis], *, zip_axes: bool = False) -> list[list[str]]:
     """The grid points as lists of ``key=value`` overrides, in a fixed order (the first axis
-    varies slowest); a point that comes twice is refused (``--repeats`` repeats points)."""
+    varies slowest)."""
     if not axes:
         return [[]]
     keys = [a.key for a in axes]
@@ -117,15 +117,5 @@ def expand(axes: list[Axis], *, zip_axes: bool = False) -> list[list[str]]:
                 "zipped axes need the same number of values",
                 value=", ".join(f"{k}: {n}" for k, n in lengths.items()),
             )
-        points = [list(p) for p in zip(*columns)]
-    else:
-        points = [list(p) for p in itertools.product(*columns)]
-    seen: set[tuple] = set()
-    for p in points:  # one job per point: a point twice would share its job and its row
-        if tuple(p) in seen:
-            raise ConfigError(
-                "--grid",
-                f"has the point {' '.join(p)} twice; use --repeats to plan a point more than once",
-            )
-        seen.add(tuple(p))
-    return points
+        return [list(p) for p in zip(*columns)]
+    return [list(p) for p in itertools.product(*columns)]

@@ -67,17 +67,28 @@ def resolve_jobs(
     source, base_overrides: list[str], points: list[list[str]], *, repeats: int = 1
 ) -> list[Job]:
     """The jobs of a sweep: every grid point (after ``base_overrides``), ``repeats`` times,
-    each validated up front (a bad key or value fails here, before anything runs)."""
+    each validated up front (a bad key or value fails here, before anything runs; so do two
+    points that resolve to the same config, which would share one job)."""
     from cimp.core.config import apply_overrides, load_raw, parse
+    from cimp.core.errors import ConfigError
 
     raw = load_raw(source)
     jobs = []
+    first: dict[str, list[str]] = {}  # job key of repeat 0 -> its point
     for point in points:
         data = apply_overrides(raw, list(base_overrides) + list(point))
         setup = parse(data, source=str(source))
         config = setup.config.model_dump(mode="json", exclude_none=True)
         for r in range(repeats):
             jobs.append(Job.make(len(jobs), config, point, r))
+        key = Job.make(0, config, point, 0).key
+        if key in first:  # one job folder and one row for two points: refused
+            raise ConfigError(
+                "--grid",
+                f"the points {' '.join(first[key]) or '(none)'} and {' '.join(point)} give the "
+                "same config; use --repeats to plan a point more than once",
+            )
+        first[key] = list(point)
     return jobs
 
 
