@@ -478,6 +478,7 @@ def plan_command(args) -> int:
     import sys
 
     from cimp.analysis import plot_worker
+    from cimp.core.errors import SolveFailed
     from cimp.planner import Planner
     from cimp.run import ResultFolder, json_default, write_model
 
@@ -485,10 +486,17 @@ def plan_command(args) -> int:
     try:
         planner = Planner(args.config, library=args.library, overrides=list(args.set or []))
         plot_worker.preload([type(c).__module__ for c in (planner.robot, planner.task)])
-        plan = planner.replan(**planner.task.parameters())
+        error = None
+        try:
+            plan = planner.replan(**planner.task.parameters())
+        except SolveFailed as exc:  # the last iterate is still written, marked failed
+            if exc.plan is None or not exc.plan.solver:
+                raise
+            plan, error = exc.plan, str(exc)
         report = planner.check(plan)
         s = plan.solver[-1]
         summary = {
+            "result": "solve_failed" if error else ("ok" if report.passed else "check_failed"),
             "status": s["status"],
             "warm_start": s.get("warm_start"),
             "warm_distance": s.get("warm_distance"),
@@ -496,8 +504,10 @@ def plan_command(args) -> int:
             "solve_time": s["solve_time"],
             "metrics": {k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))},
             "check": report.to_dict(),
-            "ok": report.passed and s["status"] in ("success", "acceptable"),
+            "ok": error is None and report.passed,
         }
+        if error:
+            summary["error"] = error
         print(
             f"status: {s['status']}; warm start from the {s.get('warm_start')} entry at "
             f"distance {s.get('warm_distance', float('nan')):.4f}; {s['iterations']} "
@@ -528,8 +538,8 @@ def plan_command(args) -> int:
     finally:
         if folder is not None:
             folder.release()
-    if s["status"] not in ("success", "acceptable"):
-        print(f"cimp: solver failed: the replan ended {s['status']}", file=sys.stderr)
+    if error:
+        print(f"cimp: solver failed: {error}", file=sys.stderr)
         return 3
     if not report.passed:
         print("cimp: check failed: the replan's plan fails the independent check", file=sys.stderr)

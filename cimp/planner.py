@@ -41,7 +41,7 @@ import numpy as np
 
 from cimp.core.component import validate_params
 from cimp.core.config import PlanConfig, load, setup
-from cimp.core.errors import ConfigError
+from cimp.core.errors import ConfigError, SolveFailed
 from cimp.core.pipeline import PlanSetup
 from cimp.core.solver import BUILD_LOCK, WarmStart
 from cimp.core.warmstart import Guess
@@ -227,15 +227,20 @@ class Planner:
         solution, source, distance = found
         phase, phase_data = self.pipeline.phases[-1], self.data.phases[-1]
         guess = Guess(solution.x, WarmStart.PRIMAL_DUAL, solution.lam_x, solution.lam_g)
-        plan = phase.run(
-            self.robot,
-            phase.task_for(task),
-            phase.terrain or self.terrain,
-            [],
-            data=phase_data,
-            guess=guess,
-            schedule=phase.relaxation.schedule()[-1:],
-        )
+        try:
+            plan = phase.run(
+                self.robot,
+                phase.task_for(task),
+                phase.terrain or self.terrain,
+                [],
+                data=phase_data,
+                guess=guess,
+                schedule=phase.relaxation.schedule()[-1:],
+            )
+        except SolveFailed as exc:  # the failed iterate says where it started from too
+            for s in exc.plan.solver if exc.plan is not None else []:
+                s["warm_start"], s["warm_distance"] = source, float(distance)
+            raise
         for s in plan.solver:
             s["warm_start"], s["warm_distance"] = source, float(distance)
         return self._finish(plan, task, plan.solver)

@@ -122,6 +122,24 @@ def test_cimp_plan_with_a_library_writes_a_result_folder_like_cimp_plan(lib, tmp
     assert main(["check", str(result)]) == 0
 
 
+def test_a_failed_library_replan_is_written_marked_failed(lib, tmp_path, capsys):
+    """A replan that fails (here: one iteration allowed) exits 3 and still writes its last
+    iterate, the summary saying so and naming the entry it started from."""
+    from cimp.cli import main
+
+    _, out = lib
+    result = tmp_path / "failed"
+    args = ["plan", "hyl-jump", "--library", str(out), "--out", str(result), "--no-plot"]
+    sets = ["task.params.N=20", "task.params.goal_height=0.845"]
+    sets.append("recipe.params.solver.params.max_iter=1")
+    assert main([*args, *(a for s in sets for a in ("--set", s))]) == 3
+    summary = json.loads((result / "summary.json").read_text())
+    assert summary["result"] == "solve_failed" and not summary["ok"]
+    assert summary["warm_start"] == "library" and "max_iter" in summary["error"]
+    assert (result / "plan.json").is_file()
+    assert "solver failed" in capsys.readouterr().err
+
+
 def test_an_interrupted_build_leaves_the_previous_library_whole(lib, tmp_path):
     """Killed after its first entry, a rebuild into an existing library leaves that
     library as it was (the new one is written aside); a finished rebuild replaces it."""
