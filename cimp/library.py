@@ -80,6 +80,11 @@ def parse_grid(items: list[str]) -> dict[str, list[float]]:
             raise ConfigError(f"--grid {key}", "is given twice; grid each parameter once")
         values = []
         for v in axis.values:
+            if isinstance(v, str):  # YAML 1.1 reads 1e-3 as text
+                try:
+                    v = float(v)
+                except ValueError:
+                    pass
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise ConfigError(f"--grid {key}", "needs finite numbers", value=v)
             if float(v) in values:
@@ -263,7 +268,7 @@ def build(
     from cimp.planner import Planner
     from cimp.run import ResultFolder, check_out
 
-    check_out(out)  # a bad --out is refused before anything is solved
+    check_out(out, library=True)  # a bad --out is refused before anything is solved
     planner = Planner(config, overrides=overrides)
     bad = [n for n in grid if n not in planner.parameter_names]
     if bad:
@@ -272,7 +277,7 @@ def build(
             "is not an NLP parameter of the task",
             choices=planner.parameter_names,
         )
-    result = ResultFolder(out)  # written aside, in place of ``out`` only when complete
+    result = ResultFolder(out, library=True)  # written aside, in place of ``out`` when complete
     try:
         library = _build_into(planner, grid, result.tmp, log, refine)
         result.commit()
@@ -459,10 +464,10 @@ def _cmd_info(args) -> int:
         cost = e.get("metrics", {}).get("cost")
         cold = e.get("cold_metrics", {}).get("cost")
         line = f"  {e['id']} {e['task_params']} {e['status']} {e['iterations']} it"
-        if cost is not None:
+        if isinstance(cost, (int, float)):
             line += f", cost {cost:.6g}"
         if e.get("source", "cold") != "cold":
-            was = f"; cold plan {cold:.6g}" if cold is not None else ""
+            was = f"; cold plan {cold:.6g}" if isinstance(cold, (int, float)) else ""
             line += f" ({e['source']}{was})"
         print(line)
     return 0
@@ -473,19 +478,38 @@ def plan_command(args) -> int:
     written like ``cimp plan`` writes: ``--out`` is checked and locked before the solve and
     replaced as a whole once ``plan.json``, ``model.urdf``, ``plot.png`` (unless
     ``--no-plot``) and ``summary.json`` (with every file's sha256) are written
-    (:class:`cimp.run.ResultFolder`). Exit status as ``cimp plan``'s: 3 when the replan
-    failed, 1 when its plan fails the check."""
+    (:class:`cimp.run.ResultFolder`); a folder inside the library, or holding it, is
+    refused. Exit status as ``cimp plan``'s: 3 when the replan failed (its last iterate is
+    written, ``result: solve_failed``), 1 when its plan fails the check."""
     import sys
 
     from cimp.analysis import plot_worker
+    from cimp.cli import CHECK_FAILED, OK, SOLVE_FAILED
     from cimp.core.errors import SolveFailed
     from cimp.planner import Planner
-    from cimp.run import ResultFolder, json_default, write_model
+    from cimp.run import ResultFolder, check_out, json_default, plan_json, write_model
 
-    folder = ResultFolder(args.out) if args.out else None
+    if args.recipe:
+        raise ConfigError(
+            "--recipe",
+            "does not apply with --library: the replan solves the library's last phase; "
+            "build the library with the recipe's config instead",
+            value=args.recipe,
+        )
+    if args.out is not None:
+        out, lib = check_out(args.out), Path(args.library).expanduser().resolve()
+        if out == lib or lib in out.parents or out in lib.parents:
+            raise ConfigError(
+                "--out",
+                f"lies in the library {lib} or holds it, which a result would replace; give "
+                "a folder outside it",
+                value=args.out,
+            )
+    folder = ResultFolder(args.out) if args.out is not None else None
     try:
         planner = Planner(args.config, library=args.library, overrides=list(args.set or []))
-        plot_worker.preload([type(c).__module__ for c in (planner.robot, planner.task)])
+        parts = (planner.robot, planner.task, planner.terrain)
+        plot_worker.preload([type(c).__module__ for c in parts])
         error = None
         try:
             plan = planner.replan(**planner.task.parameters())
@@ -495,8 +519,9 @@ def plan_command(args) -> int:
             plan, error = exc.plan, str(exc)
         report = planner.check(plan)
         s = plan.solver[-1]
+        result = "solve_failed" if error else ("ok" if report.passed else "check_failed")
         summary = {
-            "result": "solve_failed" if error else ("ok" if report.passed else "check_failed"),
+            "result": result,
             "status": s["status"],
             "warm_start": s.get("warm_start"),
             "warm_distance": s.get("warm_distance"),
@@ -504,16 +529,26 @@ def plan_command(args) -> int:
             "solve_time": s["solve_time"],
             "metrics": {k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))},
             "check": report.to_dict(),
-            "ok": error is None and report.passed,
+            "ok": result == "ok",
         }
+        if "diagnosis" in plan.metrics:
+            summary["diagnosis"] = plan.metrics["diagnosis"]
         if error:
             summary["error"] = error
+        elif not report.passed:
+            summary["error"] = "the plan failed the independent check: " + ", ".join(
+                report.failed()
+            )
         print(
             f"status: {s['status']}; warm start from the {s.get('warm_start')} entry at "
             f"distance {s.get('warm_distance', float('nan')):.4f}; {s['iterations']} "
             f"iterations; solve {s['solve_time']:.3f} s"
         )
-        print(f"independent check: {'PASS' if report.passed else 'FAIL'}")
+        verdict = "PASS" if report.passed else "FAIL"
+        if error:
+            print(f"independent check of the failed solve's last iterate: {verdict} (not a plan)")
+        else:
+            print(f"independent check: {verdict}")
         if folder is not None:
             job = None
             if not args.no_plot:  # drawn by the plot worker while the files are written
@@ -522,7 +557,7 @@ def plan_command(args) -> int:
                 )
             try:
                 folder.add("model.urdf", lambda p: write_model(planner.robot, p))
-                folder.add("plan.json", lambda p: plan.save(p))
+                folder.add("plan.json", lambda p: p.write_text(plan_json(plan)))
                 if job is not None:
                     folder.add("plot.png", lambda p: job.wait())
             finally:
@@ -540,8 +575,8 @@ def plan_command(args) -> int:
             folder.release()
     if error:
         print(f"cimp: solver failed: {error}", file=sys.stderr)
-        return 3
+        return SOLVE_FAILED
     if not report.passed:
-        print("cimp: check failed: the replan's plan fails the independent check", file=sys.stderr)
-        return 1
-    return 0
+        print(f"cimp: check failed: {summary['error']}", file=sys.stderr)
+        return CHECK_FAILED
+    return OK

@@ -188,8 +188,8 @@ class Planner:
             except (TypeError, ValueError):
                 raise ConfigError(
                     "initial_state",
-                    "expected (q0, v0) or a {q, v} mapping of numbers",
-                    value=type(initial_state).__name__,
+                    "expected (q0, v0) or a {q, v} mapping, each an array of numbers",
+                    value=initial_state,
                 ) from None
         if not update:
             return self.task
@@ -218,7 +218,9 @@ class Planner:
         (see the module docstring); without any known solution, :meth:`plan` (cold).
 
         The returned plan's ``solver`` stats have one entry with ``"warm_start"`` naming
-        the source (``"recent"`` or ``"library"``) and ``"warm_distance"`` its distance.
+        the source (``"recent"`` or ``"library"``) and ``"warm_distance"`` its distance; so
+        do those of the last iterate a :class:`~cimp.core.errors.SolveFailed` carries
+        (with its contact sequence and the task's metrics, as a plan's).
         """
         task = self.task_for(task_params, initial_state)
         found = self.nearest(task)
@@ -237,9 +239,11 @@ class Planner:
                 guess=guess,
                 schedule=phase.relaxation.schedule()[-1:],
             )
-        except SolveFailed as exc:  # the failed iterate says where it started from too
-            for s in exc.plan.solver if exc.plan is not None else []:
-                s["warm_start"], s["warm_distance"] = source, float(distance)
+        except SolveFailed as exc:  # the failed iterate, finished like a plan, says where
+            if exc.plan is not None:  # it started from too
+                for s in exc.plan.solver:
+                    s["warm_start"], s["warm_distance"] = source, float(distance)
+                self._finish(exc.plan, task, exc.plan.solver)
             raise
         for s in plan.solver:
             s["warm_start"], s["warm_distance"] = source, float(distance)

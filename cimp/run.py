@@ -257,12 +257,14 @@ def _fsync(path: Path) -> None:
         os.close(fd)
 
 
-def check_out(out, *, replace: bool = True) -> Path:
+def check_out(out, *, replace: bool = True, library: bool = False) -> Path:
     """The absolute folder ``--out`` names, refused with a one-line
     :class:`~cimp.core.errors.ConfigError` before anything is solved when it is empty, a
     file, under a file or the file system root; with ``replace`` (a result folder, which a
     run replaces as a whole) also when it holds the current folder or is an existing folder
-    that holds no cimp result, so cimp never replaces a folder it did not write."""
+    that holds no cimp result, so cimp never replaces a folder it did not write; and,
+    unless ``library`` (``cimp library build``), when it is a motion library (it holds
+    ``library.json``), which a plan's result would replace."""
     raw = str(out)
     if not raw.strip():
         raise ConfigError("--out", "is empty; give the folder to write the result to", value=raw)
@@ -288,6 +290,13 @@ def check_out(out, *, replace: bool = True) -> Path:
             entries = [e.name for e in path.iterdir()]
         except OSError as exc:
             raise ConfigError("--out", f"cannot be listed: {exc.strerror}", value=raw) from None
+        if "library.json" in entries and not library:
+            raise ConfigError(
+                "--out",
+                "is a motion library (it holds library.json), which a result would replace "
+                "as a whole; give another folder",
+                value=raw,
+            )
         if entries and not any(m in entries for m in RESULT_MARKERS):
             raise ConfigError(
                 "--out",
@@ -302,7 +311,8 @@ def check_out(out, *, replace: bool = True) -> Path:
 class ResultFolder:
     """A result folder written atomically (see the module docstring).
 
-    Construction checks the path (:func:`check_out`), creates its parent, takes the lock
+    Construction checks the path (:func:`check_out`; ``library``: the folder of a motion
+    library, which may replace a library), creates its parent, takes the lock
     ``.<name>.lock`` beside it (``fcntl.flock``, non-blocking: a second run into the same
     folder is refused with :class:`OutputBusyError`), removes what interrupted runs left
     (``.<name>.tmp-*``, ``.<name>.old-*``) and makes the temporary folder
@@ -313,10 +323,10 @@ class ResultFolder:
     the temporary folder.
     """
 
-    def __init__(self, out):
+    def __init__(self, out, *, library: bool = False):
         import fcntl
 
-        self.path = check_out(out)
+        self.path = check_out(out, library=library)
         parent = self.path.parent
         name = self.path.name
         try:

@@ -31,6 +31,10 @@ def test_grid_specs_parse_inclusively_and_refuse_nonsense():
         parse_grid(["task.params.goal_height=0.9:0.8:0.01"])
 
 
+def test_grid_values_in_exponent_notation_are_numbers():
+    assert parse_grid(["task.params.goal_height=8e-1,9e-1"]) == {"goal_height": [0.8, 0.9]}
+
+
 @pytest.mark.parametrize(
     "items, match",
     [
@@ -41,6 +45,8 @@ def test_grid_specs_parse_inclusively_and_refuse_nonsense():
         (["task.params.goal_height=0.8,0.9", "task.params.goal_height=0.7,0.9"], "given twice"),
         (["task.params.goal_height=0.8:90:0.0001"], "892001 values"),
         (["task.params.goal_height=0:1e12:1e-9"], "at most 10000"),  # counted, not listed
+        (["task.params.goal_height=1:30"], "start:stop:step"),  # not YAML's base-60 90
+        (["task.params.goal_height=0.8:0.9"], "start:stop:step"),
         (
             ["task.params.goal_height=0:0.99:0.01", "task.params.N=0:199:1"],
             "20,000 entries",
@@ -122,6 +128,29 @@ def test_cimp_plan_with_a_library_writes_a_result_folder_like_cimp_plan(lib, tmp
     assert main(["check", str(result)]) == 0
 
 
+def test_cimp_plan_with_a_library_leaves_the_library_alone(lib, tmp_path):
+    """--out into the library, inside it or holding it is refused (the result would
+    replace it), so is a motion library as the --out of a plain cimp plan, an empty --out,
+    and --recipe (the replan solves the library's last phase only)."""
+    import shutil
+
+    from cimp.cli import main
+
+    _, out = lib
+    library = tmp_path / "lib"
+    shutil.copytree(out, library)
+    before = sorted(p.relative_to(library) for p in library.rglob("*"))
+    args = ["plan", "hyl-jump", "--library", str(library), "--set", "task.params.N=20"]
+    for bad in (library, library / "plans" / "0000", tmp_path):
+        assert main([*args, "--out", str(bad)]) == 2, bad
+    assert main([*args, "--out", ""]) == 2
+    assert main([*args, "--recipe", "single", "--out", str(tmp_path / "r")]) == 2
+    plain = ["plan", "hyl-jump", "--set", "task.params.N=20", "--out", str(library)]
+    assert main(plain) == 2
+    assert sorted(p.relative_to(library) for p in library.rglob("*")) == before
+    assert Library.load(library).entries
+
+
 def test_a_failed_library_replan_is_written_marked_failed(lib, tmp_path, capsys):
     """A replan that fails (here: one iteration allowed) exits 3 and still writes its last
     iterate, the summary saying so and naming the entry it started from."""
@@ -136,7 +165,8 @@ def test_a_failed_library_replan_is_written_marked_failed(lib, tmp_path, capsys)
     summary = json.loads((result / "summary.json").read_text())
     assert summary["result"] == "solve_failed" and not summary["ok"]
     assert summary["warm_start"] == "library" and "max_iter" in summary["error"]
-    assert (result / "plan.json").is_file()
+    plan = json.loads((result / "plan.json").read_text())
+    assert plan["contact_sequence"] and "apex_trunk_height" in plan["metrics"]
     assert "solver failed" in capsys.readouterr().err
 
 
