@@ -415,3 +415,16 @@ def test_speed_bench_refuses_bad_arguments_before_writing(tmp_path):
     assert main(["bench", "speed", "--out", str(out), "--compiled-sizes", "30"]) == 2
     assert main(["bench", "speed", "--out", str(out), "--reference-repeats", "-1"]) == 2
     assert not out.exists()
+
+
+def test_speed_bench_compiles_the_default_sizes_only_where_benchmarked(monkeypatch, tmp_path):
+    """Without --compiled-sizes, 25 and 50 are compiled where --sizes has them: --sizes 100
+    alone runs (nothing compiled), --sizes 50 100 compiles 50."""
+    import cimp.bench.speed
+    from cimp.cli import main
+
+    seen = []
+    monkeypatch.setattr(cimp.bench.speed, "main", lambda out, **kw: seen.append(kw))
+    assert main(["bench", "speed", "--out", str(tmp_path / "a"), "--sizes", "100"]) == 0
+    assert main(["bench", "speed", "--out", str(tmp_path / "b"), "--sizes", "50", "100"]) == 0
+    assert [kw["compiled_sizes"] for kw in seen] == [[], [50]]

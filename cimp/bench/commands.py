@@ -69,8 +69,9 @@ def add_parsers(sub) -> None:
         "--compiled-sizes",
         type=int,
         nargs="*",
-        default=[25, 50],
-        help="horizons with compiled functions (the first compile of each takes minutes)",
+        default=None,
+        help="horizons with compiled functions, among --sizes (default: 25 and 50 where "
+        "benchmarked; the first compile of each takes minutes)",
     )
     sp.add_argument(
         "--reference-repeats", type=int, default=5, help="cold solves of the two references"
@@ -146,6 +147,8 @@ def _cmd_speed(args) -> int:
     for n in args.sizes:
         if n < 1:
             raise ConfigError("--sizes", "every horizon N must be >= 1", value=n)
+    if args.compiled_sizes is None:
+        args.compiled_sizes = [n for n in (25, 50) if n in args.sizes]
     for n in args.compiled_sizes:
         if n not in args.sizes:
             raise ConfigError(
