@@ -58,7 +58,14 @@ def parse_axis(item: str, *, max_values: int = 100_000) -> Axis:
     key, raw = (s.strip() for s in item.split("=", 1))
     if not key or not raw:
         raise ConfigError("--grid", "expected KEY=VALUES (a,b,c or start:stop:step)", value=item)
-    if raw.count(":") == 2 and not raw.lstrip().startswith("{"):
+    flow = raw.lstrip().startswith(("{", "["))
+    if not (raw.count(":") == 2 and not flow) and any(
+        ":" in v and not v.startswith(("{", "[")) for v in _split(raw)
+    ):  # YAML would read 1:30 as the base-60 integer 90
+        raise ConfigError(
+            "--grid", "a range is start:stop:step (three numbers), a list a,b,c", value=item
+        )
+    if raw.count(":") == 2 and not flow:
         start, stop, step = (_number(t, item) for t in raw.split(":"))
         if step <= 0:
             raise ConfigError("--grid", "a range step must be > 0", value=item)
