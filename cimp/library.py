@@ -484,7 +484,6 @@ def plan_command(args) -> int:
     import sys
 
     from cimp.analysis import plot_worker
-    from cimp.cli import CHECK_FAILED, OK, SOLVE_FAILED
     from cimp.core.errors import SolveFailed
     from cimp.planner import Planner
     from cimp.run import ResultFolder, check_out, json_default, plan_json, write_model
@@ -573,10 +572,12 @@ def plan_command(args) -> int:
     finally:
         if folder is not None:
             folder.release()
+    # cimp.cli.EXIT_CODES (the command line is imported by nothing): 3 solver failed,
+    # 1 check failed
     if error:
         print(f"cimp: solver failed: {error}", file=sys.stderr)
-        return SOLVE_FAILED
+        return 3
     if not report.passed:
         print(f"cimp: check failed: {summary['error']}", file=sys.stderr)
-        return CHECK_FAILED
-    return OK
+        return 1
+    return 0
