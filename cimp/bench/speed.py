@@ -44,6 +44,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.core.files import write_text_atomic
+
 ROOT = Path(__file__).resolve().parents[2]
 
 #: the ``--set`` of IPOPT with cimp's LDL^T (an override into the recipe's default solver)
@@ -533,5 +535,5 @@ def main(
 
 def _write(out: Path, results: dict) -> None:
     results["summary"] = summarize(results)
-    (out / "speed.json").write_text(json.dumps(results, indent=1, default=str))
-    (out / "speed.md").write_text(markdown(results))
+    write_text_atomic(out / "speed.json", json.dumps(results, indent=1, default=str))
+    write_text_atomic(out / "speed.md", markdown(results))

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.core.files import write_text_atomic
+
 #: the paper's Table I (time and cost reduction in %, median / average)
 PAPER = {
     "jump": {"time": (10.36, 0.0), "cost": (0.0, 1.44)},
@@ -430,8 +432,8 @@ def main(out: str | Path, *, log=print, **options) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = run(log=log, **options)
-    (out / "table1.json").write_text(json.dumps(results, indent=1, default=str))
-    (out / "table1.md").write_text(markdown(results))
+    write_text_atomic(out / "table1.json", json.dumps(results, indent=1, default=str))
+    write_text_atomic(out / "table1.md", markdown(results))
     plot(results, out / "table1.png")
     log(markdown(results).split("## Runs")[0])
     return results

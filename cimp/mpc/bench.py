@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.core.files import write_text_atomic
+
 
 def _row(name, scenario, samples: list[dict], key: str) -> dict:
     from cimp.sweep.robustness import wilson
@@ -178,8 +180,8 @@ def main(
         "load_average_end": os.getloadavg(),
         "records": all_samples,
     }
-    (out / "closed-loop.json").write_text(json.dumps(result, indent=1))
-    (out / "closed-loop.md").write_text(table(result))
+    write_text_atomic(out / "closed-loop.json", json.dumps(result, indent=1))
+    write_text_atomic(out / "closed-loop.md", table(result))
     return result
 
 

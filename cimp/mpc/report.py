@@ -9,12 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.core.files import write_text_atomic
 from cimp.run import json_default
 
 
 def write_json(data, path: Path) -> Path:
     """``data`` as indented JSON at ``path``."""
-    path.write_text(json.dumps(data, indent=1, default=json_default))
+    write_text_atomic(path, json.dumps(data, indent=1, default=json_default))
     return path
 
 

@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cimp.core.files import write_text_atomic
+
 #: perturbation ranges per terrain kind: key -> (low, high); "goal_offset" is added to
 #: the step height
 STEP_SPACE = {
@@ -165,8 +167,8 @@ def run_study(
     rows = run_sweep(jobs, out, workers=workers, scheduler=scheduler, progress=progress)
     report = summarize(source, space, points, rows, seed=seed, overrides=list(overrides))
     out = Path(out)
-    (out / "robustness.json").write_text(json.dumps(report, indent=1, default=str))
-    (out / "robustness.md").write_text(report["text"] + "\n")
+    write_text_atomic(out / "robustness.json", json.dumps(report, indent=1, default=str))
+    write_text_atomic(out / "robustness.md", report["text"] + "\n")
     plot(space, points, rows, out / "robustness.png")
     return report
 
