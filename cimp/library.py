@@ -85,7 +85,7 @@ def parse_grid(items: list[str]) -> dict[str, list[float]]:
                     v = float(v)
                 except ValueError:
                     pass
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            if not _finite_number(v):
                 raise ConfigError(f"--grid {key}", "needs finite numbers", value=v)
             if float(v) in values:
                 raise ConfigError(f"--grid {key}", "lists a value twice", value=v)
@@ -188,6 +188,11 @@ class Library:
             )
 
 
+def _finite_number(v) -> bool:
+    """A JSON/YAML number (not a bool) that is finite."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and bool(np.isfinite(v))
+
+
 def _damaged(path, what: str) -> ConfigError:
     return ConfigError(
         "library", f"is damaged: {what}; rebuild it with `cimp library build`", value=str(path)
@@ -231,8 +236,7 @@ def _validate(meta: dict, arrays: dict, path) -> None:
         if not isinstance(params, dict) or sorted(params) != sorted(names):
             raise _damaged(path, f"{where}.task_params does not name {names}")
         for n in names:
-            v = params[n]
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            if not _finite_number(params[n]):
                 raise _damaged(path, f"{where}.task_params.{n} is not a finite number")
         if not isinstance(e.get("status"), str) or type(e.get("iterations")) is not int:
             raise _damaged(path, f"{where} has no status and iteration count")
@@ -486,7 +490,14 @@ def plan_command(args) -> int:
     from cimp.analysis import plot_worker
     from cimp.core.errors import SolveFailed
     from cimp.planner import Planner
-    from cimp.run import ResultFolder, check_out, json_default, plan_json, write_model
+    from cimp.run import (
+        ResultFolder,
+        check_failure,
+        check_out,
+        json_default,
+        plan_json,
+        write_model,
+    )
 
     if args.recipe:
         raise ConfigError(
@@ -535,9 +546,7 @@ def plan_command(args) -> int:
         if error:
             summary["error"] = error
         elif not report.passed:
-            summary["error"] = "the plan failed the independent check: " + ", ".join(
-                report.failed()
-            )
+            summary["error"] = check_failure(report)
         print(
             f"status: {s['status']}; warm start from the {s.get('warm_start')} entry at "
             f"distance {s.get('warm_distance', float('nan')):.4f}; {s['iterations']} "

@@ -198,7 +198,7 @@ def _finish(s: PlanSetup, folder, result, error, wall, *, check, job) -> RunResu
     if error:
         summary["error"] = error
     elif report is not None and not report.passed:
-        summary["error"] = "the plan failed the independent check: " + ", ".join(report.failed())
+        summary["error"] = check_failure(report)
     files = {}
     if folder is not None:
         folder.add("plan.json", lambda p: p.write_text(plan_json(final)))
@@ -218,6 +218,11 @@ def _finish(s: PlanSetup, folder, result, error, wall, *, check, job) -> RunResu
         files = {keys.get(n, n): folder.path / n for n in folder.files}
     result.summary, result.ok, result.error, result.files = summary, ok, summary.get("error"), files
     return result
+
+
+def check_failure(report) -> str:
+    """The summary's ``error`` of a plan that failed the independent check."""
+    return "the plan failed the independent check: " + ", ".join(report.failed())
 
 
 def json_default(o):
