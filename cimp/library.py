@@ -80,11 +80,6 @@ def parse_grid(items: list[str]) -> dict[str, list[float]]:
             raise ConfigError(f"--grid {key}", "is given twice; grid each parameter once")
         values = []
         for v in axis.values:
-            if isinstance(v, str):  # YAML 1.1 reads 1e-3 as text
-                try:
-                    v = float(v)
-                except ValueError:
-                    pass
             if not _finite_number(v):
                 raise ConfigError(f"--grid {key}", "needs finite numbers", value=v)
             if float(v) in values:

@@ -181,6 +181,52 @@ def test_strict_yaml_allows_merge_keys_and_equal_keys_in_different_mappings():
         parse_yaml("a: 1\na: 2\n", "x")
 
 
+def test_yaml_reads_numbers_and_booleans_as_yaml_1_2():
+    """PyYAML alone reads YAML 1.1: 1e-3 as text, 1:30 as 90, 012 as 10, yes as True."""
+    import math
+
+    from cimp.core.config import parse_yaml
+    from cimp.sweep.grid import parse_axis
+
+    cases = {
+        "1e-3": 0.001,
+        "+1.5e3": 1500.0,
+        "-2E2": -200.0,
+        ".5": 0.5,
+        "1.": 1.0,
+        "012": 12,
+        "0o17": 15,
+        "0x1f": 31,
+        "-.Inf": -math.inf,
+        "True": True,
+        "FALSE": False,
+        "1:30": "1:30",
+        "1_000": "1_000",
+        "yes": "yes",
+        "on": "on",
+        "NO": "NO",
+        "'1e-3'": "1e-3",
+        "~": None,
+    }
+    for text, want in cases.items():
+        got = parse_yaml(text, "x")
+        assert got == want and type(got) is type(want), (text, got)
+    assert math.isnan(parse_yaml(".NaN", "x"))
+    assert parse_yaml("{a: 1e-3, b: [2e2, yes]}", "x") == {"a": 0.001, "b": [200.0, "yes"]}
+    for text in ("!!int 1:30", "!!float abc"):
+        with pytest.raises(ConfigError, match=r"x:1:1: invalid YAML: .* is not a YAML 1.2"):
+            parse_yaml(text, "x")
+    # in configs, --set and --grid alike
+    cfg = load("hyl-jump", ["task.params.goal_height=8.5e-1"])
+    assert cfg.task.config.goal_height == 0.85
+    with pytest.raises(ConfigError, match="goal_height"):
+        load("hyl-jump", ["task.params.goal_height=1:30"])  # text, not the integer 90
+    axis = parse_axis("task.params.x=1e-3,'1e-3',yes")
+    assert axis.values == (0.001, "1e-3", "yes")
+    # written back so that they read the same again
+    assert [parse_yaml(o.split("=", 1)[1], "x") for o in axis.overrides()] == list(axis.values)
+
+
 def test_every_component_float_is_finite():
     from cimp.contacts.relaxations import Scholtes
     from cimp.core.component import Params
@@ -193,7 +239,7 @@ def test_every_component_float_is_finite():
         with pytest.raises(Exception, match="finite"):
             P(**bad)
     assert Scholtes(eps=[1e-2, 1e-4]).schedule() == [1e-2, 1e-4]
-    assert Scholtes(eps="1e-3").schedule() == [1e-3]  # YAML reads 1e-3 (no dot) as a string
+    assert Scholtes(eps="1e-3").schedule() == [1e-3]  # text from a Python caller
     for bad in ([], 0, -1e-4, float("inf"), [1e-2, float("nan")], True):
         with pytest.raises(ConfigError, match="finite number > 0"):
             Scholtes(eps=bad)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import os
 import re
 import tomllib
@@ -200,8 +201,56 @@ def presets() -> list[str]:
     return sorted(p.stem for p in PRESETS.glob("*.yaml"))
 
 
+#: YAML 1.2 core-schema scalars (PyYAML implements YAML 1.1, where ``1e-3`` is text,
+#: ``1:30`` the base-60 integer 90, ``012`` octal 10 and ``yes``/``on``/``no`` booleans)
+_BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+_INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
+_FLOAT = re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
+_YAML11 = ("tag:yaml.org,2002:bool", "tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, refusing a key that appears twice in one mapping."""
+    """PyYAML's safe loader with YAML 1.2's core-schema numbers and booleans, refusing a
+    key that appears twice in one mapping.
+
+    Plain scalars resolve as in YAML 1.2 (the version every current YAML library
+    defaults to): ``1e-3`` and ``+1.5e3`` are numbers, ``1:30``, ``1_000``, ``yes``,
+    ``on`` and ``no`` are text, ``012`` is the integer 12; quoted scalars are always text.
+    """
+
+    yaml_implicit_resolvers = {
+        first: [(tag, rx) for tag, rx in resolvers if tag not in _YAML11]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+
+    def construct_yaml_int(self, node):
+        text = self.construct_scalar(node)
+        if not _INT.match(text):  # an explicit !!int on other text
+            raise yaml.constructor.ConstructorError(
+                None, None, f"{text!r} is not a YAML 1.2 integer", node.start_mark
+            )
+        if text.startswith(("0o", "0x")):
+            return int(text[2:], 8 if text[1] == "o" else 16)
+        return int(text, 10)
+
+    def construct_yaml_float(self, node):
+        text = self.construct_scalar(node)
+        if not (_FLOAT.match(text) or _INT.match(text)):  # an explicit !!float on other text
+            raise yaml.constructor.ConstructorError(
+                None, None, f"{text!r} is not a YAML 1.2 number", node.start_mark
+            )
+        low = text.lower()
+        if low.endswith(".inf"):
+            return -math.inf if low.startswith("-") else math.inf
+        if low == ".nan":
+            return math.nan
+        return float(self.construct_yaml_int(node)) if _INT.match(text) else float(text)
+
+    def construct_yaml_bool(self, node):
+        return self.construct_scalar(node).lower() == "true"
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -218,6 +267,17 @@ class _StrictLoader(yaml.SafeLoader):
                     raise DuplicateKeyError(key, first, key_node.start_mark)
                 seen[key] = key_node.start_mark.line + 1
         return super().construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:bool", _BOOL, list("tTfF"))
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:int", _INT, list("-+0123456789"))
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+.0123456789"))
+for _tag, _construct in (
+    ("bool", _StrictLoader.construct_yaml_bool),
+    ("int", _StrictLoader.construct_yaml_int),
+    ("float", _StrictLoader.construct_yaml_float),
+):
+    _StrictLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _construct)
 
 
 class DuplicateKeyError(yaml.MarkedYAMLError):

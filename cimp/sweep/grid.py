@@ -15,11 +15,13 @@ axes paired entry by entry (equal lengths required).
 from __future__ import annotations
 
 import itertools
+import json
 import math
 from dataclasses import dataclass
 
 import yaml
 
+from cimp.core.config import parse_yaml
 from cimp.core.errors import ConfigError
 
 
@@ -38,7 +40,11 @@ class Axis:
 def _dump(value) -> str:
     if isinstance(value, float):
         return repr(value)
-    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+    text = yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+    if isinstance(value, str) and parse_yaml(text, "--grid") != value:
+        # text that YAML 1.2 reads as a number (PyYAML writes YAML 1.1): quote it
+        return json.dumps(value)
+    return text
 
 
 def _number(text: str, item: str) -> float:
@@ -78,12 +84,8 @@ def parse_axis(item: str, *, max_values: int = 100_000) -> Axis:
             )
         values = tuple(float(f"{start + i * step:.12g}") for i in range(n))
     else:
-        try:
-            values = tuple(yaml.safe_load(v) for v in _split(raw))
-        except yaml.YAMLError as exc:
-            raise ConfigError(
-                "--grid", f"cannot read a value: {exc}".splitlines()[0], value=item
-            ) from None
+        # the config's own YAML reading (YAML 1.2 numbers: 1e-3 is a number)
+        values = tuple(parse_yaml(v, f"--grid {key}") for v in _split(raw))
     if not values:
         raise ConfigError("--grid", "no values", value=item)
     return Axis(key, values)
