@@ -187,6 +187,8 @@ def _plan(args, plotting) -> int:
     )
     if s["metrics"]:
         print("metrics: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in s["metrics"].items()))
+    for note in s.get("notes", []):
+        print(f"note: {note}")
     ff = s.get("final_foothold")
     if ff:
         print(

@@ -82,6 +82,7 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
     seq = plan.contact_sequence or contact_sequence(plan, force_tol=0.01 * robot.weight)
     final = [i for i in seq if i.mode == "stance" and i.end == plan.N]
     phases = [s for p in plans for s in p.solver]
+    metrics = task.metrics(robot, plan)
     out = {
         "robot": robot.name,
         "task": plan.task,
@@ -92,7 +93,8 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
         "build_time": sum(s["nlp_build_time"] + s["build_time"] for s in phases),
         "cost": plan.metrics.get("cost"),
         "cost_terms": plan.metrics.get("cost_terms", {}),
-        "metrics": task.metrics(robot, plan),
+        "metrics": metrics,
+        "notes": task.notes(robot, plan, metrics),
         "flight": any(i.mode == "flight" for i in seq),
         "contact_sequence": [i.to_dict() for i in seq],
         "final_foothold": final[-1].to_dict() if final else None,

@@ -712,6 +712,24 @@ def test_identical_runs_give_byte_identical_plans(two_runs):
     assert summary["solve_time"] > 0 and "solve_time" in summary["phases"][0]
 
 
+def test_a_goal_out_of_reach_is_noted_and_a_reached_one_is_not(two_runs, tmp_path):
+    """The jump's goal is a cost target: a goal 89 m up still gives a valid plan, and
+    cimp says how far its apex falls short instead of passing it silently."""
+    reached = json.loads((two_runs[0] / "summary.json").read_text())
+    assert reached["notes"] == []
+    r = cli("plan", "hyl-jump", *SHORT, "--set", "task.params.goal_height=90", "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    apex = summary["metrics"]["apex_trunk_height"]
+    assert summary["notes"] == [
+        f"the apex ({apex:.3f} m) is {90 - apex:.3f} m below the goal height (90.000 m): "
+        "the goal is a cost target, not a constraint, and this is the best trade-off the "
+        f"optimizer found (highest standing trunk: "
+        f"{summary['metrics']['max_stance_trunk_height']:.3f} m)"
+    ]
+    assert f"note: {summary['notes'][0]}" in r.stdout.splitlines()
+
+
 def test_summary_lists_every_file_and_check_verifies_them(two_runs, tmp_path):
     a, _ = two_runs
     summary = json.loads((a / "summary.json").read_text())

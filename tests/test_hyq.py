@@ -214,6 +214,17 @@ def test_discovery_puts_every_initial_foot_on_the_relaxed_surface(hyq):
     assert not Discovery().phases(terrain, single)[0].terrain.params["clamp"]
 
 
+def test_the_trunk_task_notes_a_goal_it_ends_far_from():
+    from cimp.tasks.trunk import TrunkTask
+
+    task = TrunkTask(forward=0.6, N=10)
+    near = {"goal_distance": 0.02, "final_forward": 0.58, "final_rise": 0.0}
+    assert task.notes(None, None, near) == []
+    far = {"goal_distance": 0.31, "final_forward": 0.29, "final_rise": 0.01}
+    (note,) = task.notes(None, None, far)
+    assert note.startswith("the trunk ends 0.310 m from its goal (0.290 m forward and 0.010 m up")
+
+
 # -- a small free-flyer plan and the independent check ----------------------------------------
 SMALL = ["task.params.N=8", "task.params.h=0.05", "task.params.rise=0.04"]
 
@@ -237,6 +248,7 @@ def test_a_small_hyq_plan_passes_the_independent_check(small_plan):
     np.testing.assert_allclose(np.linalg.norm(plan.q[:, 3:7], axis=1), 1.0, atol=1e-8)
     assert result.summary["metrics"]["apex_rise"] > 0.02
     assert "gait" in result.summary["metrics"]
+    assert bool(result.summary["notes"]) == (result.summary["metrics"]["goal_distance"] > 0.05)
 
 
 def test_free_flyer_plan_file_round_trips_and_is_rechecked(small_plan):

@@ -134,6 +134,13 @@ class Task(Component):
         booleans by name); none by default."""
         return {}
 
+    def notes(self, robot, plan, metrics: dict) -> list[str]:
+        """Sentences a researcher should read about a finished ``plan`` that is valid
+        but may not be what was asked for (a goal far out of reach, say), given the
+        task's ``metrics`` of it; none by default. ``cimp plan`` prints each as a
+        ``note:`` line and ``summary.json`` lists them under ``notes``."""
+        return []
+
     def plot(self, ax, robot, plan) -> bool:
         """Draw the task's own panel on the matplotlib axes ``ax`` (time on the x axis);
         return whether anything was drawn (the default draws nothing)."""

@@ -132,6 +132,21 @@ class JumpTask(Task):
             "final_support_max": hi,
         }
 
+    def notes(self, robot, plan, metrics: dict) -> list[str]:
+        """A note when the apex misses the goal height by more than
+        :data:`GOAL_NOTE_DISTANCE`: the goal is a cost target, so such a plan is valid,
+        only not the jump asked for."""
+        goal, apex = metrics["goal_height"], metrics["apex_trunk_height"]
+        if abs(apex - goal) <= GOAL_NOTE_DISTANCE:
+            return []
+        side = "below" if apex < goal else "above"
+        return [
+            f"the apex ({apex:.3f} m) is {abs(apex - goal):.3f} m {side} the goal height "
+            f"({goal:.3f} m): the goal is a cost target, not a constraint, and this is "
+            "the best trade-off the optimizer found (highest standing trunk: "
+            f"{metrics['max_stance_trunk_height']:.3f} m)"
+        ]
+
     def plot(self, ax, robot, plan) -> bool:
         """The trunk height over time with the goal as a dashed line."""
         ax.plot(plan.t, trunk_heights(robot, plan), color="C0", lw=2, label="trunk")
@@ -144,6 +159,10 @@ class JumpTask(Task):
         )
         ax.set_ylabel("trunk height [m]")
         return True
+
+
+#: how far (m) a plan's apex or final trunk may miss its goal before the task notes it
+GOAL_NOTE_DISTANCE = 0.05
 
 
 def add_rest(nlp, robot, knots, count: int, remedy: str) -> None:

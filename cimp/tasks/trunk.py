@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from cimp.core.task import Task
-from cimp.tasks.jump import add_rest, final_support
+from cimp.tasks.jump import GOAL_NOTE_DISTANCE, add_rest, final_support
 
 
 class TrunkTask(Task):
@@ -172,6 +172,21 @@ class TrunkTask(Task):
             "final_support_min": lo,
             "final_support_max": hi,
         }
+
+    def notes(self, robot, plan, metrics: dict) -> list[str]:
+        """A note when the final trunk ends more than
+        :data:`~cimp.tasks.jump.GOAL_NOTE_DISTANCE` from its goal (in the x-z plane):
+        the goal is a cost target, so such a plan is valid, only not the motion asked
+        for."""
+        d = metrics["goal_distance"]
+        if d <= GOAL_NOTE_DISTANCE:
+            return []
+        return [
+            f"the trunk ends {d:.3f} m from its goal ({metrics['final_forward']:.3f} m "
+            f"forward and {metrics['final_rise']:.3f} m up, against {self.config.forward:.3f}"
+            f" and {self.config.rise:.3f}): the goal is a cost target, not a constraint, and "
+            "this is the best trade-off the optimizer found"
+        ]
 
     def plot(self, ax, robot, plan) -> bool:
         """Trunk height rise and forward displacement over time, goals dashed."""
