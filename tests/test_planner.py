@@ -275,6 +275,26 @@ def test_a_loose_replan_from_its_own_optimum_stops_at_once():
     assert plan.solver[-1]["status"] == "success" and plan.solver[-1]["iterations"] <= 2
 
 
+def test_speed_bench_variants_are_valid_configs_and_compile_only_where_asked():
+    from cimp.bench import speed
+    from cimp.core.config import load
+
+    for name, (preset, overrides) in speed.VARIANTS.items():
+        cfg = load(preset, ["task.params.N=25", *overrides])
+        solver = cfg.pipeline.phases[-1].solver.config
+        assert ("-compiled" in name) == bool(getattr(solver, "compile", False)), name
+        eps = cfg.pipeline.phases[-1].relaxation.schedule()
+        assert eps == ([3e-3, 1e-4] if name.endswith("-eps") else [1e-4]), name
+    every = list(speed.VARIANTS)
+    assert speed.variants_at(100, every, (25, 50)) == [
+        "ipopt",
+        "fatrop+polish",
+        "ipopt-ldl",
+        "ipopt-ldl-eps",
+    ]
+    assert speed.variants_at(50, every, (25, 50)) == every
+
+
 def test_speed_bench_variants_and_library_series_take_turns(monkeypatch):
     """`cimp bench speed` runs the variants of one N, and the library series, run by run
     in turn (its ratios are measured side by side), and keeps each series' own results."""

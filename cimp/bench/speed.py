@@ -2,8 +2,10 @@
 
 For each horizon N and solver variant (``ipopt``; ``ipopt`` with compiled functions;
 ``ipopt-ldl`` and ``ipopt-ldl-compiled``: the same with cimp's sparse LDLᵀ in place of
-MUMPS, :mod:`cimp.solvers.ldl`; ``fatrop+polish``: the ``hyl-jump-fatrop`` preset, fatrop
-on the stage-wise layout then a few warm IPOPT iterations) a
+MUMPS, :mod:`cimp.solvers.ldl`; ``ipopt-ldl-eps`` and ``ipopt-ldl-compiled-eps``: those
+two with a two-step relaxation schedule, eps = 3e-3 then 1e-4, :data:`EPS_SET`;
+``fatrop+polish``: the ``hyl-jump-fatrop`` preset, fatrop on the stage-wise layout then a
+few warm IPOPT iterations) a
 :class:`~cimp.planner.Planner` is built once and
 
 * **cold**: the goal-0.85 jump planned from the standing guess ``repeats`` times;
@@ -51,6 +53,12 @@ ROOT = Path(__file__).resolve().parents[2]
 #: the ``--set`` of IPOPT with cimp's LDL^T (an override into the recipe's default solver)
 LDL_SET = "recipe.params.solver.params.linear_solver=ldl"
 
+#: the ``--set`` of a two-step relaxation schedule: the complementarity first relaxed to
+#: eps = 3e-3, then tightened to the preset's 1e-4 from that solution (primal-dual); on the
+#: HyL jump fewer iterations in all than the one tight solve, to an equal or lower cost
+#: at every goal of ``benchmarks/eps_schedule.py``
+EPS_SET = "recipe.params.eps=[3.0e-3, 1.0e-4]"
+
 #: variant -> (preset, overrides)
 VARIANTS = {
     "ipopt": ("hyl-jump", []),
@@ -61,6 +69,13 @@ VARIANTS = {
     # IPOPT with cimp's sparse LDL^T instead of MUMPS (cimp.solvers.ldl)
     "ipopt-ldl": ("hyl-jump", [LDL_SET]),
     "ipopt-ldl-compiled": ("hyl-jump", [LDL_SET, "recipe.params.solver.params.compile=true"]),
+    # the same two with the relaxation schedule of EPS_SET (two solves per plan: the times
+    # and iterations are their sums)
+    "ipopt-ldl-eps": ("hyl-jump", [LDL_SET, EPS_SET]),
+    "ipopt-ldl-compiled-eps": (
+        "hyl-jump",
+        [LDL_SET, "recipe.params.solver.params.compile=true", EPS_SET],
+    ),
 }
 
 #: the library replan series: results key -> (description, overrides)
@@ -495,7 +510,15 @@ def main(
     *,
     sizes=(25, 50, 100),
     repeats=20,
-    variants=("ipopt", "ipopt-compiled", "ipopt-ldl", "ipopt-ldl-compiled", "fatrop+polish"),
+    variants=(
+        "ipopt",
+        "ipopt-compiled",
+        "ipopt-ldl",
+        "ipopt-ldl-compiled",
+        "ipopt-ldl-eps",
+        "ipopt-ldl-compiled-eps",
+        "fatrop+polish",
+    ),
     compiled_sizes=(25, 50),
     library=True,
     wall=True,
@@ -516,7 +539,7 @@ def main(
         "variants": [],
     }
     for N in sizes:
-        names = [n for n in variants if not n.endswith("-compiled") or N in compiled_sizes]
+        names = variants_at(N, variants, compiled_sizes)
         ref = reference if "ipopt" in names else None
         results["variants"] += bench_size(
             names, N, repeats, reference=ref, reference_repeats=reference_repeats, log=log
@@ -531,6 +554,12 @@ def main(
     _write(out, results)
     plot(results, out / "speed.png")
     return results
+
+
+def variants_at(N: int, variants, compiled_sizes) -> list[str]:
+    """The ``variants`` benchmarked at horizon ``N``: those with compiled functions (a
+    ``-compiled`` in the name) only at the ``compiled_sizes``."""
+    return [n for n in variants if "-compiled" not in n or N in compiled_sizes]
 
 
 def _write(out: Path, results: dict) -> None:
