@@ -512,8 +512,17 @@ def speed_figures() -> dict[str, str]:
     rows = {(r["variant"], r["N"]): r for r in s["rows"]}
     ms = lambda v: f"{1e3 * v:.1f} ms"
     best = s["library_ldl_compiled_mu8_tol5"]
+    eps = s["library_ldl_compiled_mu8_tol5_eps"]
     return {
         "sp_cold50": ms(rows[("ipopt-ldl-compiled", 50)]["cold"]["median"]),
+        "sp_cold50_eps": ms(rows[("ipopt-ldl-compiled-eps", 50)]["cold"]["median"]),
+        "sp_cold50_eps_p90": ms(rows[("ipopt-ldl-compiled-eps", 50)]["cold"]["p90"]),
+        "sp_cold50_eps_its": f"{rows[('ipopt-ldl-compiled-eps', 50)]['cold']['iterations']:.0f}",
+        "sp_cold50_its": f"{rows[('ipopt-ldl-compiled', 50)]['cold']['iterations']:.0f}",
+        "sp_warm50_eps": ms(rows[("ipopt-ldl-compiled-eps", 50)]["warm"]["median"]),
+        "sp_warm50_eps_its": f"{rows[('ipopt-ldl-compiled-eps', 50)]['warm']['iterations']:.0f}",
+        "sp_warm50": ms(rows[("ipopt-ldl-compiled", 50)]["warm"]["median"]),
+        "sp_warm50_its": f"{rows[('ipopt-ldl-compiled', 50)]['warm']['iterations']:.0f}",
         "sp_cold50_mumps": ms(rows[("ipopt", 50)]["cold"]["median"]),
         "sp_ref50": ms(rows[("ipopt", 50)]["reference_cold"]["median"]),
         "sp_nlpsol50": ms(rows[("ipopt", 50)]["nlpsol_cold"]["median"]),
@@ -521,7 +530,46 @@ def speed_figures() -> dict[str, str]:
         "sp_lib_within": best["apex_within_1cm"],
         "sp_lib_maxdiff": f"{100 * best['max_apex_difference']:.2f} cm",
         "sp_lib_maxdiff_cold": f"{100 * best['max_apex_difference_cold']:.2f} cm",
+        "sp_lib_eps": f"{ms(eps['median'])} / {ms(eps['p90'])}",
+        "sp_lib_eps_its": f"{eps['iterations']:.0f}",
+        "sp_lib_eps_within": eps["apex_within_1cm"],
+        "sp_lib_eps_check": eps["check_passed"],
+        "sp_lib_its": f"{best['iterations']:.0f}",
+        "sp_lib_cold_within": _cold_within(d["library_ldl_compiled_mu8_tol5"]["replans"]),
+        "sp_lib_eps_cold_within": _cold_within(d["library_ldl_compiled_mu8_tol5_eps"]["replans"]),
+        "sp_lib_refined": str(d["library_ldl_compiled_mu8_tol5"]["refined"]),
+        "sp_lib_eps_refined": str(d["library_ldl_compiled_mu8_tol5_eps"]["refined"]),
     }
+
+
+def _cold_within(replans) -> str:
+    """How many library replans end with the apex within 1 cm of the goal's cold plan."""
+    n = sum(abs(r["apex"] - r["cold_apex"]) <= 0.01 for r in replans)
+    return f"{n}/{len(replans)}"
+
+
+def eps_figures() -> dict[str, str]:
+    """A relaxation schedule against the single tight solve (``eps_schedule.json``,
+    ``benchmarks/eps_schedule.py``): iterations over all goals per N, and the goal-0.85
+    plans at N = 50."""
+    d = _read("eps_schedule.json")
+    out = {}
+    for s in d["summary"]:
+        key = f"eps_{s['N']}_" + {"1e-4": "one", "3e-3, 1e-4": "s3"}.get(s["schedule"], "")
+        if key.endswith("_"):
+            continue
+        out[f"{key}_its"] = f"{s['iterations']:,}".replace(",", " ")
+        out[f"{key}_fewer"] = f"{s['fewer_iterations']}/{s['plans']}"
+        out[f"{key}_cost"] = f"{s['cost_not_higher']}/{s['plans']}"
+    rows = {(r["N"], r["schedule"], r["goal"]): r for r in d["rows"] if r["goal"] in (0.85, 0.92)}
+    for name, sched in (("one", "1e-4"), ("s3", "3e-3, 1e-4")):
+        for goal in (0.85, 0.92):
+            r = rows[(50, sched, goal)]
+            g = f"{round(100 * goal)}"
+            out[f"eps_{name}_{g}_its"] = str(r["iterations"])
+            out[f"eps_{name}_{g}_cost"] = f"{r['cost']:.4f}"
+            out[f"eps_{name}_{g}_apex"] = f"{r['apex']:.3f} m"
+    return out
 
 
 def ldl_figures() -> dict[str, str]:
@@ -634,6 +682,7 @@ myst_substitutions = {
     **knots_figures(),
     **library_tol_figures(),
     **speed_figures(),
+    **eps_figures(),
     **sim_hyq_figures(),
     **closed_loop_figures(),
     **replan_warm_figures(),

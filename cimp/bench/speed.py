@@ -100,6 +100,12 @@ LIBRARIES = {
         ],
     ),
 }
+# the last series with the entries planned with the relaxation schedule of EPS_SET (the
+# replans solve at the schedule's last eps, as every replan does)
+LIBRARIES["library_ldl_compiled_mu8_tol5_eps"] = (
+    LIBRARIES["library_ldl_compiled_mu8_tol5"][0] + ", entries planned with eps 3e-3 then 1e-4",
+    [*LIBRARIES["library_ldl_compiled_mu8_tol5"][1], EPS_SET],
+)
 
 
 def _stats(values):
