@@ -355,3 +355,32 @@ def test_two_threads_solving_at_once_get_the_plans_of_one(fresh):
         t.join()
     assert not errors and len(costs) == 6
     assert costs == pytest.approx([alone] * 6, rel=1e-9)
+
+
+#: a standing posture held with no torque cost and a tight eps: a nearly singular KKT
+#: matrix, on which IPOPT with the unpivoted LDLᵀ fails where MUMPS converges
+STANDING = [
+    "task.params.goal_height=0.5827148544304133",
+    "task.params.N=10",
+    "task.params.torque_weight=0.0",
+    "recipe.params.eps=1.0e-8",
+]
+
+
+def test_a_failed_solve_with_ldl_names_mumps_in_its_hint(fresh):
+    from conftest import run_preset
+
+    spec = "recipe.params.solver={kind: ipopt, params: {linear_solver: %s}}"
+    with_ldl = run_preset("hyl-jump", [*STANDING, spec % "ldl"])
+    assert not with_ldl.ok and with_ldl.summary["result"] == "solve_failed"
+    hint = with_ldl.summary["diagnosis"]["hint"]
+    assert "cimp's LDLᵀ (linear_solver: ldl), which does not pivot" in hint
+    assert "linear_solver: mumps" in with_ldl.error
+    with_mumps = run_preset("hyl-jump", [*STANDING, spec % "mumps"])
+    assert with_mumps.ok  # the same problem converges with MUMPS
+
+    class Result:  # what the hint reads of a failed solve: nothing but the solver's config
+        pass
+
+    mumps = build("solvers", {"kind": "ipopt", "params": {"linear_solver": "mumps"}}, "s")
+    assert mumps.failure_hint(Result()) is None

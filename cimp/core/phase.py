@@ -190,6 +190,9 @@ class Phase:
         }
         if not result.status.ok:
             d = diagnose(nlp, result)
+            extra = self.solver.failure_hint(result)
+            if extra:
+                d["hint"] = f"{d['hint'].rstrip()} {extra}"
             if log:
                 log(f"[{self.name}] " + format_diagnosis(d).replace("\n", f"\n[{self.name}] "))
             plan.metrics["diagnosis"] = d

@@ -326,6 +326,12 @@ class Solver(Component):
         """A fresh workspace of this solver for ``nlp``."""
         return SolverData(nlp)
 
+    def failure_hint(self, result) -> str | None:
+        """A sentence on how this solver itself may have caused the failed solve
+        ``result`` (a :class:`SolveResult` whose status is not ok), appended to the
+        diagnosis's hint; None (the default) when it has nothing to add."""
+        return None
+
     def solve(
         self,
         nlp,

@@ -235,6 +235,23 @@ class Ipopt(NlpsolSolver):
         d = knot_derivatives(nlp, c.threads, compile=how if how == "background" else how == "on")
         return {**d, "calc_lam_p": False}
 
+    def failure_hint(self, result) -> str | None:
+        """With cimp's LDLᵀ factorizing (``linear_solver: ldl``, a compiler present), a
+        pointer to MUMPS: the LDLᵀ does not pivot, and on a nearly singular KKT matrix
+        (e.g. a tight eps with no torque cost) IPOPT can fail with it where it converges
+        with MUMPS."""
+        if self.config.linear_solver != "ldl":
+            return None
+        from cimp.solvers import ldl
+
+        if not ldl.ipopt_options():  # no compiler: IPOPT already used MUMPS
+            return None
+        return (
+            "IPOPT factorized with cimp's LDLᵀ (linear_solver: ldl), which does not pivot; "
+            "if the solve succeeds with linear_solver: mumps, the failure was the "
+            "factorization's."
+        )
+
     def status(self, raw, stats, result, nlp) -> Status:
         """IPOPT's return status mapped onto :class:`~cimp.core.solver.Status`."""
         return _STATUS.get(raw, Status.ERROR)
