@@ -206,6 +206,8 @@ def test_yaml_reads_numbers_and_booleans_as_yaml_1_2():
         "on": "on",
         "NO": "NO",
         "'1e-3'": "1e-3",
+        "2026-12-21": "2026-12-21",
+        "=": "=",
         "~": None,
     }
     for text, want in cases.items():

@@ -202,14 +202,15 @@ def presets() -> list[str]:
 
 
 #: YAML 1.2 core-schema scalars (PyYAML implements YAML 1.1, where ``1e-3`` is text,
-#: ``1:30`` the base-60 integer 90, ``012`` octal 10 and ``yes``/``on``/``no`` booleans)
+#: ``1:30`` the base-60 integer 90, ``012`` octal 10, ``yes``/``on``/``no`` booleans,
+#: ``2026-12-21`` a date and ``=`` a "value" tag it cannot construct)
 _BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
 _INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
 _FLOAT = re.compile(
     r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
     r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
 )
-_YAML11 = ("tag:yaml.org,2002:bool", "tag:yaml.org,2002:int", "tag:yaml.org,2002:float")
+_YAML11 = tuple(f"tag:yaml.org,2002:{t}" for t in ("bool", "int", "float", "timestamp", "value"))
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -218,7 +219,8 @@ class _StrictLoader(yaml.SafeLoader):
 
     Plain scalars resolve as in YAML 1.2 (the version every current YAML library
     defaults to): ``1e-3`` and ``+1.5e3`` are numbers, ``1:30``, ``1_000``, ``yes``,
-    ``on`` and ``no`` are text, ``012`` is the integer 12; quoted scalars are always text.
+    ``on``, ``no``, ``2026-12-21`` and ``=`` are text, ``012`` is the integer 12; quoted
+    scalars are always text.
     """
 
     yaml_implicit_resolvers = {
