@@ -535,6 +535,9 @@ def plan_command(args) -> int:
             "metrics": {k: v for k, v in plan.metrics.items() if isinstance(v, (int, float, str))},
             "check": report.to_dict(),
             "ok": result == "ok",
+            "notes": (
+                planner.task.notes(planner.robot, plan, plan.metrics) if result == "ok" else []
+            ),
         }
         if "diagnosis" in plan.metrics:
             summary["diagnosis"] = plan.metrics["diagnosis"]
@@ -547,6 +550,8 @@ def plan_command(args) -> int:
             f"distance {s.get('warm_distance', float('nan')):.4f}; {s['iterations']} "
             f"iterations; solve {s['solve_time']:.3f} s"
         )
+        for note in summary["notes"]:
+            print(f"note: {note}")
         verdict = "PASS" if report.passed else "FAIL"
         if error:
             print(f"independent check of the failed solve's last iterate: {verdict} (not a plan)")

@@ -83,6 +83,9 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
     final = [i for i in seq if i.mode == "stance" and i.end == plan.N]
     phases = [s for p in plans for s in p.solver]
     metrics = task.metrics(robot, plan)
+    # notes speak of a plan: none for a failed solve's last iterate or a failed check
+    solved = bool(phases) and all(s["status"] in ("success", "acceptable") for s in phases)
+    valid = solved and (check is None or check.passed)
     out = {
         "robot": robot.name,
         "task": plan.task,
@@ -94,7 +97,7 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
         "cost": plan.metrics.get("cost"),
         "cost_terms": plan.metrics.get("cost_terms", {}),
         "metrics": metrics,
-        "notes": task.notes(robot, plan, metrics),
+        "notes": task.notes(robot, plan, metrics) if valid else [],
         "flight": any(i.mode == "flight" for i in seq),
         "contact_sequence": [i.to_dict() for i in seq],
         "final_foothold": final[-1].to_dict() if final else None,

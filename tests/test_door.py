@@ -713,13 +713,15 @@ def test_identical_runs_give_byte_identical_plans(two_runs):
 
 
 def test_a_goal_out_of_reach_is_noted_and_a_reached_one_is_not(two_runs, tmp_path):
-    """The jump's goal is a cost target: a goal 89 m up still gives a valid plan, and
-    cimp says how far its apex falls short instead of passing it silently."""
+    """The jump's goal is a cost target: a goal at 90 m still gives a valid plan, and
+    cimp says how far its apex falls short instead of passing it silently; a failed
+    solve's last iterate, which is no plan, gets no note."""
     reached = json.loads((two_runs[0] / "summary.json").read_text())
     assert reached["notes"] == []
-    r = cli("plan", "hyl-jump", *SHORT, "--set", "task.params.goal_height=90", "--out", tmp_path)
+    far = ["--set", "task.params.goal_height=90"]
+    r = cli("plan", "hyl-jump", *SHORT, *far, "--out", tmp_path / "far")
     assert r.returncode == 0, r.stderr
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = json.loads((tmp_path / "far" / "summary.json").read_text())
     apex = summary["metrics"]["apex_trunk_height"]
     assert summary["notes"] == [
         f"the apex ({apex:.3f} m) is {90 - apex:.3f} m below the goal height (90.000 m): "
@@ -728,6 +730,11 @@ def test_a_goal_out_of_reach_is_noted_and_a_reached_one_is_not(two_runs, tmp_pat
         f"{summary['metrics']['max_stance_trunk_height']:.3f} m)"
     ]
     assert f"note: {summary['notes'][0]}" in r.stdout.splitlines()
+    stopped = cli("plan", "hyl-jump", *SHORT, *far, *STOPPED, "--out", tmp_path / "stopped")
+    assert stopped.returncode == 3, stopped.stderr
+    failed = json.loads((tmp_path / "stopped" / "summary.json").read_text())
+    assert failed["result"] == "solve_failed" and failed["notes"] == []
+    assert "note:" not in stopped.stdout
 
 
 def test_summary_lists_every_file_and_check_verifies_them(two_runs, tmp_path):

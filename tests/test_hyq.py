@@ -218,11 +218,15 @@ def test_the_trunk_task_notes_a_goal_it_ends_far_from():
     from cimp.tasks.trunk import TrunkTask
 
     task = TrunkTask(forward=0.6, N=10)
-    near = {"goal_distance": 0.02, "final_forward": 0.58, "final_rise": 0.0}
+    # a jump that lands 0.2 m from its goal but met it at the apex: nothing to note
+    near = {"goal_closest": 0.02, "goal_distance": 0.2, "final_forward": 0.58, "final_rise": 0}
     assert task.notes(None, None, near) == []
-    far = {"goal_distance": 0.31, "final_forward": 0.29, "final_rise": 0.01}
+    far = {"goal_closest": 0.31, "goal_distance": 0.31, "final_forward": 0.29, "final_rise": 0.01}
     (note,) = task.notes(None, None, far)
-    assert note.startswith("the trunk ends 0.310 m from its goal (0.290 m forward and 0.010 m up")
+    assert note.startswith(
+        "the trunk comes no closer than 0.310 m to its goal (0.600 m forward and 0.000 m up; "
+        "it ends 0.290 m forward and 0.010 m up)"
+    )
 
 
 # -- a small free-flyer plan and the independent check ----------------------------------------
@@ -248,7 +252,9 @@ def test_a_small_hyq_plan_passes_the_independent_check(small_plan):
     np.testing.assert_allclose(np.linalg.norm(plan.q[:, 3:7], axis=1), 1.0, atol=1e-8)
     assert result.summary["metrics"]["apex_rise"] > 0.02
     assert "gait" in result.summary["metrics"]
-    assert bool(result.summary["notes"]) == (result.summary["metrics"]["goal_distance"] > 0.05)
+    m = result.summary["metrics"]
+    assert 0 <= m["goal_closest"] <= m["goal_distance"]
+    assert result.summary["notes"] == []  # its trunk meets the 4 cm rise at the apex
 
 
 def test_free_flyer_plan_file_round_trips_and_is_rechecked(small_plan):

@@ -106,6 +106,14 @@ def test_cimp_plan_with_a_library(lib, tmp_path, capsys):
     assert "library entry" in text and "PASS" in text
     assert (tmp_path / "plan.json").is_file() and (tmp_path / "model.urdf").is_file()
     assert (tmp_path / "plot.png").is_file()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    m = summary["metrics"]  # the goal is met, so there is nothing to note
+    assert summary["notes"] == [] and abs(m["apex_trunk_height"] - m["goal_height"]) <= 0.05
+    far = tmp_path / "far"  # a goal out of reach, replanned from the 0.86 entry
+    args = ["plan", "hyl-jump", "--library", str(out), "--out", str(far), "--no-plot"]
+    assert main(args + ["--set", "task.params.N=20", "--set", "task.params.goal_height=2"]) == 0
+    (note,) = json.loads((far / "summary.json").read_text())["notes"]
+    assert note.startswith("the apex (") and f"note: {note}" in capsys.readouterr().out
 
 
 def test_cimp_plan_with_a_library_writes_a_result_folder_like_cimp_plan(lib, tmp_path):

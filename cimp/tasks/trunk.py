@@ -143,7 +143,8 @@ class TrunkTask(Task):
         ``goal`` (world x, z of the trunk goal); ``apex_rise`` (highest trunk height above
         the start) and ``apex_time``; ``final_forward`` (trunk x displacement at the end)
         and ``final_rise``; ``goal_distance`` (the final trunk's distance to the goal in
-        the x-z plane); ``flight_knots`` (knots with every contact in flight); ``gait``
+        the x-z plane) and ``goal_closest`` (the closest any knot's trunk comes to it: a
+        jump's apex, a climb's end); ``flight_knots`` (knots with every contact in flight); ``gait``
         (:func:`gait_phases`: which contacts carry load when);
         ``final_support_min`` / ``final_support_max``
         (:func:`~cimp.tasks.jump.final_support`).
@@ -164,6 +165,7 @@ class TrunkTask(Task):
             "final_rise": float(rise[-1]),
             "final_lateral": float(P[-1, 1] - p0[1]),
             "goal_distance": float(np.hypot(P[-1, 0] - goal[0], P[-1, 2] - goal[2])),
+            "goal_closest": float(np.min(np.hypot(P[:, 0] - goal[0], P[:, 2] - goal[2]))),
             "flight_knots": sum(p["end"] - p["start"] + 1 for p in phases if not p["stance"]),
             "gait": " | ".join(
                 f"{p['t_start']:.2f}-{p['t_end']:.2f} s: {' '.join(p['stance']) or 'flight'}"
@@ -174,18 +176,19 @@ class TrunkTask(Task):
         }
 
     def notes(self, robot, plan, metrics: dict) -> list[str]:
-        """A note when the final trunk ends more than
-        :data:`~cimp.tasks.jump.GOAL_NOTE_DISTANCE` from its goal (in the x-z plane):
-        the goal is a cost target, so such a plan is valid, only not the motion asked
-        for."""
-        d = metrics["goal_distance"]
+        """A note when no knot's trunk comes within
+        :data:`~cimp.tasks.jump.GOAL_NOTE_DISTANCE` of its goal (in the x-z plane; a
+        jump's trunk meets it at the apex and lands below it): the goal is a cost target,
+        so such a plan is valid, only not the motion asked for."""
+        d = metrics["goal_closest"]
         if d <= GOAL_NOTE_DISTANCE:
             return []
         return [
-            f"the trunk ends {d:.3f} m from its goal ({metrics['final_forward']:.3f} m "
-            f"forward and {metrics['final_rise']:.3f} m up, against {self.config.forward:.3f}"
-            f" and {self.config.rise:.3f}): the goal is a cost target, not a constraint, and "
-            "this is the best trade-off the optimizer found"
+            f"the trunk comes no closer than {d:.3f} m to its goal ({self.config.forward:.3f} "
+            f"m forward and {self.config.rise:.3f} m up; it ends "
+            f"{metrics['final_forward']:.3f} m forward and {metrics['final_rise']:.3f} m up): "
+            "the goal is a cost target, not a constraint, and this is the best trade-off "
+            "the optimizer found"
         ]
 
     def plot(self, ax, robot, plan) -> bool:
