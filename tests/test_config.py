@@ -215,9 +215,11 @@ def test_yaml_reads_numbers_and_booleans_as_yaml_1_2():
         assert got == want and type(got) is type(want), (text, got)
     assert math.isnan(parse_yaml(".NaN", "x"))
     assert parse_yaml("{a: 1e-3, b: [2e2, yes]}", "x") == {"a": 0.001, "b": [200.0, "yes"]}
-    for text in ("!!int 1:30", "!!float abc"):
+    for text in ("!!int 1:30", "!!float abc", "!!bool yes"):
         with pytest.raises(ConfigError, match=r"x:1:1: invalid YAML: .* is not a YAML 1.2"):
             parse_yaml(text, "x")
+    with pytest.raises(ConfigError, match="cannot be read"):
+        parse_yaml("1" * 5000, "x")  # more digits than Python converts
     # in configs, --set and --grid alike
     cfg = load("hyl-jump", ["task.params.goal_height=8.5e-1"])
     assert cfg.task.config.goal_height == 0.85
@@ -225,8 +227,13 @@ def test_yaml_reads_numbers_and_booleans_as_yaml_1_2():
         load("hyl-jump", ["task.params.goal_height=1:30"])  # text, not the integer 90
     axis = parse_axis("task.params.x=1e-3,'1e-3',yes")
     assert axis.values == (0.001, "1e-3", "yes")
-    # written back so that they read the same again
+    # written back so that they read the same again, at any depth
     assert [parse_yaml(o.split("=", 1)[1], "x") for o in axis.overrides()] == list(axis.values)
+    from cimp.sweep.grid import Axis
+
+    for value in (["1e-3"], {"a": "1e-3", "b": [1e-3, "09"]}, "09", math.inf, -math.inf):
+        (override,) = Axis("k", (value,)).overrides()
+        assert parse_yaml(override.split("=", 1)[1], "x") == value, override
 
 
 def test_every_component_float_is_finite():

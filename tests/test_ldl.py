@@ -379,8 +379,20 @@ def test_a_failed_solve_with_ldl_names_mumps_in_its_hint(fresh):
     with_mumps = run_preset("hyl-jump", [*STANDING, spec % "mumps"])
     assert with_mumps.ok  # the same problem converges with MUMPS
 
-    class Result:  # what the hint reads of a failed solve: nothing but the solver's config
-        pass
+    from cimp.core.solver import Status
 
-    mumps = build("solvers", {"kind": "ipopt", "params": {"linear_solver": "mumps"}}, "s")
-    assert mumps.failure_hint(Result()) is None
+    class Result:  # what the hint reads of a failed solve: its status
+        def __init__(self, status):
+            self.status = status
+
+    def hint(params, status=Status.INFEASIBLE):
+        return build("solvers", {"kind": "ipopt", "params": params}, "s").failure_hint(
+            Result(status)
+        )
+
+    assert "does not pivot" in hint({"linear_solver": "ldl"})
+    assert "does not pivot" in hint({"linear_solver": "ldl"}, Status.ERROR)
+    assert hint({"linear_solver": "ldl"}, Status.MAX_ITER) is None  # the cap, not the LDLᵀ
+    assert hint({"linear_solver": "mumps"}) is None
+    # an options entry that puts MUMPS back: IPOPT did not factorize with the LDLᵀ
+    assert hint({"linear_solver": "ldl", "options": {"linear_solver": "mumps"}}) is None

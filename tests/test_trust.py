@@ -130,6 +130,19 @@ def test_ipopt_settings_outside_the_allow_list_are_refused(spec, location, words
     assert words in msg and "\n" not in msg
 
 
+@pytest.mark.parametrize("options", [{"max_iter": "1_000"}, {"tol": "1e-3"}, {"mu_strategy": 3}])
+def test_ipopt_options_of_the_wrong_type_are_refused_when_read(options):
+    """IPOPT checks its options' types only when a solver is built, which used to end a
+    run as an internal error after the transcription; YAML 1.2 reads 1_000 as text."""
+    from cimp.core.config import build
+
+    with pytest.raises(ConfigError) as e:
+        build("solvers", {"kind": "ipopt", "params": {"options": options}}, "s")
+    msg = str(e.value)
+    assert msg.startswith("s.params: IPOPT refuses these options (type mismatch)"), msg
+    assert build("solvers", {"kind": "ipopt", "params": {"options": {"max_iter": 7}}}, "s")
+
+
 @pytest.mark.parametrize(
     "params, location",
     [

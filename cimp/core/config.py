@@ -217,10 +217,10 @@ class _StrictLoader(yaml.SafeLoader):
     """PyYAML's safe loader with YAML 1.2's core-schema numbers and booleans, refusing a
     key that appears twice in one mapping.
 
-    Plain scalars resolve as in YAML 1.2 (the version every current YAML library
-    defaults to): ``1e-3`` and ``+1.5e3`` are numbers, ``1:30``, ``1_000``, ``yes``,
-    ``on``, ``no``, ``2026-12-21`` and ``=`` are text, ``012`` is the integer 12; quoted
-    scalars are always text.
+    Plain scalars resolve as in YAML 1.2's core schema (PyYAML alone reads YAML 1.1):
+    ``1e-3`` and ``+1.5e3`` are numbers, ``1:30``, ``1_000``, ``yes``, ``on``, ``no``,
+    ``2026-12-21`` and ``=`` are text, ``012`` is the integer 12; quoted scalars are
+    always text.
     """
 
     yaml_implicit_resolvers = {
@@ -234,9 +234,14 @@ class _StrictLoader(yaml.SafeLoader):
             raise yaml.constructor.ConstructorError(
                 None, None, f"{text!r} is not a YAML 1.2 integer", node.start_mark
             )
-        if text.startswith(("0o", "0x")):
-            return int(text[2:], 8 if text[1] == "o" else 16)
-        return int(text, 10)
+        try:
+            if text.startswith(("0o", "0x")):
+                return int(text[2:], 8 if text[1] == "o" else 16)
+            return int(text, 10)
+        except ValueError as exc:  # more digits than Python converts
+            raise yaml.constructor.ConstructorError(
+                None, None, f"integer {text[:20]}... cannot be read: {exc}", node.start_mark
+            ) from None
 
     def construct_yaml_float(self, node):
         text = self.construct_scalar(node)
@@ -252,7 +257,12 @@ class _StrictLoader(yaml.SafeLoader):
         return float(self.construct_yaml_int(node)) if _INT.match(text) else float(text)
 
     def construct_yaml_bool(self, node):
-        return self.construct_scalar(node).lower() == "true"
+        text = self.construct_scalar(node)
+        if not _BOOL.match(text):  # an explicit !!bool on other text
+            raise yaml.constructor.ConstructorError(
+                None, None, f"{text!r} is not a YAML 1.2 boolean", node.start_mark
+            )
+        return text.lower() == "true"
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):

@@ -168,6 +168,35 @@ class Ipopt(NlpsolSolver):
                 )
             return self
 
+        @model_validator(mode="after")
+        def _options_have_ipopt_types(self):
+            # IPOPT checks its options' types only when a solver is built, which would
+            # end the run as an internal error after the NLP is transcribed (and, in a
+            # pipeline, after the earlier phases are solved): an IPOPT built for a
+            # one-variable NLP checks them here. Not with unsafe options allowed, which
+            # may load libraries.
+            from cimp.core import solver as core
+
+            if not self.options or core._unsafe_allowed:
+                return self
+            import casadi as ca
+
+            x = ca.SX.sym("x")
+            try:
+                ca.nlpsol(
+                    "options_check",
+                    "ipopt",
+                    {"x": x, "f": x * x},
+                    {"ipopt": {**self.options, "print_level": 0, "sb": "yes"}, "print_time": 0},
+                )
+            except RuntimeError as exc:
+                why = str(exc).strip().splitlines()[-1].split(": ")[-1]
+                raise ValueError(
+                    f"IPOPT refuses these options ({why}): give each the type IPOPT expects, "
+                    "e.g. max_iter: 1000 (a number; 1_000 is text in YAML 1.2)"
+                ) from None
+            return self
+
         @field_validator("linear_solver")
         @classmethod
         def _known_linear_solver(cls, value):
@@ -236,15 +265,18 @@ class Ipopt(NlpsolSolver):
         return {**d, "calc_lam_p": False}
 
     def failure_hint(self, result) -> str | None:
-        """With cimp's LDLᵀ factorizing (``linear_solver: ldl``, a compiler present), a
-        pointer to MUMPS: the LDLᵀ does not pivot, and on a nearly singular KKT matrix
-        (e.g. a tight eps with no torque cost) IPOPT can fail with it where it converges
-        with MUMPS."""
-        if self.config.linear_solver != "ldl":
+        """With cimp's LDLᵀ factorizing (``linear_solver: ldl``, a compiler present, and
+        no ``options`` entry naming another solver), a pointer to MUMPS for a solve that
+        ended otherwise than at its iteration cap: the LDLᵀ does not pivot, and on a
+        nearly singular KKT matrix (e.g. a tight eps with no torque cost) IPOPT can fail
+        with it where it converges with MUMPS."""
+        if self.config.linear_solver != "ldl" or result.status is Status.MAX_ITER:
             return None
         from cimp.solvers import ldl
 
-        if not ldl.ipopt_options():  # no compiler: IPOPT already used MUMPS
+        lib = ldl.ipopt_options()  # None without a compiler: IPOPT already used MUMPS
+        opts = self.ipopt_options(WarmStart.COLD)
+        if not lib or opts.get("linear_solver") != lib["linear_solver"]:
             return None
         return (
             "IPOPT factorized with cimp's LDLᵀ (linear_solver: ldl), which does not pivot; "

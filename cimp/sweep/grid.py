@@ -38,12 +38,21 @@ class Axis:
 
 
 def _dump(value) -> str:
+    """``value`` as YAML flow text that the config's YAML 1.2 reading gives back."""
     if isinstance(value, float):
+        if math.isnan(value):
+            return ".nan"
+        if math.isinf(value):
+            return ".inf" if value > 0 else "-.inf"
         return repr(value)
     text = yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
-    if isinstance(value, str) and parse_yaml(text, "--grid") != value:
-        # text that YAML 1.2 reads as a number (PyYAML writes YAML 1.1): quote it
-        return json.dumps(value)
+    if parse_yaml(text, "--grid") == value:
+        return text
+    # PyYAML writes YAML 1.1: text it leaves unquoted that YAML 1.2 reads as a number
+    # ("1e-3", "09"), at any depth; JSON is YAML 1.2 flow with every string quoted
+    text = json.dumps(value)
+    if parse_yaml(text, "--grid") != value:
+        raise ConfigError("--grid", "a value that cannot be written back as YAML", value=value)
     return text
 
 
@@ -67,7 +76,7 @@ def parse_axis(item: str, *, max_values: int = 100_000) -> Axis:
     flow = raw.lstrip().startswith(("{", "["))
     if not (raw.count(":") == 2 and not flow) and any(
         ":" in v and not v.startswith(("{", "[")) for v in _split(raw)
-    ):  # YAML would read 1:30 as the base-60 integer 90
+    ):  # a colon outside a range is refused, not read as text (PyYAML's YAML 1.1: 90)
         raise ConfigError(
             "--grid", "a range is start:stop:step (three numbers), a list a,b,c", value=item
         )
