@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 from cimp.bench.machine import machine_info
@@ -55,6 +56,10 @@ def run(sizes=(25, 50, 100), goals=GOALS, log=print) -> dict:
                     plan = planner.plan(goal_height=goal)
                     ok, passed = True, planner.check(plan).passed
                 except SolveFailed as exc:
+                    if exc.plan is None:  # nothing solved: no figures to record
+                        rows.append({"N": N, "schedule": name, "goal": goal, "ok": False})
+                        log(f"N={N} goal {goal:.2f} [{name}]: failed with no iterate ({exc})")
+                        continue
                     plan, ok, passed = exc.plan, False, False
                 row = {
                     "N": N,
@@ -67,6 +72,7 @@ def run(sizes=(25, 50, 100), goals=GOALS, log=print) -> dict:
                     "solve_time": sum(s["solve_time"] for s in plan.solver),
                     "cost": plan.metrics["cost"],
                     "apex": plan.metrics["apex_trunk_height"],
+                    "apex_time": plan.metrics["apex_time"],
                 }
                 rows.append(row)
                 log(
@@ -78,19 +84,19 @@ def run(sizes=(25, 50, 100), goals=GOALS, log=print) -> dict:
     for N in sizes:
         base = {r["goal"]: r for r in rows if r["N"] == N and r["schedule"] == "1e-4"}
         for name in SCHEDULES:
-            sub = [r for r in rows if r["N"] == N and r["schedule"] == name]
+            sub = [r for r in rows if r["N"] == N and r["schedule"] == name and "cost" in r]
             summary.append(
                 {
                     "N": N,
                     "schedule": name,
                     "iterations": sum(r["iterations"] for r in sub),
                     "passed": sum(r["ok"] and r["check"] for r in sub),
-                    "plans": len(sub),
+                    "plans": sum(r["N"] == N and r["schedule"] == name for r in rows),
                     "fewer_iterations": sum(
-                        r["iterations"] < base[r["goal"]]["iterations"] for r in sub
+                        r["iterations"] < base[r["goal"]].get("iterations", math.inf) for r in sub
                     ),
                     "cost_not_higher": sum(
-                        r["cost"] <= base[r["goal"]]["cost"] * (1 + 1e-6) for r in sub
+                        r["cost"] <= base[r["goal"]].get("cost", math.inf) * (1 + 1e-6) for r in sub
                     ),
                     "max_iterations": max(r["iterations"] for r in sub),
                 }

@@ -513,6 +513,8 @@ def speed_figures() -> dict[str, str]:
     ms = lambda v: f"{1e3 * v:.1f} ms"
     best = s["library_ldl_compiled_mu8_tol5"]
     eps = s["library_ldl_compiled_mu8_tol5_eps"]
+    fourth = _read("speed-fourth-run/speed.json")["summary"]["rows"]
+    rows4 = {(r["variant"], r["N"]): r for r in fourth}
     return {
         "sp_cold50": ms(rows[("ipopt-ldl-compiled", 50)]["cold"]["median"]),
         "sp_cold50_eps": ms(rows[("ipopt-ldl-compiled-eps", 50)]["cold"]["median"]),
@@ -539,6 +541,9 @@ def speed_figures() -> dict[str, str]:
         "sp_lib_eps_cold_within": _cold_within(d["library_ldl_compiled_mu8_tol5_eps"]["replans"]),
         "sp_lib_refined": str(d["library_ldl_compiled_mu8_tol5"]["refined"]),
         "sp_lib_eps_refined": str(d["library_ldl_compiled_mu8_tol5_eps"]["refined"]),
+        "sp_lib_eps_entries": str(d["library_ldl_compiled_mu8_tol5_eps"]["entries"]),
+        "sp4_cold50_eps": ms(rows4[("ipopt-ldl-compiled-eps", 50)]["cold"]["median"]),
+        "sp4_cold50_mumps": ms(rows4[("ipopt", 50)]["cold"]["median"]),
     }
 
 
@@ -561,14 +566,20 @@ def eps_figures() -> dict[str, str]:
         out[f"{key}_its"] = f"{s['iterations']:,}".replace(",", " ")
         out[f"{key}_fewer"] = f"{s['fewer_iterations']}/{s['plans']}"
         out[f"{key}_cost"] = f"{s['cost_not_higher']}/{s['plans']}"
-    rows = {(r["N"], r["schedule"], r["goal"]): r for r in d["rows"] if r["goal"] in (0.85, 0.92)}
+    rows = {(r["N"], r["schedule"], r["goal"]): r for r in d["rows"]}
     for name, sched in (("one", "1e-4"), ("s3", "3e-3, 1e-4")):
-        for goal in (0.85, 0.92):
+        for goal in (0.84, 0.85, 0.92):
             r = rows[(50, sched, goal)]
             g = f"{round(100 * goal)}"
             out[f"eps_{name}_{g}_its"] = str(r["iterations"])
             out[f"eps_{name}_{g}_cost"] = f"{r['cost']:.4f}"
             out[f"eps_{name}_{g}_apex"] = f"{r['apex']:.3f} m"
+            out[f"eps_{name}_{g}_apex_time"] = f"{r['apex_time']:.3f} s"
+    apexes = [rows[(50, "3e-3, 1e-4", g)]["apex"] for g in (0.84, 0.85, 0.86)]
+    out["eps_s3_apex_84_86"] = f"{min(apexes):.3f}-{max(apexes):.3f} m"
+    out["eps_e2_max"] = str(
+        max(s["max_iterations"] for s in d["summary"] if s["schedule"] == "1e-2, 1e-4")
+    )
     return out
 
 
