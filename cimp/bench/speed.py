@@ -69,8 +69,8 @@ VARIANTS = {
     # IPOPT with cimp's sparse LDL^T instead of MUMPS (cimp.solvers.ldl)
     "ipopt-ldl": ("hyl-jump", [LDL_SET]),
     "ipopt-ldl-compiled": ("hyl-jump", [LDL_SET, "recipe.params.solver.params.compile=true"]),
-    # the same two with the relaxation schedule of EPS_SET (two solves per plan: the times
-    # and iterations are their sums)
+    # the same two with the relaxation schedule of EPS_SET (a cold plan makes two solves,
+    # its time and iterations their sums; a warm replan solves at the last eps only)
     "ipopt-ldl-eps": ("hyl-jump", [LDL_SET, EPS_SET]),
     "ipopt-ldl-compiled-eps": (
         "hyl-jump",
