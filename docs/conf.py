@@ -515,6 +515,8 @@ def speed_figures() -> dict[str, str]:
     eps = s["library_ldl_compiled_mu8_tol5_eps"]
     fourth = _read("speed-fourth-run/speed.json")["summary"]["rows"]
     rows4 = {(r["variant"], r["N"]): r for r in fourth}
+    fifth = _read("speed-fifth-run/speed.json")["summary"]["rows"]
+    rows5 = {(r["variant"], r["N"]): r for r in fifth}
     return {
         "sp_cold50": ms(rows[("ipopt-ldl-compiled", 50)]["cold"]["median"]),
         "sp_cold50_eps": ms(rows[("ipopt-ldl-compiled-eps", 50)]["cold"]["median"]),
@@ -544,6 +546,8 @@ def speed_figures() -> dict[str, str]:
         "sp_lib_eps_entries": str(d["library_ldl_compiled_mu8_tol5_eps"]["entries"]),
         "sp4_cold50_eps": ms(rows4[("ipopt-ldl-compiled-eps", 50)]["cold"]["median"]),
         "sp4_cold50_mumps": ms(rows4[("ipopt", 50)]["cold"]["median"]),
+        "sp5_cold50_eps": ms(rows5[("ipopt-ldl-compiled-eps", 50)]["cold"]["median"]),
+        "sp5_cold50_mumps": ms(rows5[("ipopt", 50)]["cold"]["median"]),
     }
 
 
