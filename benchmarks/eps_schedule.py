@@ -61,6 +61,9 @@ def run(sizes=(25, 50, 100), goals=GOALS, log=print) -> dict:
                         log(f"N={N} goal {goal:.2f} [{name}]: failed with no iterate ({exc})")
                         continue
                     plan, ok, passed = exc.plan, False, False
+                if "apex_trunk_height" not in plan.metrics:  # a failed cold plan's iterate
+                    task = planner.task_for({"goal_height": goal})
+                    plan.metrics.update(task.metrics(planner.robot, plan))
                 row = {
                     "N": N,
                     "schedule": name,
@@ -98,7 +101,7 @@ def run(sizes=(25, 50, 100), goals=GOALS, log=print) -> dict:
                     "cost_not_higher": sum(
                         r["cost"] <= base[r["goal"]].get("cost", math.inf) * (1 + 1e-6) for r in sub
                     ),
-                    "max_iterations": max(r["iterations"] for r in sub),
+                    "max_iterations": max((r["iterations"] for r in sub), default=0),
                 }
             )
     return {"machine": machine_info(), "schedules": SCHEDULES, "rows": rows, "summary": summary}

@@ -581,8 +581,12 @@ def eps_figures() -> dict[str, str]:
             out[f"eps_{name}_{g}_apex_time"] = f"{r['apex_time']:.3f} s"
     apexes = [rows[(50, "3e-3, 1e-4", g)]["apex"] for g in (0.84, 0.85, 0.86)]
     out["eps_s3_apex_84_86"] = f"{min(apexes):.3f}-{max(apexes):.3f} m"
-    out["eps_e2_max"] = str(
-        max(s["max_iterations"] for s in d["summary"] if s["schedule"] == "1e-2, 1e-4")
+    out["eps_e2_max"] = str(  # the text speaks of N = 25 and 50
+        max(
+            s["max_iterations"]
+            for s in d["summary"]
+            if s["schedule"] == "1e-2, 1e-4" and s["N"] in (25, 50)
+        )
     )
     return out
 

@@ -218,8 +218,13 @@ def test_yaml_reads_numbers_and_booleans_as_yaml_1_2():
     for text in ("!!int 1:30", "!!float abc", "!!bool yes"):
         with pytest.raises(ConfigError, match=r"x:1:1: invalid YAML: .* is not a YAML 1.2"):
             parse_yaml(text, "x")
-    with pytest.raises(ConfigError, match="cannot be read"):
-        parse_yaml("1" * 5000, "x")  # more digits than Python converts
+    for text in ("1" * 5000, "0x" + "f" * 5000, "9223372036854775808"):
+        with pytest.raises(ConfigError, match="does not fit in 64 bits"):
+            parse_yaml(text, "x")
+    assert parse_yaml("-9223372036854775807", "x") == -(2**63 - 1)
+    for tag in ("timestamp 2026-12-21", "binary aGk=", "set {a}"):
+        with pytest.raises(ConfigError, match="is not YAML 1.2 core"):
+            parse_yaml(f"!!{tag}", "x")
     # in configs, --set and --grid alike
     cfg = load("hyl-jump", ["task.params.goal_height=8.5e-1"])
     assert cfg.task.config.goal_height == 0.85
@@ -231,7 +236,8 @@ def test_yaml_reads_numbers_and_booleans_as_yaml_1_2():
     assert [parse_yaml(o.split("=", 1)[1], "x") for o in axis.overrides()] == list(axis.values)
     from cimp.sweep.grid import Axis
 
-    for value in (["1e-3"], {"a": "1e-3", "b": [1e-3, "09"]}, "09", math.inf, -math.inf):
+    nested = {"a": "1e-3", "b": [1e-3, "09", None, True], 1: "x"}
+    for value in (["1e-3"], nested, "09", math.inf, -math.inf, [math.inf, "1e-3"]):
         (override,) = Axis("k", (value,)).overrides()
         assert parse_yaml(override.split("=", 1)[1], "x") == value, override
 

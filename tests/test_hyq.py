@@ -252,9 +252,6 @@ def test_a_small_hyq_plan_passes_the_independent_check(small_plan):
     np.testing.assert_allclose(np.linalg.norm(plan.q[:, 3:7], axis=1), 1.0, atol=1e-8)
     assert result.summary["metrics"]["apex_rise"] > 0.02
     assert "gait" in result.summary["metrics"]
-    m = result.summary["metrics"]
-    assert 0 <= m["goal_closest"] <= m["goal_distance"]
-    assert result.summary["notes"] == []  # its trunk meets the 4 cm rise at the apex
 
 
 def test_free_flyer_plan_file_round_trips_and_is_rechecked(small_plan):

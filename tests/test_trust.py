@@ -130,17 +130,31 @@ def test_ipopt_settings_outside_the_allow_list_are_refused(spec, location, words
     assert words in msg and "\n" not in msg
 
 
-@pytest.mark.parametrize("options", [{"max_iter": "1_000"}, {"tol": "1e-3"}, {"mu_strategy": 3}])
-def test_ipopt_options_of_the_wrong_type_are_refused_when_read(options):
-    """IPOPT checks its options' types only when a solver is built, which used to end a
-    run as an internal error after the transcription; YAML 1.2 reads 1_000 as text."""
+@pytest.mark.parametrize(
+    "options, name, words",
+    [
+        ({"max_iter": "1_000"}, "max_iter", "'1_000': a value of the wrong type"),
+        ({"mu_strategy": 3}, "mu_strategy", "3: a value of the wrong type"),
+        ({"max_iter": 50, "tol": -1.0}, "tol", "-1.0: a value outside the option's range"),
+        ({"mu_strategy": "bogus"}, "mu_strategy", "'bogus': a value outside the option's"),
+    ],
+)
+def test_ipopt_options_ipopt_refuses_are_refused_when_read(options, name, words, capfd):
+    """IPOPT checks its options' types and values only when a solver is built, which used
+    to end a run as an internal error after the transcription (YAML 1.2 reads 1_000 as
+    text); now the config is refused, naming the option, and IPOPT's own printout of the
+    option's documentation does not reach the terminal."""
     from cimp.core.config import build
+    from cimp.core.solver import allow_unsafe_solver_options
 
     with pytest.raises(ConfigError) as e:
         build("solvers", {"kind": "ipopt", "params": {"options": options}}, "s")
     msg = str(e.value)
-    assert msg.startswith("s.params: IPOPT refuses these options (type mismatch)"), msg
+    assert msg.startswith(f"s.params.options.{name}: IPOPT refuses {name} = {words}"), msg
+    assert capfd.readouterr().out == ""
     assert build("solvers", {"kind": "ipopt", "params": {"options": {"max_iter": 7}}}, "s")
+    with allow_unsafe_solver_options():  # unchecked, as every option is then
+        build("solvers", {"kind": "ipopt", "params": {"options": options}}, "s")
 
 
 @pytest.mark.parametrize(

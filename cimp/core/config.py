@@ -236,12 +236,17 @@ class _StrictLoader(yaml.SafeLoader):
             )
         try:
             if text.startswith(("0o", "0x")):
-                return int(text[2:], 8 if text[1] == "o" else 16)
-            return int(text, 10)
-        except ValueError as exc:  # more digits than Python converts
+                value = int(text[2:], 8 if text[1] == "o" else 16)
+            else:
+                value = int(text, 10)
+        except ValueError:  # more digits than Python converts
+            value = None
+        if value is None or value.bit_length() > 63:
+            shown = text if len(text) <= 24 else f"{text[:20]}... ({len(text)} characters)"
             raise yaml.constructor.ConstructorError(
-                None, None, f"integer {text[:20]}... cannot be read: {exc}", node.start_mark
-            ) from None
+                None, None, f"integer {shown} does not fit in 64 bits", node.start_mark
+            )
+        return value
 
     def construct_yaml_float(self, node):
         text = self.construct_scalar(node)
@@ -290,6 +295,18 @@ for _tag, _construct in (
     ("float", _StrictLoader.construct_yaml_float),
 ):
     _StrictLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _construct)
+
+
+def _refuse_tag(loader, node):
+    raise yaml.constructor.ConstructorError(
+        None, None, f"tag {node.tag.rsplit(':', 1)[-1]!r} is not YAML 1.2 core", node.start_mark
+    )
+
+
+# YAML 1.1 types beyond the core schema (dates, bytes, sets, ordered pairs): a config is
+# plain data
+for _tag in ("timestamp", "binary", "set", "omap", "pairs"):
+    _StrictLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _refuse_tag)
 
 
 class DuplicateKeyError(yaml.MarkedYAMLError):

@@ -3,6 +3,9 @@ Hessian of the SX graph."""
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
@@ -103,6 +106,90 @@ def barrier_floor(opts: dict) -> float:
     return tol / (float(opts.get("barrier_tol_factor", 10.0)) + 1.0)
 
 
+#: options already probed by :func:`_ipopt_refuses` (a sweep reads one config per point)
+_PROBED: dict[str, tuple[str, str] | None] = {}
+
+
+def _ipopt_refuses(options: dict) -> tuple[str, str] | None:
+    """``(option, why)`` of the first entry of ``options`` that IPOPT refuses (a value of
+    the wrong type or outside its range or choices, an option this build lacks), or None.
+    Checked by building IPOPT on a one-variable NLP with all of them, then with each
+    alone to name the culprit; remembered per process."""
+    import json
+
+    key = json.dumps(options, sort_keys=True, default=repr)
+    if key in _PROBED:
+        return _PROBED[key]
+    import casadi as ca
+
+    from cimp.core.solver import BUILD_LOCK
+
+    def why_refused(opts) -> str | None:
+        x = ca.SX.sym("x")
+        try:
+            with BUILD_LOCK, _quiet_stdout():  # casadi's symbolic layer is not thread-safe
+                ca.nlpsol(
+                    "options_check",
+                    "ipopt",
+                    {"x": x, "f": x * x},
+                    {"ipopt": {**opts, "print_level": 0, "sb": "yes"}, "print_time": 0},
+                )
+        except RuntimeError as exc:
+            text = str(exc)
+            if "type mismatch" in text:
+                return (
+                    "a value of the wrong type; give the type IPOPT expects, e.g. max_iter: "
+                    "1000 (a number; 1_000 is text in YAML 1.2)"
+                )
+            if "Invalid options" in text:
+                return "a value outside the option's range or choices (see IPOPT's options)"
+            return text.strip().splitlines()[-1]
+        return None
+
+    found = None
+    if why_refused(options) is not None:
+        for name, value in options.items():
+            why = why_refused({name: value})
+            if why is not None:
+                found = (name, why)
+                break
+        else:  # refused together only
+            found = (next(iter(options)), why_refused(options))
+    _PROBED[key] = found
+    return found
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Python's ``sys.stdout`` and file descriptor 1 on the null device: IPOPT prints a
+    refused option's documentation through casadi (to ``sys.stdout``) or straight to C's
+    stdout."""
+    import io
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        with contextlib.redirect_stdout(io.StringIO()):
+            yield
+    finally:
+        _flush_c_stdout()  # IPOPT's text sits in C's stdout buffer when fd 1 is a file
+        os.dup2(saved, 1)
+        os.close(null)
+        os.close(saved)
+
+
+def _flush_c_stdout() -> None:
+    """``fflush(NULL)`` of the C library (C++'s ``std::cout`` writes through it)."""
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to call: nothing buffered to lose
+        pass
+
+
 class Ipopt(NlpsolSolver):
     """IPOPT via ``casadi.nlpsol('ipopt')``.
 
@@ -170,31 +257,20 @@ class Ipopt(NlpsolSolver):
 
         @model_validator(mode="after")
         def _options_have_ipopt_types(self):
-            # IPOPT checks its options' types only when a solver is built, which would
-            # end the run as an internal error after the NLP is transcribed (and, in a
-            # pipeline, after the earlier phases are solved): an IPOPT built for a
-            # one-variable NLP checks them here. Not with unsafe options allowed, which
-            # may load libraries.
+            # IPOPT checks its options' types and values only when a solver is built,
+            # which would end the run as an internal error after the NLP is transcribed
+            # (and, in a pipeline, after the earlier phases are solved): an IPOPT built
+            # for a one-variable NLP checks them here (:func:`_ipopt_refuses`). Not with
+            # unsafe options allowed, which may load libraries.
             from cimp.core import solver as core
 
             if not self.options or core._unsafe_allowed:
                 return self
-            import casadi as ca
-
-            x = ca.SX.sym("x")
-            try:
-                ca.nlpsol(
-                    "options_check",
-                    "ipopt",
-                    {"x": x, "f": x * x},
-                    {"ipopt": {**self.options, "print_level": 0, "sb": "yes"}, "print_time": 0},
-                )
-            except RuntimeError as exc:
-                why = str(exc).strip().splitlines()[-1].split(": ")[-1]
-                raise ValueError(
-                    f"IPOPT refuses these options ({why}): give each the type IPOPT expects, "
-                    "e.g. max_iter: 1000 (a number; 1_000 is text in YAML 1.2)"
-                ) from None
+            refused = _ipopt_refuses(self.options)
+            if refused is not None:
+                name, why = refused
+                value = self.options[name]
+                raise core._refusal(("options", name), f"IPOPT refuses {name} = {value!r}: {why}")
             return self
 
         @field_validator("linear_solver")
@@ -274,7 +350,7 @@ class Ipopt(NlpsolSolver):
             return None
         from cimp.solvers import ldl
 
-        lib = ldl.ipopt_options()  # None without a compiler: IPOPT already used MUMPS
+        lib = ldl.ipopt_options()  # {} without a compiler: IPOPT already used MUMPS
         opts = self.ipopt_options(WarmStart.COLD)
         if not lib or opts.get("linear_solver") != lib["linear_solver"]:
             return None

@@ -40,20 +40,34 @@ class Axis:
 def _dump(value) -> str:
     """``value`` as YAML flow text that the config's YAML 1.2 reading gives back."""
     if isinstance(value, float):
+        return _flow(value)
+    text = yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+    if parse_yaml(text, "--grid") == value:
+        return text
+    # PyYAML writes YAML 1.1: text it leaves unquoted that YAML 1.2 reads as a number
+    # ("1e-3", "09"), at any depth: every string quoted instead
+    return _flow(value)
+
+
+def _flow(value) -> str:
+    """YAML 1.2 flow text of plain data, every string double-quoted (JSON's escapes)."""
+    if value is None or isinstance(value, bool):
+        return {None: "null", True: "true", False: "false"}[value]
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
         if math.isnan(value):
             return ".nan"
         if math.isinf(value):
             return ".inf" if value > 0 else "-.inf"
         return repr(value)
-    text = yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
-    if parse_yaml(text, "--grid") == value:
-        return text
-    # PyYAML writes YAML 1.1: text it leaves unquoted that YAML 1.2 reads as a number
-    # ("1e-3", "09"), at any depth; JSON is YAML 1.2 flow with every string quoted
-    text = json.dumps(value)
-    if parse_yaml(text, "--grid") != value:
-        raise ConfigError("--grid", "a value that cannot be written back as YAML", value=value)
-    return text
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_flow(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_flow(k)}: {_flow(v)}" for k, v in value.items()) + "}"
+    raise ConfigError("--grid", "a value that is not plain data", value=value)
 
 
 def _number(text: str, item: str) -> float:

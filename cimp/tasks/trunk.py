@@ -178,8 +178,9 @@ class TrunkTask(Task):
     def notes(self, robot, plan, metrics: dict) -> list[str]:
         """A note when no knot's trunk comes within
         :data:`~cimp.tasks.jump.GOAL_NOTE_DISTANCE` of its goal (in the x-z plane; a
-        jump's trunk meets it at the apex and lands below it): the goal is a cost target,
-        so such a plan is valid, only not the motion asked for."""
+        jump's trunk meets it at the apex and lands below it; a goal within that distance
+        of the start is never noted): the goal is a cost target, so such a plan is valid,
+        only not the motion asked for."""
         d = metrics["goal_closest"]
         if d <= GOAL_NOTE_DISTANCE:
             return []
