@@ -274,7 +274,9 @@ def test_a_terrain_update_applies_the_stored_plan_of_the_new_map(mujoco, short_j
     res = run_mpc(
         data,
         hp.nominal_planner().model_path(),
-        options=MPCOptions(replan_until=0.2, switch_on_reveal=switch),
+        # latencies scaled down: this test is about the switch, and on a loaded machine a
+        # 60-iteration replan took 0.2 s, past replan_until, leaving no second replan
+        options=MPCOptions(replan_until=0.2, switch_on_reveal=switch, latency_scale=0.1),
         sim_options=SimOptions(settle=0.05),
         nominal=plan,
         revealed=(0.025, spec),  # at the first replan's time
