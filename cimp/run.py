@@ -82,10 +82,6 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
     seq = plan.contact_sequence or contact_sequence(plan, force_tol=0.01 * robot.weight)
     final = [i for i in seq if i.mode == "stance" and i.end == plan.N]
     phases = [s for p in plans for s in p.solver]
-    metrics = task.metrics(robot, plan)
-    # notes speak of a plan: none for a failed solve's last iterate or a failed check
-    solved = bool(phases) and all(s["status"] in ("success", "acceptable") for s in phases)
-    valid = solved and (check is None or check.passed)
     out = {
         "robot": robot.name,
         "task": plan.task,
@@ -96,8 +92,7 @@ def summarize(robot, task, plans, *, check=None, wall_time=None) -> dict:
         "build_time": sum(s["nlp_build_time"] + s["build_time"] for s in phases),
         "cost": plan.metrics.get("cost"),
         "cost_terms": plan.metrics.get("cost_terms", {}),
-        "metrics": metrics,
-        "notes": task.notes(robot, plan, metrics) if valid else [],
+        "metrics": task.metrics(robot, plan),
         "flight": any(i.mode == "flight" for i in seq),
         "contact_sequence": [i.to_dict() for i in seq],
         "final_foothold": final[-1].to_dict() if final else None,
@@ -200,6 +195,8 @@ def _finish(s: PlanSetup, folder, result, error, wall, *, check, job) -> RunResu
     ok = error is None and (report is None or report.passed)
     summary["ok"] = ok
     summary["result"] = "ok" if ok else ("solve_failed" if error else "check_failed")
+    # notes speak of a plan: none for a failed solve's last iterate or a failed check
+    summary["notes"] = task.notes(robot, final, summary["metrics"]) if ok else []
     if error:
         summary["error"] = error
     elif report is not None and not report.passed:

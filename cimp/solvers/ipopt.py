@@ -146,15 +146,15 @@ def _ipopt_refuses(options: dict) -> tuple[str, str] | None:
             return text.strip().splitlines()[-1]
         return None
 
-    found = None
-    if why_refused(options) is not None:
+    found, together = None, why_refused(options)
+    if together is not None:
         for name, value in options.items():
             why = why_refused({name: value})
             if why is not None:
                 found = (name, why)
                 break
         else:  # refused together only
-            found = (next(iter(options)), why_refused(options))
+            found = (next(iter(options)), together)
     _PROBED[key] = found
     return found
 

@@ -161,7 +161,8 @@ class JumpTask(Task):
         return True
 
 
-#: how far (m) a plan's apex or final trunk may miss its goal before the task notes it
+#: how far (m) a plan's trunk may stay from its goal (the jump: at the apex; the trunk
+#: task: at its closest knot) before the task notes it
 GOAL_NOTE_DISTANCE = 0.05
 
 
